@@ -1,0 +1,5 @@
+add_executable(bench_sim bench_sim.cc)
+target_link_libraries(bench_sim PRIVATE carbench::sim benchmark::benchmark)
+target_include_directories(bench_sim PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_compile_definitions(bench_sim PRIVATE CARBENCH_BENCH_DATA_DIR="${CARBENCH_SOURCE_DIR}")
+carbench_target_options(bench_sim)

@@ -1,0 +1,53 @@
+#!/usr/bin/env bash
+# Installs every Debian 12 package carbench needs to build, test and run.
+# Idempotent: when everything is present it only runs dpkg-query and exits.
+# Usage: scripts/install-deps.sh [--check]   (--check: list what is missing, exit 1 if anything is)
+set -euo pipefail
+
+PACKAGES=(
+  build-essential cmake pkg-config
+  libmujoco-dev
+  libeigen3-dev
+  libpcl-dev
+  libceres-dev
+  liburdfdom-dev
+  libassimp-dev
+  libosmesa6-dev
+  nlohmann-json3-dev
+  libcli11-dev
+  libspdlog-dev libfmt-dev
+  libgtest-dev libgmock-dev
+  libbenchmark-dev
+  libnanoflann-dev
+  libnlopt-cxx-dev
+  libtbb-dev
+  libavcodec-dev libavformat-dev libswscale-dev libavutil-dev
+  parallel
+)
+
+missing=()
+for p in "${PACKAGES[@]}"; do
+  status=$(dpkg-query -W -f='${db:Status-Abbrev}' "$p" 2>/dev/null || true)
+  [[ "$status" == ii* ]] || missing+=("$p")
+done
+
+if [[ ${#missing[@]} -eq 0 ]]; then
+  echo "install-deps: all ${#PACKAGES[@]} packages present"
+  exit 0
+fi
+
+if [[ "${1:-}" == "--check" ]]; then
+  echo "install-deps: missing: ${missing[*]}"
+  exit 1
+fi
+
+echo "install-deps: installing ${#missing[@]} package(s): ${missing[*]}"
+SUDO=""
+if [[ $(id -u) -ne 0 ]]; then
+  command -v sudo >/dev/null || { echo "install-deps: need root or sudo to install packages" >&2; exit 2; }
+  SUDO="sudo"
+fi
+export DEBIAN_FRONTEND=noninteractive
+$SUDO apt-get update -qq
+$SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+echo "install-deps: done"

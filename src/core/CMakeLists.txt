@@ -1,0 +1,3 @@
+carbench_add_library(core
+  SOURCES random.cc params.cc
+  PUBLIC_DEPS Eigen3::Eigen nlohmann_json::nlohmann_json fmt::fmt)

@@ -1,0 +1,207 @@
+#include "core/params.h"
+
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "core/error.h"
+
+namespace carbench::core {
+namespace {
+
+std::string formatNumber(double v) {
+  if (v <= -1e300) return "-inf";
+  if (v >= 1e300) return "inf";
+  return fmt::format("{:g}", v);
+}
+
+std::string describe(const Json& j) {
+  std::string s = j.dump();
+  if (s.size() > 40) s = s.substr(0, 37) + "...";
+  return fmt::format("{} {}", j.type_name(), s);
+}
+
+}  // namespace
+
+JsonReader::JsonReader(const Json* object, std::string source, std::string prefix)
+    : object_(object), source_(std::move(source)), prefix_(std::move(prefix)) {
+  if (object_ != nullptr && !object_->is_object()) {
+    const std::string where = prefix_.empty() ? "the top level" : prefix_.substr(0, prefix_.size() - 1);
+    throw ConfigError(fmt::format("{}: {} must be an object, got {}", source_, where, describe(*object_)));
+  }
+}
+
+std::string JsonReader::path(std::string_view key) const { return prefix_ + std::string(key); }
+
+void JsonReader::fail(std::string_view key, const std::string& what) const {
+  throw ConfigError(fmt::format("{}: {} {}", source_, path(key), what));
+}
+
+const Json* JsonReader::find(std::string_view key) {
+  if (object_ == nullptr) return nullptr;
+  auto it = object_->find(std::string(key));
+  if (it == object_->end()) return nullptr;
+  used_.insert(std::string(key));
+  return &*it;
+}
+
+const Json* JsonReader::sectionObject(std::string_view key) {
+  const Json* j = find(key);
+  if (j != nullptr && !j->is_object()) fail(key, "must be an object, got " + describe(*j));
+  return j;
+}
+
+void JsonReader::num(std::string_view key, double& value, const NumSpec& spec) {
+  if (const Json* j = find(key)) {
+    if (!j->is_number()) fail(key, fmt::format("must be a number ({}), got {}", spec.unit, describe(*j)));
+    value = j->get<double>();
+  }
+  if (!std::isfinite(value) || value < spec.min || value > spec.max) {
+    fail(key, fmt::format("= {} is out of range [{}, {}] {}", formatNumber(value), formatNumber(spec.min),
+                          formatNumber(spec.max), spec.unit));
+  }
+}
+
+void JsonReader::integer(std::string_view key, std::int64_t& value, const IntSpec& spec) {
+  if (const Json* j = find(key)) {
+    if (!j->is_number_integer()) fail(key, "must be an integer, got " + describe(*j));
+    value = j->get<std::int64_t>();
+  }
+  if (value < spec.min || value > spec.max) {
+    fail(key, fmt::format("= {} is out of range [{}, {}] {}", value, spec.min, spec.max, spec.unit));
+  }
+}
+
+void JsonReader::integer(std::string_view key, int& value, const IntSpec& spec) {
+  std::int64_t v = value;
+  integer(key, v, spec);
+  value = static_cast<int>(v);
+}
+
+void JsonReader::flag(std::string_view key, bool& value, const char*) {
+  if (const Json* j = find(key)) {
+    if (!j->is_boolean()) fail(key, "must be true or false, got " + describe(*j));
+    value = j->get<bool>();
+  }
+}
+
+void JsonReader::choice(std::string_view key, std::string& value, std::initializer_list<const char*> allowed,
+                        const char*) {
+  if (const Json* j = find(key)) {
+    if (!j->is_string()) fail(key, "must be a string, got " + describe(*j));
+    value = j->get<std::string>();
+  }
+  std::string list;
+  for (const char* a : allowed) {
+    if (value == a) return;
+    list += (list.empty() ? "" : ", ") + std::string(a);
+  }
+  fail(key, fmt::format("= \"{}\" is not one of: {}", value, list));
+}
+
+void JsonReader::text(std::string_view key, std::string& value, const char*) {
+  if (const Json* j = find(key)) {
+    if (!j->is_string()) fail(key, "must be a string, got " + describe(*j));
+    value = j->get<std::string>();
+  }
+}
+
+void JsonReader::finish() const {
+  if (object_ == nullptr) return;
+  std::string unknown;
+  for (const auto& [k, v] : object_->items()) {
+    if (!used_.contains(k)) unknown += (unknown.empty() ? "" : ", ") + prefix_ + k;
+  }
+  if (unknown.empty()) return;
+  throw ConfigError(fmt::format("{}: unknown key {} (run `carbench params` for the list of keys)", source_,
+                                unknown));
+}
+
+void DocCollector::num(std::string_view key, double& value, const NumSpec& spec) {
+  rows_.push_back({prefix_ + std::string(key), "number", spec.unit, formatNumber(value),
+                   fmt::format("[{}, {}]", formatNumber(spec.min), formatNumber(spec.max)), spec.doc});
+}
+
+void DocCollector::integer(std::string_view key, std::int64_t& value, const IntSpec& spec) {
+  auto bound = [](std::int64_t b) {
+    return b == INT64_MIN ? std::string("-inf") : b == INT64_MAX ? std::string("inf") : std::to_string(b);
+  };
+  rows_.push_back({prefix_ + std::string(key), "integer", spec.unit, std::to_string(value),
+                   fmt::format("[{}, {}]", bound(spec.min), bound(spec.max)), spec.doc});
+}
+
+void DocCollector::integer(std::string_view key, int& value, const IntSpec& spec) {
+  std::int64_t v = value;
+  integer(key, v, spec);
+}
+
+void DocCollector::flag(std::string_view key, bool& value, const char* doc) {
+  rows_.push_back({prefix_ + std::string(key), "bool", "", value ? "true" : "false", "true, false", doc});
+}
+
+void DocCollector::choice(std::string_view key, std::string& value, std::initializer_list<const char*> allowed,
+                          const char* doc) {
+  std::string list;
+  for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
+  rows_.push_back({prefix_ + std::string(key), "string", "", "\"" + value + "\"", list, doc});
+}
+
+void DocCollector::text(std::string_view key, std::string& value, const char* doc) {
+  rows_.push_back({prefix_ + std::string(key), "string", "", "\"" + value + "\"", "", doc});
+}
+
+std::string formatParamTable(const std::vector<ParamDoc>& rows) {
+  std::string out = "| key | default | unit | range | meaning |\n|---|---|---|---|---|\n";
+  for (const auto& r : rows) {
+    out += fmt::format("| `{}` | {} | {} | {} | {} |\n", r.key, r.default_value, r.unit, r.range, r.doc);
+  }
+  return out;
+}
+
+Json loadJsonFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError(fmt::format("{}: cannot open file", path));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  try {
+    return Json::parse(ss.str());
+  } catch (const Json::parse_error& e) {
+    throw ConfigError(fmt::format("{}: invalid JSON: {}", path, e.what()));
+  }
+}
+
+void applyOverride(Json& root, std::string_view assignment) {
+  const auto eq = assignment.find('=');
+  if (eq == std::string_view::npos || eq == 0) {
+    throw ConfigError(fmt::format("--set {}: expected KEY=VALUE, e.g. car.motor.tau_s=0.12", assignment));
+  }
+  const std::string key(assignment.substr(0, eq));
+  const std::string text(assignment.substr(eq + 1));
+  Json value;
+  try {
+    value = Json::parse(text);
+  } catch (const Json::parse_error&) {
+    value = text;
+  }
+  Json* node = &root;
+  std::size_t start = 0;
+  while (true) {
+    const auto dot = key.find('.', start);
+    const std::string part = key.substr(start, dot == std::string::npos ? std::string::npos : dot - start);
+    if (part.empty()) throw ConfigError(fmt::format("--set {}: empty key component", assignment));
+    if (!node->is_object()) {
+      throw ConfigError(fmt::format("--set {}: '{}' is not an object", assignment, key.substr(0, start - 1)));
+    }
+    if (dot == std::string::npos) {
+      (*node)[part] = value;
+      return;
+    }
+    node = &(*node)[part];
+    if (node->is_null()) *node = Json::object();
+    start = dot + 1;
+  }
+}
+
+}  // namespace carbench::core

@@ -1,0 +1,176 @@
+// Parameters: every component has a plain Params struct with defaults, plus one
+// `template <class V> void visit(V& v)` that lists each field once with its unit, range and
+// meaning. Reading from JSON (with errors that name the file and key), writing the effective
+// configuration, and the parameter tables in --help and the README all come from that list.
+//
+//   struct MotorParams {
+//     double tau_s = 0.08;
+//     template <class V> void visit(V& v) {
+//       v.num("tau_s", tau_s, {.unit = "s", .min = 0.001, .max = 2.0, .doc = "motor lag"});
+//     }
+//   };
+//
+// A key in the input that no field reads is an error (a misspelt key is never a silent
+// default).
+#pragma once
+
+#include <cstdint>
+#include <initializer_list>
+#include <set>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+namespace carbench::core {
+
+using Json = nlohmann::json;
+
+struct NumSpec {
+  const char* unit = "";
+  double min = -1e300;
+  double max = 1e300;
+  const char* doc = "";
+};
+
+struct IntSpec {
+  const char* unit = "";
+  std::int64_t min = INT64_MIN;
+  std::int64_t max = INT64_MAX;
+  const char* doc = "";
+};
+
+// One row of a parameter table.
+struct ParamDoc {
+  std::string key;
+  std::string type;
+  std::string unit;
+  std::string default_value;
+  std::string range;
+  std::string doc;
+};
+
+// Reads a Params struct from a JSON object; absent keys keep their defaults.
+class JsonReader {
+ public:
+  JsonReader(const Json* object, std::string source, std::string prefix);
+
+  void num(std::string_view key, double& value, const NumSpec& spec);
+  void integer(std::string_view key, int& value, const IntSpec& spec);
+  void integer(std::string_view key, std::int64_t& value, const IntSpec& spec);
+  void flag(std::string_view key, bool& value, const char* doc);
+  void choice(std::string_view key, std::string& value, std::initializer_list<const char*> allowed,
+              const char* doc);
+  void text(std::string_view key, std::string& value, const char* doc);
+
+  template <class S>
+  void section(std::string_view key, S& s) {
+    const Json* child = sectionObject(key);
+    JsonReader reader(child, source_, path(key) + ".");
+    s.visit(reader);
+    reader.finish();
+  }
+
+  // Throws ConfigError naming every key that no field read.
+  void finish() const;
+
+ private:
+  const Json* find(std::string_view key);
+  const Json* sectionObject(std::string_view key);
+  std::string path(std::string_view key) const;
+  [[noreturn]] void fail(std::string_view key, const std::string& what) const;
+
+  const Json* object_;
+  std::string source_;
+  std::string prefix_;
+  std::set<std::string, std::less<>> used_;
+};
+
+// Writes a Params struct to JSON (the effective configuration).
+class JsonWriter {
+ public:
+  explicit JsonWriter(Json& out) : out_(out) {}
+  void num(std::string_view key, double& value, const NumSpec&) { out_[std::string(key)] = value; }
+  template <class I>
+  void integer(std::string_view key, I& value, const IntSpec&) { out_[std::string(key)] = value; }
+  void flag(std::string_view key, bool& value, const char*) { out_[std::string(key)] = value; }
+  void choice(std::string_view key, std::string& value, std::initializer_list<const char*>, const char*) {
+    out_[std::string(key)] = value;
+  }
+  void text(std::string_view key, std::string& value, const char*) { out_[std::string(key)] = value; }
+  template <class S>
+  void section(std::string_view key, S& s) {
+    Json& child = out_[std::string(key)];
+    child = Json::object();
+    JsonWriter w(child);
+    s.visit(w);
+  }
+
+ private:
+  Json& out_;
+};
+
+// Collects the parameter table of a Params struct.
+class DocCollector {
+ public:
+  explicit DocCollector(std::string prefix = "") : prefix_(std::move(prefix)) {}
+  void num(std::string_view key, double& value, const NumSpec& spec);
+  void integer(std::string_view key, int& value, const IntSpec& spec);
+  void integer(std::string_view key, std::int64_t& value, const IntSpec& spec);
+  void flag(std::string_view key, bool& value, const char* doc);
+  void choice(std::string_view key, std::string& value, std::initializer_list<const char*> allowed,
+              const char* doc);
+  void text(std::string_view key, std::string& value, const char* doc);
+  template <class S>
+  void section(std::string_view key, S& s) {
+    DocCollector child(prefix_ + std::string(key) + ".");
+    s.visit(child);
+    rows_.insert(rows_.end(), child.rows_.begin(), child.rows_.end());
+  }
+  const std::vector<ParamDoc>& rows() const { return rows_; }
+
+ private:
+  std::vector<ParamDoc> rows_;
+  std::string prefix_;
+};
+
+// Reads `T` from `object` (may be null: all defaults). `source` names the file in errors,
+// `prefix` the position of the object in that file ("car." for the car section).
+template <class T>
+T readParams(const Json* object, const std::string& source, const std::string& prefix = "") {
+  T value{};
+  JsonReader reader(object, source, prefix);
+  value.visit(reader);
+  reader.finish();
+  return value;
+}
+
+template <class T>
+Json toJson(const T& value) {
+  Json out = Json::object();
+  T copy = value;
+  JsonWriter writer(out);
+  copy.visit(writer);
+  return out;
+}
+
+template <class T>
+std::vector<ParamDoc> describeParams(const std::string& prefix = "") {
+  T value{};
+  DocCollector docs(prefix);
+  value.visit(docs);
+  return docs.rows();
+}
+
+// Formats a parameter table as Markdown (for README and --help).
+std::string formatParamTable(const std::vector<ParamDoc>& rows);
+
+// Loads a JSON file; a missing file or a syntax error is a ConfigError naming the file.
+Json loadJsonFile(const std::string& path);
+
+// Applies one `a.b.c=value` override to `root`. The value is parsed as JSON when it is valid
+// JSON (numbers, true/false, arrays) and taken as a string otherwise.
+void applyOverride(Json& root, std::string_view assignment);
+
+}  // namespace carbench::core

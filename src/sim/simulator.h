@@ -1,0 +1,131 @@
+// The simulated car in its world: MuJoCo physics at a fixed step, the driver, and every sensor
+// as a periodic task with its own rate, phase and latency. Messages come out in delivery
+// order through takeDelivered(); commands go in through publish(). Deterministic: the same
+// (params, seed) give bit-identical message streams.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <queue>
+#include <string>
+#include <vector>
+
+#include "core/messages.h"
+#include "core/params.h"
+#include "core/time.h"
+#include "sim/car_params.h"
+#include "sim/driver.h"
+#include "sim/encoders.h"
+#include "sim/imu.h"
+#include "sim/jp61.h"
+#include "sim/lidar.h"
+#include "sim/motor.h"
+#include "sim/mujoco_util.h"
+#include "sim/sensor_timing.h"
+#include "sim/world.h"
+
+namespace carbench::sim {
+
+struct GroundTruthParams {
+  SensorTiming timing{true, 100.0, 0.0, 0.0};
+  template <class V>
+  void visit(V& v) {
+    timing.visit(v);
+  }
+};
+
+struct SimParams {
+  PhysicsParams physics;
+  WorldParams world;
+  CarParams car;
+  DriverParams driver;
+  EncoderParams encoders;
+  ImuParams imu;
+  Jp61Params jp61;
+  LidarParams lidar;
+  GroundTruthParams ground_truth;
+
+  template <class V>
+  void visit(V& v) {
+    v.section("physics", physics);
+    v.section("world", world);
+    v.section("car", car);
+    v.section("driver", driver);
+    v.section("encoders", encoders);
+    v.section("imu", imu);
+    v.section("jp61", jp61);
+    v.section("lidar", lidar);
+    v.section("ground_truth", ground_truth);
+  }
+
+  SensorMounts mounts() const { return {lidar.mount, imu.mount, jp61.mount}; }
+};
+
+class Simulator {
+ public:
+  // `source` names the configuration in error messages (a file name, "--set", ...).
+  Simulator(const SimParams& params, std::uint64_t seed, const std::string& source = "simulation parameters");
+
+  // A velocity command published now by the stack.
+  void publish(const core::Twist& cmd);
+  // Advances one physics step, running every task due at the current time.
+  void step();
+  // Steps until at least `seconds` more of simulated time have passed.
+  void advance(double seconds);
+
+  core::Nanos now() const { return now_; }
+  double time() const { return core::toSeconds(now_); }
+  core::Nanos timestep() const { return dt_; }
+
+  // Messages whose delivery time has come, oldest delivery first.
+  std::vector<core::SensorMessage> takeDelivered();
+  // The true state now (for scoring; never for the stack).
+  core::GroundTruth truth() const;
+
+  const mjModel* model() const { return model_.get(); }
+  const mjData* data() const { return data_.get(); }
+  mjData* mutableData() { return data_.get(); }
+  const SimParams& params() const { return params_; }
+  const Driver& driver() const { return driver_; }
+  const MotorModel& motor() const { return motor_model_; }
+  const Jp61Model& jp61() const { return jp61_; }
+  LidarSensor& lidar() { return lidar_; }
+  // Sets the motors' wheel-speed targets directly, bypassing the driver (motor tests).
+  void setWheelTargets(const WheelTargets& t);
+  std::array<double, 2> wheelAngles() const;
+  std::array<double, 2> wheelSpeeds() const;
+
+ private:
+  struct Pending {
+    core::Nanos deliver;
+    std::uint64_t seq;
+    core::SensorMessage msg;
+    bool operator>(const Pending& o) const { return deliver != o.deliver ? deliver > o.deliver : seq > o.seq; }
+  };
+  void deliverLater(core::Nanos stamp, double latency_s, core::SensorMessage msg);
+  void checkHealth() const;
+
+  SimParams params_;
+  ModelPtr model_;
+  DataPtr data_;
+  core::Nanos now_ = 0;
+  core::Nanos dt_;
+  Driver driver_;
+  MotorModel motor_model_;
+  WheelTargets targets_;
+  EncoderModel encoders_;
+  ImuModel imu_;
+  Jp61Model jp61_;
+  LidarSensor lidar_;
+  core::PeriodicSchedule encoder_schedule_, imu_schedule_, jp61_schedule_, truth_schedule_;
+  int base_body_, base_qpos_, base_dof_;
+  std::array<int, 2> wheel_qpos_{}, wheel_dof_{}, motor_{};
+  int imu_gyro_adr_, imu_accel_adr_, jp61_gyro_adr_, jp61_accel_adr_;
+  std::priority_queue<Pending, std::vector<Pending>, std::greater<>> outbox_;
+  std::uint64_t seq_ = 0;
+};
+
+// Reads SimParams from a JSON object, with errors naming `source`.
+SimParams readSimParams(const core::Json* object, const std::string& source);
+
+}  // namespace carbench::sim

@@ -1,0 +1,23 @@
+include(GoogleTest)
+
+# carbench_add_test(NAME SOURCES... DEPS ...): one GoogleTest program, tests discovered by ctest.
+function(carbench_add_test name)
+  cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
+  add_executable(${name} ${ARG_SOURCES})
+  target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
+  target_compile_definitions(${name} PRIVATE CARBENCH_TEST_DATA_DIR="${CARBENCH_SOURCE_DIR}")
+  carbench_target_options(${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "CARBENCH_DATA_DIR=${CARBENCH_SOURCE_DIR}")
+endfunction()
+
+carbench_add_test(test_core
+  SOURCES core/test_angles.cc core/test_random.cc core/test_params.cc core/test_time.cc
+  DEPS carbench::core)
+
+carbench_add_test(test_sim
+  SOURCES sim/test_assets.cc
+  DEPS carbench::sim)
+
+#add_test(NAME cli_smoke COMMAND ${CMAKE_COMMAND} -DCARBENCH=$<TARGET_FILE:carbench> -DSOURCE_DIR=${CARBENCH_SOURCE_DIR}
+#         -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_smoke.cmake)
