@@ -6,8 +6,8 @@
     <body name="base_link" pos="0 0 0.0325">
       <freejoint name="root"/>
       <geom name="chassis" type="box" size="0.1 0.05 0.025" pos="0 0 0.0075" mass="1.7" rgba="0.2 0.45 0.8 1" group="1"/>
-      <geom name="caster_front" type="sphere" size="0.0125" pos="0.075 0 -0.02" mass="0.05" condim="1" priority="2" friction="0 0 0" rgba="0.6 0.6 0.6 1" group="1"/>
-      <geom name="caster_rear" type="sphere" size="0.0125" pos="-0.075 0 -0.02" mass="0.05" condim="1" priority="2" friction="0 0 0" rgba="0.6 0.6 0.6 1" group="1"/>
+      <geom name="caster_front" type="sphere" size="0.0125" pos="0.075 0 -0.02" mass="0.05" condim="1" priority="4" friction="0 0 0" rgba="0.6 0.6 0.6 1" group="1"/>
+      <geom name="caster_rear" type="sphere" size="0.0125" pos="-0.075 0 -0.02" mass="0.05" condim="1" priority="4" friction="0 0 0" rgba="0.6 0.6 0.6 1" group="1"/>
       <site name="lidar" pos="0.03 0 0.09" quat="1 0 0 0" size="0.008" rgba="0.9 0.2 0.2 1" group="1"/>
       <site name="imu" pos="-0.02 0 0.02" quat="1 0 0 0" size="0.008" rgba="0.2 0.9 0.2 1" group="1"/>
       <site name="jp61" pos="-0.04 0 0.02" quat="1 0 0 0" size="0.008" rgba="0.9 0.9 0.2 1" group="1"/>

@@ -16,7 +16,8 @@ carbench_add_test(test_core
   DEPS carbench::core)
 
 carbench_add_test(test_sim
-  SOURCES sim/test_assets.cc
+  SOURCES sim/test_assets.cc sim/test_motor.cc sim/test_drive.cc sim/test_lidar.cc sim/test_imu_jp61.cc
+          sim/test_driver.cc sim/test_determinism.cc sim/test_bad_input.cc sim/test_encoders.cc
   DEPS carbench::sim)
 
 #add_test(NAME cli_smoke COMMAND ${CMAKE_COMMAND} -DCARBENCH=$<TARGET_FILE:carbench> -DSOURCE_DIR=${CARBENCH_SOURCE_DIR}

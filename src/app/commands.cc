@@ -4,6 +4,7 @@
 #include <filesystem>
 #include <fstream>
 #include <chrono>
+#include <deque>
 #include <functional>
 #include <optional>
 #include <variant>
@@ -13,6 +14,7 @@
 #include <fmt/format.h>
 #include <fmt/os.h>
 
+#include "core/angles.h"
 #include "core/error.h"
 #include "core/params.h"
 #include "sim/car_params.h"
@@ -147,6 +149,16 @@ int runDrive(const DriveOptions& o) {
   std::optional<core::WheelEncoders> last_enc;
   std::optional<double> jp61_first;
   double jp61_last = 0.0;
+  // True yaw, unwrapped, at the stamps of the JP61's first and last reading: ground truth
+  // arrives without latency, so the truth for a reading's stamp is already in `truth_history`.
+  double truth_yaw = start_truth.pose.yaw, truth_unwrapped = 0.0, truth_at_first_jp61 = 0.0, truth_at_last_jp61 = 0.0;
+  std::deque<std::pair<double, double>> truth_history;  // (stamp, unwrapped yaw)
+  auto truthAt = [&](double stamp) {
+    for (auto it = truth_history.rbegin(); it != truth_history.rend(); ++it) {
+      if (it->first <= stamp + 1e-9) return it->second;
+    }
+    return truth_history.empty() ? 0.0 : truth_history.front().second;
+  };
   const double r = params.car.geometry.wheel_radius_m, b = params.car.geometry.track_m;
   const auto wall_start = std::chrono::steady_clock::now();  // throughput report only
   const core::Nanos end = core::toNanos(o.duration);
@@ -166,8 +178,12 @@ int runDrive(const DriveOptions& o) {
               ++counts["imu samples"];
             } else if constexpr (std::is_same_v<T, core::YawAngle>) {
               ++counts["jp61 readings"];
-              if (!jp61_first) jp61_first = m.yaw;
+              if (!jp61_first) {
+                jp61_first = m.yaw;
+                truth_at_first_jp61 = truthAt(m.stamp);
+              }
               jp61_last = m.yaw;
+              truth_at_last_jp61 = truthAt(m.stamp);
             } else if constexpr (std::is_same_v<T, core::WheelEncoders>) {
               ++counts["encoder samples"];
               if (last_enc) {
@@ -179,6 +195,10 @@ int runDrive(const DriveOptions& o) {
               last_enc = m;
             } else if constexpr (std::is_same_v<T, core::GroundTruth>) {
               ++counts["ground truth samples"];
+              truth_unwrapped += core::angleDiff(m.pose.yaw, truth_yaw);
+              truth_yaw = m.pose.yaw;
+              truth_history.emplace_back(m.stamp, truth_unwrapped);
+              if (truth_history.size() > 100) truth_history.pop_front();
               csv += fmt::format("{:.4f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.5f},{:.5f}\n", m.stamp, m.pose.x,
                                  m.pose.y, m.position.z(), m.pose.yaw, m.linear_velocity.x(), m.angular_velocity.z(),
                                  m.wheel_speed[0], m.wheel_speed[1]);
@@ -195,7 +215,11 @@ int runDrive(const DriveOptions& o) {
   fmt::print("  truth:          x {:+.4f} m, y {:+.4f} m, yaw {:+.4f} rad (in the start frame)\n", moved.x, moved.y,
              moved.yaw);
   fmt::print("  wheel odometry: x {:+.4f} m, y {:+.4f} m, yaw {:+.4f} rad (nominal geometry)\n", odom.x, odom.y, odom.yaw);
-  if (jp61_first) fmt::print("  jp61 yaw change {:+.4f} rad (truth {:+.4f})\n", jp61_last - *jp61_first, moved.yaw);
+  if (jp61_first) {
+    const double jp = jp61_last - *jp61_first, truth = truth_at_last_jp61 - truth_at_first_jp61;
+    fmt::print("  jp61 yaw change {:+.5f} rad, truth {:+.5f} rad: error {:+.4f} deg (vibration power {:.3g} (m/s^2)^2)\n",
+               jp, truth, core::radToDeg(jp - truth), simulator.jp61().meanVibrationPower());
+  }
   for (const auto& [k, n] : counts) fmt::print("  {:>22}: {}\n", k, n);
   fmt::print("  driver: {} commands applied, {} dropped from the queue\n", simulator.driver().processed(),
              simulator.driver().dropped());

@@ -91,8 +91,8 @@ std::string generateCarMjcf(const CarParams& car, const SensorMounts& mounts) {
   xml += fmt::format(R"(    <body name="base_link" pos="0 0 {}">
       <freejoint name="root"/>
       <geom name="chassis" type="box" size="{} {} {}" pos="{} 0 {}" mass="{}" rgba="0.2 0.45 0.8 1" group="1"/>
-      <geom name="caster_front" type="sphere" size="{}" pos="{} 0 {}" mass="{}" condim="1" priority="2" friction="0 0 0" rgba="0.6 0.6 0.6 1" group="1"/>
-      <geom name="caster_rear" type="sphere" size="{}" pos="{} 0 {}" mass="{}" condim="1" priority="2" friction="0 0 0" rgba="0.6 0.6 0.6 1" group="1"/>
+      <geom name="caster_front" type="sphere" size="{}" pos="{} 0 {}" mass="{}" condim="1" priority="4" friction="0 0 0" rgba="0.6 0.6 0.6 1" group="1"/>
+      <geom name="caster_rear" type="sphere" size="{}" pos="{} 0 {}" mass="{}" condim="1" priority="4" friction="0 0 0" rgba="0.6 0.6 0.6 1" group="1"/>
 )",
                      n(r), n(g.chassis_length_m / 2), n(g.chassis_width_m / 2), n(g.chassis_height_m / 2),
                      n(car.mass.com_offset_x_m), n(chassis_z), n(car.mass.chassis_kg), n(g.caster_radius_m),

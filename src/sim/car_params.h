@@ -84,7 +84,7 @@ struct MotorParams {
   double tau_s = 0.08;
   double max_wheel_speed_mps = 0.8;
   double max_torque_nm = 0.15;
-  double servo_gain = 0.3;
+  double servo_gain = 0.5;
   double armature_kgm2 = 0.0005;
   double joint_damping = 0.0;
 

@@ -21,6 +21,8 @@ void Jp61Model::integrate(double true_rate_z, const Eigen::Vector3d& specific_fo
   const double a_hp = 1.0 - std::exp(-2.0 * core::kPi * params_.vibration_highpass_hz * dt);
   accel_lp_ += a_hp * (specific_force - accel_lp_);
   const double vibration_power = (specific_force - accel_lp_).squaredNorm();
+  vibration_sum_ += vibration_power;
+  ++steps_;
   if (params_.bias_walk > 0.0) bias_ += params_.bias_walk * std::sqrt(dt) * rng_.normal();
   const double error_rate = params_.scale_error * rate_lp_ + bias_ + params_.vibration_drift * vibration_power;
   drift_ += error_rate * dt;

@@ -6,6 +6,7 @@
 // for lack of an accelerometer. An I2C read can fail, returning nothing that period.
 #pragma once
 
+#include <cstdint>
 #include <optional>
 
 #include <Eigen/Core>
@@ -27,7 +28,7 @@ struct Jp61Params {
   double noise_std = 1.0e-4;
   double zero_offset_max_rad = 3.14159;
   double read_failure_prob = 0.0;
-  double vibration_drift = 2.0e-7;
+  double vibration_drift = 3.0e-7;
   double vibration_highpass_hz = 2.0;
 
   template <class V>
@@ -59,6 +60,8 @@ class Jp61Model {
   double bias() const { return bias_; }
   // Accumulated drift so far (bias + vibration), without the zero offset, in rad.
   double driftSoFar() const { return drift_; }
+  // Mean high-passed specific-force power seen so far, (m/s^2)^2: how rough the ride was.
+  double meanVibrationPower() const { return steps_ > 0 ? vibration_sum_ / steps_ : 0.0; }
 
  private:
   Jp61Params params_;
@@ -70,6 +73,8 @@ class Jp61Model {
   double drift_ = 0.0;
   Eigen::Vector3d accel_lp_ = Eigen::Vector3d::Zero();
   bool accel_init_ = false;
+  double vibration_sum_ = 0.0;
+  std::int64_t steps_ = 0;
 };
 
 }  // namespace carbench::sim

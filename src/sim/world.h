@@ -28,7 +28,7 @@ struct WorldParams {
   double start_y_m = 0.0;
   double start_yaw_rad = 0.0;
   std::int64_t terrain_seed = 1;
-  double terrain_amplitude_m = 0.008;
+  double terrain_amplitude_m = 0.005;
   double terrain_stone_size_m = 0.06;
 
   template <class V>

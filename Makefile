@@ -1,0 +1,41 @@
+# The two README commands: `make demo` and `make test`. Each installs missing Debian packages
+# (scripts/install-deps.sh), configures, builds, then runs the main job / every test.
+BUILD_DIR ?= build
+BUILD_TYPE ?= Release
+JOBS ?= $(shell nproc)
+CMAKE_FLAGS ?=
+CARBENCH = $(BUILD_DIR)/src/app/carbench
+
+.PHONY: all deps configure build demo test sanitize bench clean
+
+all: build
+
+deps:
+	@bash scripts/install-deps.sh
+
+configure: deps
+	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) $(CMAKE_FLAGS)
+
+build: configure
+	cmake --build $(BUILD_DIR) -j $(JOBS)
+
+# The main job on the built-in defaults: the car driven open loop with every sensor on the
+# flat floor, in a curve in the track hall, and over cobblestones.
+demo: build
+	@mkdir -p results/demo
+	$(CARBENCH) drive --v 0.4 --duration 10 --out results/demo/straight_flat.csv
+	$(CARBENCH) drive --v 0.4 --omega 0.3 --duration 10 --set world.file=track_hall --out results/demo/curve_track_hall.csv
+	$(CARBENCH) drive --v 0.3 --omega 0.6 --duration 10 --set world.file=rough --out results/demo/circle_rough.csv
+
+test: build
+	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+# The same tests under AddressSanitizer + UndefinedBehaviorSanitizer, in their own build folder.
+sanitize:
+	$(MAKE) test BUILD_DIR=build-asan BUILD_TYPE=RelWithDebInfo CMAKE_FLAGS="-DCARBENCH_SANITIZE=ON -DCARBENCH_BUILD_BENCHMARKS=OFF"
+
+bench: build
+	$(BUILD_DIR)/bench/bench_sim
+
+clean:
+	rm -rf build build-asan
