@@ -20,5 +20,5 @@ carbench_add_test(test_sim
           sim/test_driver.cc sim/test_determinism.cc sim/test_bad_input.cc sim/test_encoders.cc
   DEPS carbench::sim)
 
-#add_test(NAME cli_smoke COMMAND ${CMAKE_COMMAND} -DCARBENCH=$<TARGET_FILE:carbench> -DSOURCE_DIR=${CARBENCH_SOURCE_DIR}
-#         -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_smoke.cmake)
+add_test(NAME cli_smoke COMMAND ${CMAKE_COMMAND} -DCARBENCH=$<TARGET_FILE:carbench> -DSOURCE_DIR=${CARBENCH_SOURCE_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_smoke.cmake)

@@ -51,12 +51,19 @@ struct ConfigOptions {
   }
 };
 
-// Writes `text` to `path` through a temporary file and a rename: no half file on failure.
-void writeFileAtomic(const std::string& path, const std::string& text) {
+// Fails early (before a long run) when `path` cannot be written.
+void checkWritable(const std::string& path) {
   const fs::path target(path);
   if (target.has_parent_path() && !fs::is_directory(target.parent_path())) {
     throw core::ConfigError(fmt::format("{}: folder {} does not exist", path, target.parent_path().string()));
   }
+  if (fs::is_directory(target)) throw core::ConfigError(fmt::format("{}: is a folder, expected a file name", path));
+}
+
+// Writes `text` to `path` through a temporary file and a rename: no half file on failure.
+void writeFileAtomic(const std::string& path, const std::string& text) {
+  const fs::path target(path);
+  checkWritable(path);
   const std::string tmp = path + ".tmp";
   {
     std::ofstream out(tmp, std::ios::binary);
@@ -138,6 +145,7 @@ struct DriveOptions {
 };
 
 int runDrive(const DriveOptions& o) {
+  if (!o.out.empty()) checkWritable(o.out);
   const auto params = o.config.simParams();
   sim::Simulator simulator(params, o.seed, o.config.config_file.empty() ? "--set" : o.config.config_file);
   const auto start_truth = simulator.truth();

@@ -12,12 +12,12 @@ namespace carbench::sim {
 
 struct PhysicsParams {
   double timestep_s = 0.001;
-  std::string integrator = "implicit";
+  std::string integrator = "Euler";
 
   template <class V>
   void visit(V& v) {
     v.num("timestep_s", timestep_s, {.unit = "s", .min = 1e-4, .max = 0.01, .doc = "physics step"});
-    v.choice("integrator", integrator, {"implicit", "Euler", "RK4"}, "MuJoCo integrator (implicit is stable at 1 ms)");
+    v.choice("integrator", integrator, {"Euler", "implicit"}, "MuJoCo integrator: semi-implicit Euler, or implicit in velocity (for stiff joint damping)");
   }
 };
 
