@@ -25,6 +25,12 @@ set(CARBENCH_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_subdirectory(src/core)
 add_subdirectory(src/sim)
+# The robot stack: these link carbench::core only and never see MuJoCo.
+foreach(stack_module planning control estimation)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${stack_module}/CMakeLists.txt)
+    add_subdirectory(src/${stack_module})
+  endif()
+endforeach()
 add_subdirectory(src/app)
 
 if(CARBENCH_BUILD_TESTS)

@@ -20,5 +20,11 @@ carbench_add_test(test_sim
           sim/test_driver.cc sim/test_determinism.cc sim/test_bad_input.cc sim/test_encoders.cc
   DEPS carbench::sim)
 
+foreach(stack_module planning control estimation)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stack_module}/CMakeLists.txt)
+    add_subdirectory(${stack_module})
+  endif()
+endforeach()
+
 add_test(NAME cli_smoke COMMAND ${CMAKE_COMMAND} -DCARBENCH=$<TARGET_FILE:carbench> -DSOURCE_DIR=${CARBENCH_SOURCE_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_smoke.cmake)

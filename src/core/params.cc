@@ -152,6 +152,25 @@ void DocCollector::text(std::string_view key, std::string& value, const char* do
   rows_.push_back({prefix_ + std::string(key), "string", "", "\"" + value + "\"", "", doc});
 }
 
+std::string componentType(const Json* object, const std::string& source, const std::string& prefix,
+                          const std::string& default_type, const std::vector<std::string>& allowed) {
+  std::string type = default_type;
+  const std::string key = prefix + "type";
+  if (object != nullptr) {
+    if (!object->is_object()) {
+      throw ConfigError(fmt::format("{}: {} must be an object with a \"type\"", source, prefix.substr(0, prefix.size() - 1)));
+    }
+    if (auto it = object->find("type"); it != object->end()) {
+      if (!it->is_string()) throw ConfigError(fmt::format("{}: {} must be a string, got {}", source, key, describe(*it)));
+      type = it->get<std::string>();
+    }
+  }
+  for (const auto& a : allowed) {
+    if (a == type) return type;
+  }
+  throw ConfigError(fmt::format("{}: {} = \"{}\" is not one of: {}", source, key, type, fmt::join(allowed, ", ")));
+}
+
 std::string formatParamTable(const std::vector<ParamDoc>& rows) {
   std::string out = "| key | default | unit | range | meaning |\n|---|---|---|---|---|\n";
   for (const auto& r : rows) {

@@ -72,6 +72,9 @@ class JsonReader {
     reader.finish();
   }
 
+  // Marks a key as read without a field (e.g. a component's "type", read by its registry).
+  void ignore(std::string_view key) { find(key); }
+
   // Throws ConfigError naming every key that no field read.
   void finish() const;
 
@@ -141,6 +144,21 @@ template <class T>
 T readParams(const Json* object, const std::string& source, const std::string& prefix = "") {
   T value{};
   JsonReader reader(object, source, prefix);
+  value.visit(reader);
+  reader.finish();
+  return value;
+}
+
+// A component object {"type": NAME, ...params}: the registry reads the type with
+// componentType() and the parameters with readComponentParams(), which skips "type".
+std::string componentType(const Json* object, const std::string& source, const std::string& prefix,
+                          const std::string& default_type, const std::vector<std::string>& allowed);
+
+template <class T>
+T readComponentParams(const Json* object, const std::string& source, const std::string& prefix) {
+  T value{};
+  JsonReader reader(object, source, prefix);
+  reader.ignore("type");
   value.visit(reader);
   reader.finish();
   return value;

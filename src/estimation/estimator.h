@@ -1,0 +1,51 @@
+// State estimators: one interface, chosen by name from the scenario's "estimator" object
+// ({"type": "ekf", ...params}). MuJoCo-free: they see messages only, in the order the runner
+// delivers them (delivery time), each carrying its measurement stamp.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/messages.h"
+#include "core/params.h"
+#include "core/se2.h"
+
+namespace carbench::estimation {
+
+// What the stack is told about the car: the nominal (possibly wrong) geometry.
+struct CarNominal {
+  double wheel_radius_m = 0.0325;
+  double track_m = 0.165;
+  int ticks_per_rev = 1320;
+};
+
+class Estimator {
+ public:
+  virtual ~Estimator() = default;
+  // Starts over at a known pose (the scenario's start pose) at time `stamp`.
+  virtual void reset(const core::Pose2& initial_pose, double stamp) = 0;
+  virtual void onEncoders(const core::WheelEncoders&) {}
+  virtual void onImu(const core::Imu&) {}
+  virtual void onYaw(const core::YawAngle&) {}
+  virtual void onScan(const core::LaserScan&) {}
+  // Only the "truth" estimator uses it; the runner delivers it to no other.
+  virtual void onGroundTruth(const core::GroundTruth&) {}
+  // The command the controller published (an input to the prediction model).
+  virtual void onCommand(const core::Twist&) {}
+  // The estimate at `now` (pose in the path/world frame, twist in base_link), predicted
+  // forward from the last update where the estimator does that.
+  virtual core::Odometry estimate(double now) const = 0;
+  // True when the estimator needs ground truth messages (only "truth").
+  virtual bool wantsGroundTruth() const { return false; }
+};
+
+// Registry names: "ekf", "wheel_odometry", "truth" (plus variants the module documents).
+const std::vector<std::string>& estimatorTypes();
+
+std::unique_ptr<Estimator> makeEstimator(const core::Json* object, const std::string& source, const CarNominal& car,
+                                         const std::string& prefix = "estimator.");
+
+std::vector<core::ParamDoc> describeEstimators(const std::string& prefix = "estimator.");
+
+}  // namespace carbench::estimation
