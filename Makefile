@@ -19,13 +19,10 @@ configure: deps
 build: configure
 	cmake --build $(BUILD_DIR) -j $(JOBS)
 
-# The main job on the built-in defaults: the car driven open loop with every sensor on the
-# flat floor, in a curve in the track hall, and over cobblestones.
+# The main job on the built-in defaults: every shipped scenario in closed loop, scored, with a
+# table at the end (results in results/standard/).
 demo: build
-	@mkdir -p results/demo
-	$(CARBENCH) drive --v 0.4 --duration 10 --out results/demo/straight_flat.csv
-	$(CARBENCH) drive --v 0.4 --omega 0.3 --duration 10 --set world.file=track_hall --out results/demo/curve_track_hall.csv
-	$(CARBENCH) drive --v 0.3 --omega 0.6 --duration 10 --set world.file=rough --out results/demo/circle_rough.csv
+	$(CARBENCH) run scenarios/suites/standard.json
 
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
@@ -36,6 +33,7 @@ sanitize:
 
 bench: build
 	$(BUILD_DIR)/bench/bench_sim
+	$(BUILD_DIR)/bench/bench_scenario
 
 clean:
 	rm -rf build build-asan

@@ -21,6 +21,7 @@ PACKAGES=(
   libnanoflann-dev
   libnlopt-cxx-dev
   libtbb-dev
+  libssl-dev
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev
   parallel
 )

@@ -26,5 +26,11 @@ foreach(stack_module planning control estimation)
   endif()
 endforeach()
 
+if(TARGET carbench_scenario)
+  add_subdirectory(scenario)
+endif()
+
+if(TARGET carbench)
 add_test(NAME cli_smoke COMMAND ${CMAKE_COMMAND} -DCARBENCH=$<TARGET_FILE:carbench> -DSOURCE_DIR=${CARBENCH_SOURCE_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_smoke.cmake)
+endif()

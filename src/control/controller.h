@@ -53,7 +53,16 @@ const std::vector<std::string>& controllerTypes();
 std::unique_ptr<Controller> makeController(const core::Json* object, const std::string& source,
                                            const std::string& prefix = "controller.");
 
-// The parameter table of every controller type, for `carbench params` and docs.
+// The parameter table of every controller type, for `carbench params` and docs. The first row
+// is prefix + "type"; then each type's rows are named prefix + type + "." + key (e.g.
+// "controller.pure_pursuit.lookahead_gain"), while in a scenario that key is written
+// prefix + key next to "type": type (e.g. {"controller": {"type": "pure_pursuit",
+// "lookahead_gain": 0.6}}).
 std::vector<core::ParamDoc> describeControllers(const std::string& prefix = "controller.");
+
+// The effective configuration of the controller that `object` names: {"type": ..., every
+// parameter with its value}, for writing next to a run's results. Same errors as makeController.
+core::Json effectiveControllerConfig(const core::Json* object, const std::string& source,
+                                     const std::string& prefix = "controller.");
 
 }  // namespace carbench::control

@@ -13,21 +13,36 @@ int sensorAdr(const mjModel* m, const char* name) {
   return m->sensor_adr[requireId(m, mjOBJ_SENSOR, name, "car model")];
 }
 
-void checkRate(const SensorTiming& t, const char* name, double physics_rate, const std::string& source) {
-  if (t.rate_hz > physics_rate + 1e-9) {
-    throw core::ConfigError(fmt::format("{}: {}.rate_hz = {} exceeds the physics rate {} Hz (1 / physics.timestep_s)",
+void checkRate(const SensorTiming& t, const std::string& name, double physics_rate, const std::string& source) {
+  if (t.enabled && t.rate_hz > physics_rate + 1e-9) {
+    throw core::ConfigError(fmt::format("{}: {}.rate_hz = {} exceeds the physics rate {} Hz (1 / world.physics.timestep_s)",
                                         source, name, t.rate_hz, physics_rate));
   }
 }
 
 }  // namespace
 
+void validateSimParams(const SimParams& params, const std::string& source, const std::string& prefix) {
+  const double physics_rate = 1.0 / params.physics.timestep_s;
+  checkRate(params.encoders.timing, prefix + "encoders", physics_rate, source);
+  checkRate(params.imu.timing, prefix + "imu", physics_rate, source);
+  checkRate(params.jp61.timing, prefix + "jp61", physics_rate, source);
+  checkRate(params.lidar.timing, prefix + "lidar", physics_rate, source);
+  checkRate(params.ground_truth.timing, prefix + "ground_truth", physics_rate, source);
+  params.car.validate(source);
+  try {
+    resolveWorldFile(params.world.file);
+  } catch (const core::ConfigError& e) {
+    throw core::ConfigError(fmt::format("{}: {}", source, e.what()));
+  }
+}
+
 SimParams readSimParams(const core::Json* object, const std::string& source) {
   return core::readParams<SimParams>(object, source);
 }
 
 Simulator::Simulator(const SimParams& params, std::uint64_t seed, const std::string& source)
-    : params_(params),
+    : params_((validateSimParams(params, source), params)),
       model_(composeModel(params.physics, params.world, params.car, params.mounts(), source)),
       data_(mj_makeData(model_.get())),
       dt_(core::toNanos(params.physics.timestep_s)),
@@ -42,12 +57,6 @@ Simulator::Simulator(const SimParams& params, std::uint64_t seed, const std::str
       imu_schedule_(params.imu.timing.schedule()),
       jp61_schedule_(params.jp61.timing.schedule()),
       truth_schedule_(params.ground_truth.timing.schedule()) {
-  const double physics_rate = 1.0 / params.physics.timestep_s;
-  checkRate(params.encoders.timing, "encoders", physics_rate, source);
-  checkRate(params.imu.timing, "imu", physics_rate, source);
-  checkRate(params.jp61.timing, "jp61", physics_rate, source);
-  checkRate(params.lidar.timing, "lidar", physics_rate, source);
-  checkRate(params.ground_truth.timing, "ground_truth", physics_rate, source);
   const mjModel* m = model_.get();
   base_body_ = requireId(m, mjOBJ_BODY, "base_link", source);
   const int root = requireId(m, mjOBJ_JOINT, "root", source);
@@ -60,6 +69,14 @@ Simulator::Simulator(const SimParams& params, std::uint64_t seed, const std::str
     wheel_qpos_[w] = m->jnt_qposadr[j];
     wheel_dof_[w] = m->jnt_dofadr[j];
     motor_[w] = requireId(m, mjOBJ_ACTUATOR, motors[w], source);
+  }
+  car_geom_.resize(m->ngeom);
+  floor_geom_.resize(m->ngeom);
+  for (int g = 0; g < m->ngeom; ++g) {
+    car_geom_[g] = m->body_rootid[m->geom_bodyid[g]] == base_body_;
+    const char* name = mj_id2name(m, mjOBJ_GEOM, g);
+    floor_geom_[g] = m->geom_type[g] == mjGEOM_PLANE || m->geom_type[g] == mjGEOM_HFIELD ||
+                     (name != nullptr && std::string_view(name).starts_with("floor"));
   }
   imu_gyro_adr_ = sensorAdr(m, "imu_gyro");
   imu_accel_adr_ = sensorAdr(m, "imu_accel");
@@ -92,6 +109,18 @@ std::array<double, 2> Simulator::wheelAngles() const {
 
 std::array<double, 2> Simulator::wheelSpeeds() const {
   return {data_->qvel[wheel_dof_[0]], data_->qvel[wheel_dof_[1]]};
+}
+
+int Simulator::obstacleContacts() const {
+  int n = 0;
+  const mjData* d = data_.get();
+  for (int i = 0; i < d->ncon; ++i) {
+    const int g1 = d->contact[i].geom1, g2 = d->contact[i].geom2;
+    const bool car1 = car_geom_[g1], car2 = car_geom_[g2];
+    if (car1 == car2) continue;
+    n += floor_geom_[car1 ? g2 : g1] ? 0 : 1;
+  }
+  return n;
 }
 
 void Simulator::deliverLater(core::Nanos stamp, double latency_s, core::SensorMessage msg) {

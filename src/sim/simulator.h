@@ -34,6 +34,23 @@ struct GroundTruthParams {
   }
 };
 
+struct SimParams;
+
+// The "world" object: world parameters with the physics options nested as "physics".
+struct WorldSection {
+  SimParams* p;
+  template <class V>
+  void visit(V& v);
+};
+
+// The "sensors" object: one section per sensor.
+struct SensorsSection {
+  SimParams* p;
+  template <class V>
+  void visit(V& v);
+};
+
+// Keys as in a scenario file: world (+ world.physics), car, driver, sensors.<name>.
 struct SimParams {
   PhysicsParams physics;
   WorldParams world;
@@ -47,15 +64,12 @@ struct SimParams {
 
   template <class V>
   void visit(V& v) {
-    v.section("physics", physics);
-    v.section("world", world);
+    WorldSection w{this};
+    v.section("world", w);
     v.section("car", car);
     v.section("driver", driver);
-    v.section("encoders", encoders);
-    v.section("imu", imu);
-    v.section("jp61", jp61);
-    v.section("lidar", lidar);
-    v.section("ground_truth", ground_truth);
+    SensorsSection sensors{this};
+    v.section("sensors", sensors);
   }
 
   SensorMounts mounts() const { return {lidar.mount, imu.mount, jp61.mount}; }
@@ -93,6 +107,8 @@ class Simulator {
   // Sets the motors' wheel-speed targets directly, bypassing the driver (motor tests).
   void setWheelTargets(const WheelTargets& t);
   std::array<double, 2> wheelAngles() const;
+  // Contacts of the car with anything but the floor (walls, obstacles) right now.
+  int obstacleContacts() const;
   std::array<double, 2> wheelSpeeds() const;
 
  private:
@@ -120,10 +136,31 @@ class Simulator {
   core::PeriodicSchedule encoder_schedule_, imu_schedule_, jp61_schedule_, truth_schedule_;
   int base_body_, base_qpos_, base_dof_;
   std::array<int, 2> wheel_qpos_{}, wheel_dof_{}, motor_{};
+  std::vector<bool> car_geom_, floor_geom_;
   int imu_gyro_adr_, imu_accel_adr_, jp61_gyro_adr_, jp61_accel_adr_;
   std::priority_queue<Pending, std::vector<Pending>, std::greater<>> outbox_;
   std::uint64_t seq_ = 0;
 };
+
+// Checks what the per-struct ranges cannot: sensor rates against the physics rate, the
+// world file's existence, the car's geometry. `sensor_prefix` is how the sensor sections are
+// named in messages. Throws core::ConfigError.
+void validateSimParams(const SimParams& params, const std::string& source, const std::string& sensor_prefix = "sensors.");
+
+template <class V>
+void WorldSection::visit(V& v) {
+  p->world.visit(v);
+  v.section("physics", p->physics);
+}
+
+template <class V>
+void SensorsSection::visit(V& v) {
+  v.section("encoders", p->encoders);
+  v.section("imu", p->imu);
+  v.section("jp61", p->jp61);
+  v.section("lidar", p->lidar);
+  v.section("ground_truth", p->ground_truth);
+}
 
 // Reads SimParams from a JSON object, with errors naming `source`.
 SimParams readSimParams(const core::Json* object, const std::string& source);

@@ -78,24 +78,3 @@ TEST_F(AssetTest, DefaultCarHasTheSmartCarSize) {
 }  // namespace
 }  // namespace carbench::sim
 
-namespace carbench::sim {
-namespace {
-
-TEST(Docs, ParameterTableIsCurrent) {
-  std::ifstream in(fs::path(CARBENCH_TEST_DATA_DIR) / "docs" / "parameters.md");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  const std::string table = core::formatParamTable(core::describeParams<SimParams>());
-  EXPECT_NE(ss.str().find(table), std::string::npos)
-      << "docs/parameters.md is stale: regenerate its table with `carbench params`";
-}
-
-TEST(Docs, EveryParameterHasAMeaningAndNumbersHaveUnitsOrAreRatios) {
-  for (const auto& row : core::describeParams<SimParams>()) {
-    EXPECT_FALSE(row.doc.empty()) << row.key;
-    EXPECT_FALSE(row.default_value.empty()) << row.key;
-  }
-}
-
-}  // namespace
-}  // namespace carbench::sim

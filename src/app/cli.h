@@ -1,0 +1,25 @@
+// Shared pieces of the command line: the subcommand table and small helpers.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <CLI/CLI.hpp>
+
+namespace carbench::app {
+
+struct Command {
+  CLI::App* app;
+  std::function<int()> run;
+};
+// Every registered subcommand; runSelected() runs the one that was parsed.
+std::vector<Command>& commands();
+
+// Fails early (before a long run) when `path` cannot be written as a file.
+void checkWritable(const std::string& path);
+
+void addSimCommands(CLI::App& app);       // drive, model, check, params
+void addScenarioCommands(CLI::App& app);  // run, validate, list
+
+}  // namespace carbench::app

@@ -1,0 +1,206 @@
+// carbench run / validate / list: scenarios and suites.
+#include <unistd.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "app/cli.h"
+#include "control/controller.h"
+#include "core/error.h"
+#include "estimation/estimator.h"
+#include "scenario/results.h"
+#include "scenario/runner.h"
+#include "scenario/scenario.h"
+#include "sim/world.h"
+
+namespace carbench::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct RunOptions {
+  std::string file;
+  std::string out;
+  std::int64_t seed = -1;
+  std::vector<std::string> sets;
+  bool quiet = false;
+};
+
+// A live line on a terminal; nothing when stderr is a file or --quiet.
+scenario::ProgressFn progressLine(const std::string& label, bool quiet) {
+  if (quiet || isatty(fileno(stderr)) == 0) return {};
+  return [label](double t, double duration) {
+    std::fprintf(stderr, "\r%s: %6.1f / %.0f s simulated", label.c_str(), t, duration);
+    std::fflush(stderr);
+  };
+}
+
+void clearProgress(bool quiet) {
+  if (!quiet && isatty(fileno(stderr)) != 0) std::fprintf(stderr, "\r\033[K");
+}
+
+void printResult(const scenario::RunResult& r, const std::string& dir) {
+  fmt::print("{} (seed {}): {}{}\n", r.scenario, r.seed, r.status == "ok" ? "ran" : "FAILED",
+             r.reason.empty() ? "" : ": " + r.reason);
+  for (const auto& [k, v] : r.metrics) fmt::print("  {:<26} {:.4f}\n", k, v);
+  for (const auto& c : r.criteria) {
+    fmt::print("  criterion {} {} {:g}: actual {:.4f} -> {}\n", c.criterion.metric, c.criterion.op == "max" ? "<=" : ">=",
+               c.criterion.expected, c.actual, c.pass ? "pass" : "FAIL");
+  }
+  fmt::print("  {:.1f} s simulated in {:.2f} s ({:.0f}x real time); files in {}\n", r.sim_time_s, r.wall_time_s,
+             r.wall_time_s > 0 ? r.sim_time_s / r.wall_time_s : 0.0, dir);
+  fmt::print("  {}\n", r.pass ? "PASS" : "FAIL");
+}
+
+std::string metricText(const scenario::RunResult& r, const char* key, int precision) {
+  auto it = r.metrics.find(key);
+  return it == r.metrics.end() ? "-" : fmt::format("{:.{}f}", it->second, precision);
+}
+
+int runOne(const RunOptions& o) {
+  const scenario::Scenario sc = scenario::loadScenario(o.file, o.sets);
+  const std::int64_t seed = o.seed >= 0 ? o.seed : sc.seed;
+  const std::string dir = o.out.empty() ? fmt::format("results/{}/seed_{}", sc.name, seed) : o.out;
+  const auto result = scenario::runScenario(sc, seed, progressLine(sc.name, o.quiet));
+  clearProgress(o.quiet);
+  scenario::writeRunFolder(dir, sc, result);
+  if (!o.quiet) printResult(result, dir);
+  return result.pass ? 0 : 1;
+}
+
+int runSuite(const RunOptions& o) {
+  const scenario::Suite suite = scenario::loadSuite(o.file);
+  // Validate every scenario before running any, so bad input fails fast and writes nothing.
+  std::vector<scenario::Scenario> scenarios;
+  for (const auto& e : suite.entries) {
+    std::vector<std::string> sets = o.sets;
+    sets.insert(sets.end(), e.overrides.begin(), e.overrides.end());
+    scenarios.push_back(scenario::loadScenario(e.file, sets));
+  }
+  const std::string root = o.out.empty() ? fmt::format("results/{}", suite.name) : o.out;
+  std::vector<scenario::RunResult> results;
+  for (std::size_t i = 0; i < scenarios.size(); ++i) {
+    const auto& sc = scenarios[i];
+    const std::int64_t seed = o.seed >= 0 ? o.seed : sc.seed;
+    auto r = scenario::runScenario(sc, seed, progressLine(fmt::format("[{}/{}] {}", i + 1, scenarios.size(), sc.name), o.quiet));
+    clearProgress(o.quiet);
+    scenario::writeRunFolder((fs::path(root) / sc.name).string(), sc, r);
+    if (!o.quiet) {
+      fmt::print("[{}/{}] {}: {} ({:.0f}x real time)\n", i + 1, scenarios.size(), sc.name, r.pass ? "pass" : "FAIL",
+                 r.wall_time_s > 0 ? r.sim_time_s / r.wall_time_s : 0.0);
+    }
+    results.push_back(std::move(r));
+  }
+  int failed = 0;
+  fmt::print("\n{:<24} {:>13} {:>11} {:>14} {:>6}  {}\n", "scenario", "lateral_rms_m", "yaw_rms_rad", "jitter_rad_s",
+             "pass", "note");
+  for (const auto& r : results) {
+    failed += r.pass ? 0 : 1;
+    fmt::print("{:<24} {:>13} {:>11} {:>14} {:>6}  {}\n", r.scenario, metricText(r, "lateral_rms_m", 4),
+               metricText(r, "yaw_rms_rad", 4), metricText(r, "cmd_jitter_std_rad_s", 4), r.pass ? "yes" : "NO",
+               r.status == "ok" ? "" : r.reason);
+  }
+  fmt::print("{} of {} passed; results in {}\n", results.size() - failed, results.size(), root);
+  return failed == 0 ? 0 : 1;
+}
+
+void addRun(CLI::App& app) {
+  auto o = std::make_shared<RunOptions>();
+  auto* cmd = app.add_subcommand("run", "Run a scenario (or a suite of them) in closed loop and score it");
+  cmd->add_option("scenario", o->file, "scenario or suite JSON file (see scenarios/)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--out", o->out, "output folder (default: results/<scenario>/seed_<seed>, or results/<suite>/)");
+  cmd->add_option("--seed", o->seed, "seed of every noise stream (default: the scenario's)")->check(CLI::Range(INT64_C(0), INT64_MAX));
+  cmd->add_option("--set", o->sets, "override a scenario key, e.g. --set controller.lookahead_gain=0.5 (repeatable)");
+  cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code tells pass (0) / fail (1) / bad input (2)");
+  cmd->footer(
+      "Writes DIR/result.json, DIR/trajectory.csv and DIR/config.json (the resolved configuration).\n"
+      "Examples:\n"
+      "  carbench run scenarios/standard_track.json\n"
+      "  carbench run scenarios/standard_track.json --set controller.type=stanley --seed 3\n"
+      "  carbench run scenarios/suites/standard.json");
+  commands().push_back({cmd, [o] { return scenario::isSuiteFile(o->file) ? runSuite(*o) : runOne(*o); }});
+}
+
+void addValidate(CLI::App& app) {
+  auto files = std::make_shared<std::vector<std::string>>();
+  auto sets = std::make_shared<std::vector<std::string>>();
+  auto* cmd = app.add_subcommand("validate", "Check scenario and suite files without running them");
+  cmd->add_option("files", *files, "scenario or suite files")->required();
+  cmd->add_option("--set", *sets, "overrides to check with the files");
+  commands().push_back({cmd, [files, sets] {
+    int bad = 0;
+    for (const auto& f : *files) {
+      try {
+        if (scenario::isSuiteFile(f)) {
+          const auto suite = scenario::loadSuite(f);
+          for (const auto& e : suite.entries) {
+            std::vector<std::string> s = *sets;
+            s.insert(s.end(), e.overrides.begin(), e.overrides.end());
+            scenario::loadScenario(e.file, s);
+          }
+          fmt::print("{}: ok (suite of {})\n", f, suite.entries.size());
+        } else {
+          const auto sc = scenario::loadScenario(f, *sets);
+          fmt::print("{}: ok ({})\n", f, sc.name);
+        }
+      } catch (const core::ConfigError& e) {
+        fmt::print(stderr, "{}\n", e.what());
+        ++bad;
+      }
+    }
+    return bad == 0 ? 0 : 2;
+  }});
+}
+
+void addList(CLI::App& app) {
+  auto* cmd = app.add_subcommand("list", "List controllers, estimators, worlds and scenarios");
+  commands().push_back({cmd, [] {
+    fmt::print("controllers (controller.type):\n");
+    for (const auto& c : control::controllerTypes()) fmt::print("  {}\n", c);
+    fmt::print("estimators (estimator.type):\n");
+    for (const auto& e : estimation::estimatorTypes()) fmt::print("  {}\n", e);
+    const fs::path data(sim::dataDir());
+    auto listDir = [](const fs::path& dir, bool describe) {
+      std::vector<fs::path> files;
+      if (fs::is_directory(dir)) {
+        for (const auto& e : fs::directory_iterator(dir)) {
+          if (e.path().extension() == ".json" || e.path().extension() == ".xml") files.push_back(e.path());
+        }
+      }
+      std::sort(files.begin(), files.end());
+      for (const auto& f : files) {
+        std::string what;
+        if (describe) {
+          try {
+            const auto j = core::loadJsonFile(f.string());
+            if (j.contains("description") && j["description"].is_string()) what = j["description"].get<std::string>();
+          } catch (const core::ConfigError&) {
+            what = "(unreadable)";
+          }
+          if (what.size() > 90) what = what.substr(0, 87) + "...";
+        }
+        fmt::print("  {:<28} {}\n", describe ? f.filename().string() : f.stem().string(), what);
+      }
+    };
+    fmt::print("worlds (world.file):\n");
+    listDir(data / "worlds", false);
+    fmt::print("scenarios (carbench run scenarios/NAME):\n");
+    listDir(data / "scenarios", true);
+    fmt::print("suites:\n");
+    listDir(data / "scenarios" / "suites", true);
+    return 0;
+  }});
+}
+
+}  // namespace
+
+void addScenarioCommands(CLI::App& app) {
+  addRun(app);
+  addValidate(app);
+  addList(app);
+}
+
+}  // namespace carbench::app

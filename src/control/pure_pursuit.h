@@ -1,0 +1,85 @@
+// Pure pursuit with a speed-scaled lookahead and delay compensation (registry name
+// "pure_pursuit"). Each tick (see tracker.h for the shared steps): the pose is predicted
+// delay_s ahead, projected onto the path, the goal point is found by walking the lookahead
+// distance L(v) along the path from that projection (beyond the last point the path is
+// extended along its final heading), and the car steers on the arc through the goal:
+// omega = v * 2 * y_goal / |goal|^2, goal in the (predicted) robot frame.
+#pragma once
+
+#include <string>
+#include <type_traits>
+#include <vector>
+
+#include "control/control_laws.h"
+#include "control/tracker.h"
+
+namespace carbench::control {
+
+// The "lookahead" section. Its arrays are not visited (the visitor has no arrays): the reader
+// marks them as known and readPurePursuitParams() parses them, with errors naming the key.
+//   "table":      [[v, L], ...]  m/s, m; at least one breakpoint, v >= 0 strictly increasing,
+//                                L > 0; linear interpolation, constant beyond the ends.
+//   "polynomial": [c0, c1, ...]  L = c0 + c1 |v| + c2 v^2 + ... (m, with v in m/s).
+struct LookaheadParams {
+  std::string mode = "field_default";
+  std::vector<LookaheadBreakpoint> table;
+  std::vector<double> polynomial;
+
+  template <class V>
+  void visit(V& v) {
+    v.choice("mode", mode, {"field_default", "table", "polynomial", "gain"},
+             "lookahead curve L(v): the field curve (0.15 m below 0.2 m/s, jumping to 0.2 m there, 0.36 m above 0.6 m/s), "
+             "a [[v, L], ...] table, polynomial coefficients [c0, c1, ...], or lookahead_gain * v; "
+             "always clamped to [lookahead_min_m, lookahead_max_m]");
+    if constexpr (std::is_same_v<V, core::JsonReader>) {
+      v.ignore("table");
+      v.ignore("polynomial");
+    }
+  }
+};
+
+struct PurePursuitParams {
+  LookaheadParams lookahead;
+  double lookahead_gain = 0.5;
+  double lookahead_min_m = 0.15;
+  double lookahead_max_m = 1.0;
+  std::string lookahead_speed = "reference";
+  TrackingParams tracking;
+
+  // Pure pursuit compensates the delay by default; the other controllers do not.
+  PurePursuitParams() { tracking.delay_compensation = true; }
+
+  template <class V>
+  void visit(V& v) {
+    v.section("lookahead", lookahead);
+    v.num("lookahead_gain", lookahead_gain, {.unit = "s", .min = 0.0, .max = 10.0, .doc = "lookahead time: L = lookahead_gain * v in lookahead.mode \"gain\""});
+    v.num("lookahead_min_m", lookahead_min_m, {.unit = "m", .min = 0.01, .max = 10.0, .doc = "smallest lookahead distance (every mode)"});
+    v.num("lookahead_max_m", lookahead_max_m, {.unit = "m", .min = 0.01, .max = 10.0, .doc = "largest lookahead distance (every mode)"});
+    v.choice("lookahead_speed", lookahead_speed, {"reference", "estimate"}, "speed that sets the lookahead: the path's reference speed at the projection, or the estimated speed");
+    tracking.visit(v);
+  }
+
+  LookaheadCurve curve() const;
+};
+
+// Reads the pure-pursuit parameters of a controller object, including the lookahead arrays,
+// and checks them together (min <= max, a table when mode is "table", ...).
+PurePursuitParams readPurePursuitParams(const core::Json* object, const std::string& source, const std::string& prefix);
+
+// The effective configuration, arrays included.
+core::Json toJson(const PurePursuitParams& params);
+
+class PurePursuit final : public PathTracker {
+ public:
+  explicit PurePursuit(const PurePursuitParams& params = {});
+  const PurePursuitParams& params() const { return params_; }
+
+ protected:
+  double steer(const TrackingState& state) override;
+
+ private:
+  PurePursuitParams params_;
+  LookaheadCurve curve_;
+};
+
+}  // namespace carbench::control

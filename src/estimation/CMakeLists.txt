@@ -1,0 +1,5 @@
+# The state estimators. MuJoCo-free: links carbench::core only.
+carbench_add_library(estimation
+  SOURCES kinematics.cc wheel_odometry.cc complementary_filter.cc sensor_config.cc jp61_fusion.cc planar_ekf.cc
+          ekf.cc truth.cc registry.cc
+  PUBLIC_DEPS carbench::core)

@@ -1,0 +1,78 @@
+// The estimator registry: "ekf", "ekf_jp61", "wheel_odometry", "truth".
+#include <fmt/format.h>
+
+#include "core/error.h"
+#include "estimation/ekf.h"
+#include "estimation/estimator.h"
+#include "estimation/sensor_config.h"
+#include "estimation/truth.h"
+#include "estimation/wheel_odometry.h"
+
+namespace carbench::estimation {
+namespace {
+
+void checkCar(const CarNominal& car, const std::string& source) {
+  if (!(car.wheel_radius_m > 0.0) || !(car.track_m > 0.0)) {
+    throw core::ConfigError(fmt::format("{}: the estimator needs a positive nominal wheel radius and track (got {} m, {} m)",
+                                        source, car.wheel_radius_m, car.track_m));
+  }
+}
+
+// Rows of a type's parameters, each doc tagged with the types it applies to.
+void appendRows(std::vector<core::ParamDoc>& out, std::vector<core::ParamDoc> rows, const std::string& tag) {
+  for (auto& r : rows) {
+    if (r.key.ends_with("_config")) {
+      // A mask is listed as text by its visitor; say what it really is.
+      r.type = "bool[15]";
+      if (r.default_value.size() >= 2 && r.default_value.front() == '"') {
+        r.default_value = r.default_value.substr(1, r.default_value.size() - 2);
+      }
+      r.range = "15 booleans";
+    }
+    r.doc = "[" + tag + "] " + r.doc;
+    out.push_back(std::move(r));
+  }
+}
+
+}  // namespace
+
+const std::vector<std::string>& estimatorTypes() {
+  static const std::vector<std::string> types{"ekf", "ekf_jp61", "wheel_odometry", "truth"};
+  return types;
+}
+
+std::unique_ptr<Estimator> makeEstimator(const core::Json* object, const std::string& source, const CarNominal& car,
+                                         const std::string& prefix) {
+  const std::string type = core::componentType(object, source, prefix, "ekf", estimatorTypes());
+  if (type == "truth") return std::make_unique<TruthEstimator>(core::readComponentParams<TruthParams>(object, source, prefix));
+  checkCar(car, source);
+  if (type == "wheel_odometry") {
+    return std::make_unique<WheelOdometryEstimator>(car, core::readComponentParams<WheelOdometryParams>(object, source, prefix));
+  }
+  if (type == "ekf_jp61") return std::make_unique<EkfEstimator>(car, readEkfParams<EkfJp61Params>(object, source, prefix));
+  return std::make_unique<EkfEstimator>(car, readEkfParams<EkfParams>(object, source, prefix));
+}
+
+std::vector<core::ParamDoc> describeEstimators(const std::string& prefix) {
+  std::vector<core::ParamDoc> out;
+  std::string types;
+  for (const auto& t : estimatorTypes()) types += (types.empty() ? "" : ", ") + t;
+  out.push_back({prefix + "type", "string", "", "\"ekf\"", types,
+                 "the estimator: ekf (EKF, wheel twist + gyro), ekf_jp61 (the same with JP61 yaw fusion), wheel_odometry "
+                 "(encoders only), truth (ground truth)"});
+  const auto ekf_rows = core::describeParams<EkfParams>(prefix);
+  appendRows(out, ekf_rows, "ekf, ekf_jp61");
+  // ekf_jp61 shares the keys; list only the defaults that differ.
+  std::vector<core::ParamDoc> jp61_rows;
+  for (const auto& r : core::describeParams<EkfJp61Params>(prefix)) {
+    for (const auto& e : ekf_rows) {
+      if (e.key == r.key && e.default_value != r.default_value) jp61_rows.push_back(r);
+    }
+  }
+  appendRows(out, jp61_rows, "ekf_jp61");
+  appendRows(out, core::describeParams<WheelOdometryParams>(prefix), "wheel_odometry");
+  appendRows(out, core::describeParams<TruthParams>(prefix), "truth");
+  return out;
+}
+
+}  // namespace carbench::estimation

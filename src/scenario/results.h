@@ -1,0 +1,29 @@
+// The files of one run: result.json, trajectory.csv and config.json, each written to a
+// temporary name and renamed, so an interrupted run never leaves a half file that looks whole.
+#pragma once
+
+#include <string>
+
+#include "core/params.h"
+#include "scenario/runner.h"
+#include "scenario/scenario.h"
+
+namespace carbench::scenario {
+
+// The version recorded in result.json (a run is a function of scenario, seed and version).
+const char* version();
+
+// SHA-256 of `text`, lowercase hex.
+std::string sha256Hex(const std::string& text);
+
+// result.json as JSON (keys other tools depend on: scenario, seed, version, config_sha256,
+// status, reason, sim_time_s, wall_time_s, real_time_factor, metrics, criteria, pass).
+core::Json resultJson(const Scenario& scenario, const RunResult& result);
+
+// Writes the three files into `dir` (created if needed).
+void writeRunFolder(const std::string& dir, const Scenario& scenario, const RunResult& result);
+
+// Writes `text` to `path` through `path.tmp` and a rename.
+void writeFileAtomic(const std::string& path, const std::string& text);
+
+}  // namespace carbench::scenario

@@ -1,0 +1,193 @@
+#include "scenario/runner.h"
+
+#include <chrono>
+#include <cmath>
+#include <deque>
+
+#include <fmt/format.h>
+
+#include "control/controller.h"
+#include "core/error.h"
+#include "core/time.h"
+#include "estimation/estimator.h"
+#include "planning/trajectory.h"
+#include "sim/simulator.h"
+
+namespace carbench::scenario {
+namespace {
+
+bool finite(const core::Pose2& p) { return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.yaw); }
+
+// A component failure with the component's name, turned into a failed run.
+class ComponentError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+void dispatch(estimation::Estimator& est, const core::SensorMessage& msg) {
+  std::visit(
+      [&](const auto& m) {
+        using T = std::decay_t<decltype(m)>;
+        if constexpr (std::is_same_v<T, core::LaserScan>) est.onScan(m);
+        else if constexpr (std::is_same_v<T, core::Imu>) est.onImu(m);
+        else if constexpr (std::is_same_v<T, core::YawAngle>) est.onYaw(m);
+        else if constexpr (std::is_same_v<T, core::WheelEncoders>) est.onEncoders(m);
+        else if constexpr (std::is_same_v<T, core::GroundTruth>) {
+          if (est.wantsGroundTruth()) est.onGroundTruth(m);
+        }
+      },
+      msg);
+}
+
+}  // namespace
+
+std::vector<CriterionResult> evaluateCriteria(const std::vector<Criterion>& criteria, const MetricMap& metrics,
+                                              bool run_ok) {
+  std::vector<CriterionResult> out;
+  for (const auto& c : criteria) {
+    CriterionResult r{c, 0.0, false};
+    if (auto it = metrics.find(c.metric); it != metrics.end()) r.actual = it->second;
+    r.pass = run_ok && std::isfinite(r.actual) && (c.op == "max" ? r.actual <= c.expected : r.actual >= c.expected);
+    out.push_back(r);
+  }
+  return out;
+}
+
+RunResult runScenario(const Scenario& sc, std::int64_t seed, const ProgressFn& progress) {
+  RunResult result;
+  result.scenario = sc.name;
+  result.seed = seed;
+  const auto wall_start = std::chrono::steady_clock::now();  // throughput report only
+
+  std::vector<Sample> samples;
+  std::vector<CommandSample> commands;
+  core::Nanos t_now = 0;
+  try {
+    result.path = planning::generatePath(sc.path);
+    sim::Simulator sim(sc.sim, static_cast<std::uint64_t>(seed), sc.source);
+    const estimation::CarNominal nominal{sc.sim.car.geometry.wheel_radius_m, sc.sim.car.geometry.track_m,
+                                         sc.sim.encoders.ticks_per_rev};
+    auto estimator = estimation::makeEstimator(&sc.estimator, sc.source, nominal);
+    auto controller = control::makeController(&sc.controller, sc.source);
+    const core::Pose2 start{sc.sim.world.start_x_m, sc.sim.world.start_y_m, sc.sim.world.start_yaw_rad};
+    estimator->reset(start, 0.0);
+    // The path's clock starts when the car may move.
+    core::Path path = result.path;
+    for (auto& p : path.points) p.t += sc.controller_timing.start_delay_s;
+    controller->setPath(path);
+
+    core::PeriodicSchedule est_tick(sc.estimator_timing.rate_hz, sc.estimator_timing.phase_s);
+    core::PeriodicSchedule ctl_tick(sc.controller_timing.rate_hz, sc.controller_timing.phase_s);
+    core::PeriodicSchedule sample_tick(sc.scoring.sample_rate_hz, sc.controller_timing.start_delay_s);
+    const core::Nanos start_delay = core::toNanos(sc.controller_timing.start_delay_s);
+    const core::Nanos end = core::toNanos(sc.duration_s);
+    const double ctl_dt = 1.0 / sc.controller_timing.rate_hz;
+    const double max_torque = sc.sim.car.motor.max_torque_nm;
+
+    std::vector<core::SensorMessage> inbox;
+    // Estimates become available estimator latency after their tick.
+    std::deque<std::pair<core::Nanos, core::Odometry>> published;
+    core::Odometry latest;
+    latest.pose = start;
+    core::Twist last_cmd;
+    bool finished = false;
+    core::Nanos finished_at = 0;
+    double next_progress = 1.0;
+
+    while (sim.now() < end) {
+      sim.step();
+      t_now = sim.now();
+      const double t = sim.time();
+      for (auto& m : sim.takeDelivered()) inbox.push_back(std::move(m));
+
+      if (est_tick.due(t_now)) {
+        while (est_tick.due(t_now)) est_tick.advance();
+        for (const auto& m : inbox) dispatch(*estimator, m);
+        inbox.clear();
+        core::Odometry e = estimator->estimate(t);
+        if (!finite(e.pose) || !std::isfinite(e.linear_x) || !std::isfinite(e.angular_z)) {
+          throw ComponentError(fmt::format("estimator produced a non-finite estimate at t = {:.3f} s", t));
+        }
+        published.emplace_back(t_now + core::toNanos(sc.estimator_timing.latency_s), e);
+      }
+      while (!published.empty() && published.front().first <= t_now) {
+        latest = published.front().second;
+        published.pop_front();
+      }
+
+      if (ctl_tick.due(t_now)) {
+        while (ctl_tick.due(t_now)) ctl_tick.advance();
+        core::Twist cmd{t + sc.controller_timing.compute_latency_s, 0.0, 0.0};
+        if (t_now >= start_delay) {
+          control::ControllerInput in{t, latest.pose, latest.linear_x, latest.angular_z, last_cmd.linear_x,
+                                      last_cmd.angular_z};
+          const core::Twist c = controller->compute(in, ctl_dt);
+          if (!std::isfinite(c.linear_x) || !std::isfinite(c.angular_z)) {
+            throw ComponentError(fmt::format("controller produced a non-finite command at t = {:.3f} s", t));
+          }
+          cmd.linear_x = c.linear_x;
+          cmd.angular_z = c.angular_z;
+          if (controller->finished() && !finished) {
+            finished = true;
+            finished_at = t_now;
+          }
+        }
+        sim.publish(cmd);
+        estimator->onCommand(cmd);
+        last_cmd = cmd;
+        if (t_now >= start_delay && !finished) commands.push_back({t, cmd.linear_x, cmd.angular_z});
+      }
+
+      if (sample_tick.due(t_now)) {
+        while (sample_tick.due(t_now)) sample_tick.advance();
+        if (!finished) {
+          const core::GroundTruth gt = sim.truth();
+          Sample s;
+          s.t = t;
+          s.truth = gt.pose;
+          s.truth_q = gt.orientation;
+          s.estimate = estimator->estimate(t).pose;
+          s.cmd_v = last_cmd.linear_x;
+          s.cmd_omega = last_cmd.angular_z;
+          const mjData* d = sim.data();
+          s.saturated = std::abs(d->ctrl[0]) >= 0.999 * max_torque || std::abs(d->ctrl[1]) >= 0.999 * max_torque;
+          s.obstacle_contacts = sim.obstacleContacts();
+          samples.push_back(s);
+        }
+      }
+      // Once the path is done, let the car stop and end the run.
+      if (finished && t_now - finished_at > core::kNanosPerSecond / 2) break;
+      if (progress && t >= next_progress) {
+        progress(t, sc.duration_s);
+        next_progress += 1.0;
+      }
+    }
+  } catch (const core::ConfigError&) {
+    throw;  // bad input is not a failed run: the caller reports it with exit code 2
+  } catch (const core::SimulationError& e) {
+    result.status = "failed";
+    result.reason = e.what();
+  } catch (const ComponentError& e) {
+    result.status = "failed";
+    result.reason = e.what();
+  } catch (const std::exception& e) {
+    result.status = "failed";
+    result.reason = fmt::format("a component threw at t = {:.3f} s: {}", core::toSeconds(t_now), e.what());
+  }
+  result.sim_time_s = core::toSeconds(t_now);
+  result.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+
+  std::vector<SampleErrors> errors;
+  result.metrics = computeMetrics(result.path, samples, commands, sc.scoring, &errors);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const auto& s = samples[i];
+    const auto& e = errors[i];
+    result.trajectory.push_back({s.t, s.truth, s.estimate, e.reference, s.cmd_v, s.cmd_omega, e.lateral, e.yaw});
+  }
+  result.criteria = evaluateCriteria(sc.criteria, result.metrics, result.status == "ok");
+  result.pass = result.status == "ok";
+  for (const auto& c : result.criteria) result.pass = result.pass && c.pass;
+  return result;
+}
+
+}  // namespace carbench::scenario

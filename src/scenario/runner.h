@@ -1,0 +1,58 @@
+// The closed loop: a deterministic multi-rate discrete-event loop on simulated time. Physics
+// steps at its rate; sensors sample and deliver with their latencies (sim::Simulator); the
+// estimator is a periodic task that processes the messages delivered since its last tick and
+// publishes an estimate; the controller is a periodic task that reads the latest estimate and
+// publishes a command compute_latency_s later; the driver takes it after the transport latency.
+// A run is a pure function of (scenario, seed, version). A run that goes wrong ends as a
+// failed run with a reason, never a crash.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/path.h"
+#include "scenario/metrics.h"
+#include "scenario/scenario.h"
+
+namespace carbench::scenario {
+
+// One row of trajectory.csv.
+struct TrajectoryRow {
+  double t = 0.0;
+  core::Pose2 truth, estimate, reference;
+  double cmd_v = 0.0, cmd_omega = 0.0;
+  double lateral_error = 0.0, yaw_error = 0.0;
+};
+
+struct CriterionResult {
+  Criterion criterion;
+  double actual = 0.0;
+  bool pass = false;
+};
+
+struct RunResult {
+  std::string scenario;
+  std::int64_t seed = 0;
+  std::string status = "ok";  // "ok" | "failed"
+  std::string reason;
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;  // the only wall-clock figure; not part of the metrics
+  MetricMap metrics;
+  std::vector<CriterionResult> criteria;
+  bool pass = false;
+  core::Path path;
+  std::vector<TrajectoryRow> trajectory;
+};
+
+// Progress callback: called about once per simulated second with the simulated time.
+using ProgressFn = std::function<void(double sim_time_s, double duration_s)>;
+
+RunResult runScenario(const Scenario& scenario, std::int64_t seed, const ProgressFn& progress = {});
+
+// Evaluates criteria against metrics (a failed run fails every criterion).
+std::vector<CriterionResult> evaluateCriteria(const std::vector<Criterion>& criteria, const MetricMap& metrics,
+                                              bool run_ok);
+
+}  // namespace carbench::scenario

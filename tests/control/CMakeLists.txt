@@ -1,0 +1,3 @@
+carbench_add_test(test_control
+  SOURCES test_control_laws.cc test_limiter.cc test_registry.cc test_progress.cc test_closed_loop.cc
+  DEPS carbench::control)

@@ -1,0 +1,176 @@
+// End to end: scenarios parse strictly, the smoke suite passes, runs are deterministic, and a
+// diverging simulation ends as a failed run with a reason.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.h"
+#include "scenario/results.h"
+#include "scenario/runner.h"
+#include "scenario/scenario.h"
+#include "sim/mujoco_util.h"
+
+namespace carbench::scenario {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string dataPath(const std::string& rel) { return (fs::path(CARBENCH_TEST_DATA_DIR) / rel).string(); }
+
+std::string errorOf(const core::Json& j) {
+  try {
+    parseScenario(j, "broken.json");
+  } catch (const core::ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+core::Json standardTrack() { return core::loadJsonFile(dataPath("scenarios/standard_track.json")); }
+
+TEST(ScenarioFiles, EveryShippedScenarioAndSuiteValidates) {
+  for (const auto& e : fs::directory_iterator(dataPath("scenarios"))) {
+    if (e.path().extension() != ".json") continue;
+    SCOPED_TRACE(e.path().string());
+    const Scenario s = loadScenario(e.path().string());
+    EXPECT_FALSE(s.description.empty());
+    EXPECT_FALSE(s.criteria.empty());
+  }
+  for (const auto& e : fs::directory_iterator(dataPath("scenarios/suites"))) {
+    SCOPED_TRACE(e.path().string());
+    ASSERT_TRUE(isSuiteFile(e.path().string()));
+    for (const auto& entry : loadSuite(e.path().string()).entries) loadScenario(entry.file, entry.overrides);
+  }
+}
+
+TEST(ScenarioFiles, BrokenScenariosNameTheKey) {
+  core::Json j = standardTrack();
+  j["controller"]["lookahed_gain"] = 0.5;
+  EXPECT_NE(errorOf(j).find("lookahed_gain"), std::string::npos) << errorOf(j);
+
+  j = standardTrack();
+  j["car"]["motor"]["tau_s"] = "slow";
+  EXPECT_NE(errorOf(j).find("car.motor.tau_s"), std::string::npos) << errorOf(j);
+
+  j = standardTrack();
+  j["world"]["file"] = "atlantis";
+  EXPECT_NE(errorOf(j).find("atlantis"), std::string::npos) << errorOf(j);
+
+  j = standardTrack();
+  j["controller"]["type"] = "telepathy";
+  EXPECT_NE(errorOf(j).find("controller.type"), std::string::npos) << errorOf(j);
+
+  j = standardTrack();
+  j["estimator"]["type"] = "oracle";
+  EXPECT_NE(errorOf(j).find("estimator.type"), std::string::npos) << errorOf(j);
+
+  j = standardTrack();
+  j["criteria"]["happiness"] = {{"min", 1}};
+  EXPECT_NE(errorOf(j).find("criteria.happiness"), std::string::npos) << errorOf(j);
+
+  j = standardTrack();
+  j["sensors"]["imu"]["rate_hz"] = -5;
+  EXPECT_NE(errorOf(j).find("sensors.imu.rate_hz"), std::string::npos) << errorOf(j);
+
+  j = standardTrack();
+  j["colour"] = "red";
+  EXPECT_NE(errorOf(j).find("colour"), std::string::npos) << errorOf(j);
+}
+
+TEST(ScenarioFiles, ResolvedConfigHasEveryDefault) {
+  const Scenario s = loadScenario(dataPath("scenarios/standard_track.json"));
+  EXPECT_EQ(s.resolved["car"]["motor"]["tau_s"], 0.08);
+  EXPECT_EQ(s.resolved["sensors"]["jp61"]["latency_s"], 0.0123);
+  EXPECT_EQ(s.resolved["controller"]["compute_latency_s"], 0.02);
+  EXPECT_EQ(s.resolved["world"]["physics"]["timestep_s"], 0.001);
+  // The resolved configuration is itself a valid scenario that means the same.
+  const Scenario again = parseScenario(s.resolved, "resolved");
+  EXPECT_EQ(again.resolved.dump(), s.resolved.dump());
+}
+
+TEST(Docs, ParameterTableIsCurrent) {
+  std::ifstream in(dataPath("docs/parameters.md"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string table = core::formatParamTable(describeScenarioKeys());
+  EXPECT_NE(ss.str().find(table), std::string::npos)
+      << "docs/parameters.md is stale: regenerate its table with `carbench params`";
+}
+
+TEST(Docs, EveryKeyHasADefaultAndAMeaning) {
+  for (const auto& row : describeScenarioKeys()) {
+    EXPECT_FALSE(row.doc.empty()) << row.key;
+    EXPECT_FALSE(row.default_value.empty()) << row.key;
+  }
+}
+
+class RunTest : public ::testing::Test {
+ protected:
+  void SetUp() override { sim::installMujocoWarningHandler(); }
+};
+
+TEST_F(RunTest, SmokeSuitePassesItsCriteria) {
+  const Suite suite = loadSuite(dataPath("scenarios/suites/smoke.json"));
+  for (const auto& e : suite.entries) {
+    const Scenario s = loadScenario(e.file, e.overrides);
+    const RunResult r = runScenario(s, s.seed);
+    SCOPED_TRACE(s.name);
+    EXPECT_EQ(r.status, "ok") << r.reason;
+    for (const auto& c : r.criteria) EXPECT_TRUE(c.pass) << c.criterion.metric << " = " << c.actual;
+    EXPECT_TRUE(r.pass);
+    EXPECT_GT(r.trajectory.size(), 100u);
+  }
+  EXPECT_TRUE(sim::takeMujocoWarnings().empty());
+}
+
+TEST_F(RunTest, SameSeedSameMetricsOtherSeedDiffers) {
+  const Suite suite = loadSuite(dataPath("scenarios/suites/smoke.json"));
+  const Scenario s = loadScenario(suite.entries[0].file, suite.entries[0].overrides);
+  const RunResult a = runScenario(s, 5), b = runScenario(s, 5), c = runScenario(s, 6);
+  EXPECT_EQ(a.metrics, b.metrics);
+  EXPECT_NE(a.metrics, c.metrics);
+  const core::Json ja = resultJson(s, a), jb = resultJson(s, b);
+  EXPECT_EQ(ja["metrics"].dump(), jb["metrics"].dump());
+  EXPECT_EQ(ja["config_sha256"], jb["config_sha256"]);
+  for (const char* key : {"scenario", "seed", "version", "config_sha256", "status", "reason", "sim_time_s", "wall_time_s",
+                          "real_time_factor", "metrics", "criteria", "pass"}) {
+    EXPECT_TRUE(ja.contains(key)) << key;
+  }
+}
+
+TEST_F(RunTest, DivergingSimulationIsAFailedRunWithAReason) {
+  core::Json j = standardTrack();
+  // A 10 ms step with very stiff tyres: the contact solver cannot keep up.
+  j["world"]["physics"] = {{"timestep_s", 0.005}};
+  j["car"]["tyre"] = {{"stiffness", 1.0e7}, {"damping", 0.0}};
+  j["duration_s"] = 5;
+  const Scenario s = parseScenario(j, "diverge.json");
+  const RunResult r = runScenario(s, 1);
+  EXPECT_EQ(r.status, "failed");
+  EXPECT_FALSE(r.reason.empty());
+  EXPECT_FALSE(r.pass);
+  sim::takeMujocoWarnings();
+}
+
+TEST_F(RunTest, WritesTheThreeFiles) {
+  const Suite suite = loadSuite(dataPath("scenarios/suites/smoke.json"));
+  const Scenario s = loadScenario(suite.entries[1].file, suite.entries[1].overrides);
+  const RunResult r = runScenario(s, 1);
+  const fs::path dir = fs::temp_directory_path() / "carbench_test_run";
+  fs::remove_all(dir);
+  writeRunFolder(dir.string(), s, r);
+  for (const char* f : {"result.json", "trajectory.csv", "config.json"}) EXPECT_TRUE(fs::exists(dir / f)) << f;
+  const core::Json result = core::loadJsonFile((dir / "result.json").string());
+  EXPECT_EQ(result["scenario"], "queue_drop");
+  EXPECT_EQ(result["status"], "ok");
+  std::ifstream csv(dir / "trajectory.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("t,truth_x,truth_y,truth_yaw,est_x", 0), 0u);
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace carbench::scenario
