@@ -50,7 +50,8 @@ const std::vector<std::string>& metricNames() {
       "lateral_rms_m",       "lateral_max_m",          "lateral_rms_est_m",     "yaw_rms_rad",
       "yaw_max_rad",         "cmd_jitter_std_rad_s",   "cmd_jitter_excess_rad_s", "cmd_rate_rms_rad_s2",
       "est_position_rms_m",  "est_yaw_rms_rad",        "completed",             "duration_s",
-      "collisions",          "saturation_fraction",    "progress_m",            "est_yaw_final_rad"};
+      "collisions",          "saturation_fraction",    "progress_m",            "est_yaw_final_rad",
+      "cmd_dropped_fraction", "cmd_age_mean_s"};
   return names;
 }
 

@@ -86,7 +86,8 @@ MetricMap computeMetrics(const core::Path& path, const std::vector<Sample>& samp
                          const std::vector<CommandSample>& commands, const ScoringParams& params,
                          std::vector<SampleErrors>* per_sample = nullptr);
 
-// The metric names computeMetrics produces (criteria may name only these).
+// The metric names a run produces (criteria may name only these). computeMetrics fills all
+// but the driver's two (cmd_dropped_fraction, cmd_age_mean_s), which the runner adds.
 const std::vector<std::string>& metricNames();
 
 }  // namespace carbench::scenario

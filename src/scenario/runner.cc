@@ -62,6 +62,7 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const ProgressFn& p
   std::vector<Sample> samples;
   std::vector<CommandSample> commands;
   core::Nanos t_now = 0;
+  double dropped_fraction = 0.0, command_age = 0.0;
   try {
     result.path = planning::generatePath(sc.path);
     sim::Simulator sim(sc.sim, static_cast<std::uint64_t>(seed), sc.source);
@@ -162,6 +163,9 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const ProgressFn& p
         next_progress += 1.0;
       }
     }
+    const auto& driver = sim.driver();
+    dropped_fraction = driver.published() > 0 ? static_cast<double>(driver.dropped()) / driver.published() : 0.0;
+    command_age = driver.meanCommandAge();
   } catch (const core::ConfigError&) {
     throw;  // bad input is not a failed run: the caller reports it with exit code 2
   } catch (const core::SimulationError& e) {
@@ -179,6 +183,8 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const ProgressFn& p
 
   std::vector<SampleErrors> errors;
   result.metrics = computeMetrics(result.path, samples, commands, sc.scoring, &errors);
+  result.metrics["cmd_dropped_fraction"] = dropped_fraction;
+  result.metrics["cmd_age_mean_s"] = command_age;
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const auto& s = samples[i];
     const auto& e = errors[i];

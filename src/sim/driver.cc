@@ -15,6 +15,7 @@ Driver::Driver(const DriverParams& params, double nominal_radius_m, double nomin
 
 void Driver::publish(const core::Twist& cmd) {
   in_transit_.emplace_back(core::toNanos(cmd.stamp + params_.transport_latency_s), cmd);
+  ++published_;
 }
 
 WheelTargets Driver::toWheelTargets(const core::Twist& cmd) const {
@@ -46,6 +47,7 @@ std::optional<WheelTargets> Driver::update(core::Nanos now) {
   while (schedule_.due(now)) schedule_.advance();
   if (!queue_.empty()) {
     targets_ = toWheelTargets(queue_.front());
+    age_sum_ += core::toSeconds(now) - queue_.front().stamp;
     queue_.pop_front();
     ++processed_;
     last_command_time_ = now;

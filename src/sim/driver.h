@@ -56,6 +56,9 @@ class Driver {
 
   std::int64_t dropped() const { return dropped_; }
   std::int64_t processed() const { return processed_; }
+  std::int64_t published() const { return published_; }
+  // Mean time from a command's publication to the driver applying it, in s.
+  double meanCommandAge() const { return processed_ > 0 ? age_sum_ / static_cast<double>(processed_) : 0.0; }
   const WheelTargets& targets() const { return targets_; }
 
  private:
@@ -68,6 +71,8 @@ class Driver {
   core::Nanos last_command_time_ = -1;
   std::int64_t dropped_ = 0;
   std::int64_t processed_ = 0;
+  std::int64_t published_ = 0;
+  double age_sum_ = 0.0;
 };
 
 }  // namespace carbench::sim

@@ -147,8 +147,11 @@ TEST(Metrics, CompletionCollisionsAndSaturation) {
 
 TEST(Metrics, EveryNamedMetricIsProduced) {
   const auto m = computeMetrics(straightPath(1.0), {at(0, 0, 0, 0)}, {}, ScoringParams{});
-  for (const auto& name : metricNames()) EXPECT_TRUE(m.contains(name)) << name;
-  EXPECT_EQ(m.size(), metricNames().size());
+  for (const auto& name : metricNames()) {
+    if (name == "cmd_dropped_fraction" || name == "cmd_age_mean_s") continue;  // the runner's
+    EXPECT_TRUE(m.contains(name)) << name;
+  }
+  EXPECT_EQ(m.size(), metricNames().size() - 2);
 }
 
 }  // namespace
