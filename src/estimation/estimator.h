@@ -40,6 +40,10 @@ class Estimator {
   virtual bool wantsGroundTruth() const { return false; }
 };
 
+// Hands one delivered message to the matching on*() method (ground truth only to an estimator
+// that wants it).
+void deliver(Estimator& estimator, const core::SensorMessage& msg);
+
 // Registry names: "ekf", "wheel_odometry", "truth" (plus variants the module documents).
 const std::vector<std::string>& estimatorTypes();
 

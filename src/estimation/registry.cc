@@ -1,4 +1,6 @@
 // The estimator registry: "ekf", "ekf_jp61", "wheel_odometry", "truth".
+#include <variant>
+
 #include <fmt/format.h>
 
 #include "core/error.h"
@@ -73,6 +75,21 @@ std::vector<core::ParamDoc> describeEstimators(const std::string& prefix) {
   appendRows(out, core::describeParams<WheelOdometryParams>(prefix), "wheel_odometry");
   appendRows(out, core::describeParams<TruthParams>(prefix), "truth");
   return out;
+}
+
+void deliver(Estimator& est, const core::SensorMessage& msg) {
+  std::visit(
+      [&](const auto& m) {
+        using T = std::decay_t<decltype(m)>;
+        if constexpr (std::is_same_v<T, core::LaserScan>) est.onScan(m);
+        else if constexpr (std::is_same_v<T, core::Imu>) est.onImu(m);
+        else if constexpr (std::is_same_v<T, core::YawAngle>) est.onYaw(m);
+        else if constexpr (std::is_same_v<T, core::WheelEncoders>) est.onEncoders(m);
+        else if constexpr (std::is_same_v<T, core::GroundTruth>) {
+          if (est.wantsGroundTruth()) est.onGroundTruth(m);
+        }
+      },
+      msg);
 }
 
 }  // namespace carbench::estimation

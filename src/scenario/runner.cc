@@ -24,21 +24,6 @@ class ComponentError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-void dispatch(estimation::Estimator& est, const core::SensorMessage& msg) {
-  std::visit(
-      [&](const auto& m) {
-        using T = std::decay_t<decltype(m)>;
-        if constexpr (std::is_same_v<T, core::LaserScan>) est.onScan(m);
-        else if constexpr (std::is_same_v<T, core::Imu>) est.onImu(m);
-        else if constexpr (std::is_same_v<T, core::YawAngle>) est.onYaw(m);
-        else if constexpr (std::is_same_v<T, core::WheelEncoders>) est.onEncoders(m);
-        else if constexpr (std::is_same_v<T, core::GroundTruth>) {
-          if (est.wantsGroundTruth()) est.onGroundTruth(m);
-        }
-      },
-      msg);
-}
-
 }  // namespace
 
 std::vector<CriterionResult> evaluateCriteria(const std::vector<Criterion>& criteria, const MetricMap& metrics,
@@ -103,7 +88,7 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const ProgressFn& p
 
       if (est_tick.due(t_now)) {
         while (est_tick.due(t_now)) est_tick.advance();
-        for (const auto& m : inbox) dispatch(*estimator, m);
+        for (const auto& m : inbox) estimation::deliver(*estimator, m);
         inbox.clear();
         core::Odometry e = estimator->estimate(t);
         if (!finite(e.pose) || !std::isfinite(e.linear_x) || !std::isfinite(e.angular_z)) {

@@ -252,10 +252,10 @@ TEST(Ekf, OutOfOrderStampsWithinTheWindowAreReordered) {
   no_window_params.reorder_window_s = 0.0;
   EkfEstimator no_window(testing::nominalCar(), no_window_params);
   for (auto* e : {&in_order, &reordered, &no_window}) e->reset({}, 0.0);
-  for (const auto& m : by_stamp) testing::deliver(in_order, m);
+  for (const auto& m : by_stamp) estimation::deliver(in_order, m);
   for (const auto& [t, m] : shuffled) {
-    testing::deliver(reordered, m);
-    testing::deliver(no_window, m);
+    estimation::deliver(reordered, m);
+    estimation::deliver(no_window, m);
   }
   const core::Odometry a = in_order.estimate(8.0), b = reordered.estimate(8.0), c = no_window.estimate(8.0);
   EXPECT_NEAR(a.pose.x, b.pose.x, 1e-6);

@@ -128,21 +128,6 @@ SimRun simulate(const SimOptions& o, const Profile& profile) {
   return run;
 }
 
-void deliver(Estimator& est, const core::SensorMessage& msg) {
-  std::visit(
-      [&](const auto& m) {
-        using T = std::decay_t<decltype(m)>;
-        if constexpr (std::is_same_v<T, core::LaserScan>) est.onScan(m);
-        else if constexpr (std::is_same_v<T, core::Imu>) est.onImu(m);
-        else if constexpr (std::is_same_v<T, core::YawAngle>) est.onYaw(m);
-        else if constexpr (std::is_same_v<T, core::WheelEncoders>) est.onEncoders(m);
-        else if constexpr (std::is_same_v<T, core::GroundTruth>) {
-          if (est.wantsGroundTruth()) est.onGroundTruth(m);
-        }
-      },
-      msg);
-}
-
 void replay(const SimRun& run, Estimator& est, double probe_rate_hz,
             const std::function<void(double now, const core::Odometry& estimate)>& probe) {
   const double end = run.step_s * static_cast<double>(run.truth.size() - 1);

@@ -85,7 +85,4 @@ void replay(const SimRun& run, Estimator& est, double probe_rate_hz,
 // Replays and returns the final estimate at the run's end.
 core::Odometry replayToEnd(const SimRun& run, Estimator& est);
 
-// Dispatches one message to the matching on*() method.
-void deliver(Estimator& est, const core::SensorMessage& msg);
-
 }  // namespace carbench::estimation::testing
