@@ -28,6 +28,10 @@ endforeach()
 
 if(TARGET carbench_scenario)
   add_subdirectory(scenario)
+  add_subdirectory(batch)
+endif()
+if(TARGET carbench_report AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report/CMakeLists.txt)
+  add_subdirectory(report)
 endif()
 
 if(TARGET carbench)

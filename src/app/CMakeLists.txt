@@ -1,4 +1,10 @@
-add_executable(carbench main.cc commands.cc sim_commands.cc scenario_commands.cc)
-target_link_libraries(carbench PRIVATE carbench::scenario carbench::sim CLI11::CLI11 spdlog::spdlog fmt::fmt)
+# The command line: one file per group of subcommands, registered in commands.cc.
+file(GLOB app_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cc)
+add_executable(carbench ${app_sources})
+target_link_libraries(carbench PRIVATE carbench::batch carbench::scenario carbench::sim CLI11::CLI11 spdlog::spdlog fmt::fmt)
+if(TARGET carbench_report)
+  target_link_libraries(carbench PRIVATE carbench::report)
+  target_compile_definitions(carbench PRIVATE CARBENCH_WITH_REPORT=1)
+endif()
 target_include_directories(carbench PRIVATE ${PROJECT_SOURCE_DIR}/src)
 carbench_target_options(carbench)

@@ -21,5 +21,8 @@ void checkWritable(const std::string& path);
 
 void addSimCommands(CLI::App& app);       // drive, model, check, params
 void addScenarioCommands(CLI::App& app);  // run, validate, list
+void addSweepCommands(CLI::App& app);     // sweep, merge              (app/sweep_commands.cc)
+void addGateCommands(CLI::App& app);      // gate, baseline, bench     (app/gate_commands.cc)
+void addReportCommands(CLI::App& app);    // report                    (app/report_commands.cc)
 
 }  // namespace carbench::app

@@ -26,6 +26,9 @@ void checkWritable(const std::string& path) {
 
 void registerCommands(CLI::App& app) {
   addScenarioCommands(app);
+  addSweepCommands(app);
+  addGateCommands(app);
+  addReportCommands(app);
   addSimCommands(app);
 }
 

@@ -94,6 +94,9 @@ int runSuite(const RunOptions& o) {
     }
     results.push_back(std::move(r));
   }
+  std::vector<std::string> names;
+  for (const auto& sc : scenarios) names.push_back(sc.name);
+  scenario::writeSuiteFile(root, suite.name, names);
   int failed = 0;
   fmt::print("\n{:<24} {:>13} {:>11} {:>14} {:>6}  {}\n", "scenario", "lateral_rms_m", "yaw_rms_rad", "jitter_rad_s",
              "pass", "note");

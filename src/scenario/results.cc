@@ -73,6 +73,13 @@ Json resultJson(const Scenario& s, const RunResult& r) {
   return j;
 }
 
+void writeSuiteFile(const std::string& dir, const std::string& suite, const std::vector<std::string>& scenarios) {
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  const Json j{{"suite", suite}, {"version", version()}, {"scenarios", scenarios}};
+  writeFileAtomic((fs::path(dir) / "suite.json").string(), j.dump(2) + "\n");
+}
+
 void writeRunFolder(const std::string& dir, const Scenario& s, const RunResult& r) {
   std::error_code ec;
   fs::create_directories(dir, ec);

@@ -23,6 +23,10 @@ core::Json resultJson(const Scenario& scenario, const RunResult& result);
 // Writes the three files into `dir` (created if needed).
 void writeRunFolder(const std::string& dir, const Scenario& scenario, const RunResult& result);
 
+// Writes DIR/suite.json ({"suite", "version", "scenarios": [names]}), which marks DIR as a suite
+// folder whose scenarios are in DIR/<name>/.
+void writeSuiteFile(const std::string& dir, const std::string& suite, const std::vector<std::string>& scenarios);
+
 // Writes `text` to `path` through `path.tmp` and a rename.
 void writeFileAtomic(const std::string& path, const std::string& text);
 

@@ -1,0 +1,8 @@
+// Placeholder until this group of subcommands lands; registers nothing.
+#include "app/cli.h"
+
+namespace carbench::app {
+
+void addSweepCommands(CLI::App&) {}
+
+}  // namespace carbench::app
