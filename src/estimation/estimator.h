@@ -52,4 +52,8 @@ std::unique_ptr<Estimator> makeEstimator(const core::Json* object, const std::st
 
 std::vector<core::ParamDoc> describeEstimators(const std::string& prefix = "estimator.");
 
+// The type plus every parameter with its effective value (for config.json).
+core::Json effectiveEstimatorConfig(const core::Json* object, const std::string& source,
+                                    const std::string& prefix = "estimator.");
+
 }  // namespace carbench::estimation

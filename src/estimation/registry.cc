@@ -77,6 +77,21 @@ std::vector<core::ParamDoc> describeEstimators(const std::string& prefix) {
   return out;
 }
 
+core::Json effectiveEstimatorConfig(const core::Json* object, const std::string& source, const std::string& prefix) {
+  const std::string type = core::componentType(object, source, prefix, "ekf", estimatorTypes());
+  core::Json out;
+  if (type == "truth") out = core::toJson(core::readComponentParams<TruthParams>(object, source, prefix));
+  else if (type == "wheel_odometry") out = core::toJson(core::readComponentParams<WheelOdometryParams>(object, source, prefix));
+  else if (type == "ekf_jp61") out = core::toJson(readEkfParams<EkfJp61Params>(object, source, prefix));
+  else out = core::toJson(readEkfParams<EkfParams>(object, source, prefix));
+  // Masks travel through the visitors as JSON text; write them as the arrays users type.
+  for (auto& [key, value] : out.items()) {
+    if (key.ends_with("_config") && value.is_string()) value = core::Json::parse(value.get<std::string>());
+  }
+  out["type"] = type;
+  return out;
+}
+
 void deliver(Estimator& est, const core::SensorMessage& msg) {
   std::visit(
       [&](const auto& m) {

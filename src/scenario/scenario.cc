@@ -119,7 +119,7 @@ Scenario parseScenario(const Json& j, const std::string& source) {
   TopLevel top{&s};
   core::JsonWriter writer(resolved);
   top.visit(writer);
-  resolved["estimator"] = s.estimator;
+  resolved["estimator"] = estimation::effectiveEstimatorConfig(&s.estimator, source);
   resolved["controller"] = control::effectiveControllerConfig(&s.controller, source);
   const Json estimator_timing = core::toJson(s.estimator_timing);
   const Json controller_timing = core::toJson(s.controller_timing);
