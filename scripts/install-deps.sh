@@ -24,6 +24,8 @@ PACKAGES=(
   libssl-dev
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev
   parallel
+  # headless browser: the report test renders the HTML pages (tests/report/test_browser.cc)
+  chromium
 )
 
 missing=()

@@ -1,2 +1,11 @@
 file(GLOB batch_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cc)
 carbench_add_test(test_batch SOURCES ${batch_tests} DEPS carbench::batch)
+
+# Dogfooding the gate: the smoke suite, run fresh, must not regress against the committed
+# baseline results/baselines/smoke (docs/gating.md).
+if(TARGET carbench)
+  add_test(NAME gate_smoke
+           COMMAND ${CMAKE_COMMAND} -DCARBENCH=$<TARGET_FILE:carbench> -DSOURCE_DIR=${CARBENCH_SOURCE_DIR}
+                   -DBINARY_DIR=${CMAKE_CURRENT_BINARY_DIR} -P ${CMAKE_CURRENT_SOURCE_DIR}/gate_smoke.cmake)
+  set_tests_properties(gate_smoke PROPERTIES TIMEOUT 600)
+endif()

@@ -1,0 +1,151 @@
+#include "batch/sweep_merge.h"
+
+#include <algorithm>
+#include <filesystem>
+#include <map>
+#include <set>
+
+#include <fmt/format.h>
+
+#include "batch/results_folder.h"
+#include "batch/sweep.h"
+#include "batch/sweep_files.h"
+#include "core/error.h"
+#include "scenario/results.h"
+
+namespace carbench::batch {
+
+namespace fs = std::filesystem;
+using core::Json;
+
+MergeReport mergeSweepFolders(const std::vector<std::string>& dirs, const std::string& out) {
+  if (dirs.empty()) throw core::ConfigError("merge: no folders to merge");
+  checkOutputFolder(out, false);
+
+  std::vector<ResultsFolder> inputs;
+  for (const auto& d : dirs) {
+    ResultsFolder f = loadResultsFolder(d);
+    if (f.kind != "sweep") throw core::ConfigError(fmt::format("{}: is a {} folder, not a sweep folder", d, f.kind));
+    if (!f.meta.contains("sweep_sha256") || !f.meta["sweep_sha256"].is_string() || !f.meta.contains("cases") ||
+        !f.meta["cases"].is_array()) {
+      throw core::ConfigError(fmt::format("{}: sweep.json has no sweep_sha256 or cases list", d));
+    }
+    if (!inputs.empty() && f.meta["sweep_sha256"] != inputs.front().meta["sweep_sha256"]) {
+      throw core::ConfigError(fmt::format(
+          "{} and {} are not of the same sweep ({} sweep_sha256 {}, {} sweep_sha256 {}); nothing was written", dirs.front(), d,
+          inputs.front().name, inputs.front().meta["sweep_sha256"].get<std::string>().substr(0, 12), f.name,
+          f.meta["sweep_sha256"].get<std::string>().substr(0, 12)));
+    }
+    inputs.push_back(std::move(f));
+  }
+
+  MergeReport report;
+  report.out = out;
+  report.inputs = inputs.size();
+  const Json& first = inputs.front().meta;
+  report.sweep_total = first.value("sweep_total", first.value("total", std::size_t{0}));
+
+  // What the inputs were meant to hold.
+  std::map<std::string, Json> listed;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    for (const auto& c : inputs[i].meta["cases"]) {
+      if (!c.is_object() || !c.contains("id") || !c["id"].is_string()) {
+        throw core::ConfigError(fmt::format("{}: sweep.json: a case without an id", dirs[i]));
+      }
+      const auto [it, fresh] = listed.emplace(c["id"].get<std::string>(), c);
+      if (!fresh && it->second != c) {
+        throw core::ConfigError(fmt::format("{}: sweep.json lists case {} with other parameters than {}", dirs[i],
+                                            it->first, dirs.front()));
+      }
+    }
+  }
+  report.listed = listed.size();
+
+  // Results, one per id; a case in two inputs must have the same result.
+  std::map<std::string, std::pair<CaseRecord, std::string>> records;
+  for (std::size_t i = 0; i < inputs.size(); ++i) {
+    std::set<std::string> own;
+    for (const auto& c : inputs[i].meta["cases"]) own.insert(c["id"].get<std::string>());
+    for (const auto& r : inputs[i].cases) {
+      if (!own.count(r.id)) {
+        throw core::ConfigError(fmt::format("{}: cases.jsonl has case {}, which its sweep.json does not list", dirs[i], r.id));
+      }
+      const auto it = records.find(r.id);
+      if (it == records.end()) {
+        records.emplace(r.id, std::make_pair(r, dirs[i]));
+      } else if (withoutWallClock(caseLine(it->second.first)) == withoutWallClock(caseLine(r))) {
+        ++report.duplicates;
+      } else {
+        throw core::ConfigError(fmt::format(
+            "case {} has different results in {} and {} (the same sweep run twice should agree); nothing was written", r.id,
+            it->second.second, dirs[i]));
+      }
+    }
+  }
+  report.recorded = records.size();
+
+  // Shards not given.
+  std::map<int, std::set<int>> shards;  // N -> K seen
+  bool whole = false;
+  for (const auto& f : inputs) {
+    const Json s = f.meta.value("shard", Json());
+    if (!s.is_string()) {
+      whole = true;
+      continue;
+    }
+    const Shard sh = parseShard(s.get<std::string>());
+    shards[sh.count].insert(sh.index);
+  }
+  if (!whole && report.listed < report.sweep_total) {
+    for (const auto& [n, ks] : shards) {
+      for (int k = 0; k < n; ++k) {
+        if (!ks.count(k)) report.missing_shards.push_back(Shard{k, n}.text());
+      }
+    }
+  }
+  for (const auto& [id, c] : listed) {
+    if (!records.count(id)) report.missing.push_back(id);
+  }
+
+  // Write: cases.jsonl and summary.csv, then sweep.json (which marks the folder as a sweep).
+  std::vector<CaseRecord> rows;
+  std::string lines;
+  for (const auto& [id, r] : records) {
+    rows.push_back(r.first);
+    lines += caseLine(r.first).dump() + "\n";
+    report.failed += r.first.result.value("pass", false) ? 0 : 1;
+  }
+  Json cases = Json::array();
+  for (const auto& [id, c] : listed) cases.push_back(c);
+  double wall = 0.0;
+  std::size_t ran = 0;
+  int jobs = 0;
+  for (const auto& f : inputs) {
+    const Json t = f.meta.value("timing", Json());
+    if (!t.is_object()) continue;
+    wall += t.value("wall_s", 0.0);
+    ran += t.value("cases_run", std::size_t{0});
+    jobs = std::max(jobs, t.value("jobs", 0));
+  }
+  Json meta = first;
+  meta["cases"] = cases;
+  meta["total"] = listed.size();
+  meta["sweep_total"] = report.sweep_total;
+  meta["shard"] = nullptr;
+  meta["timing"] = Json{{"wall_s", wall},
+                        {"cases_per_minute", wall > 0 ? static_cast<double>(ran) * 60.0 / wall : 0.0},
+                        {"jobs", jobs},
+                        {"cases_run", ran},
+                        {"merged_from", inputs.size()}};
+
+  std::error_code ec;
+  fs::create_directories(out, ec);
+  if (!fs::is_directory(out)) throw core::ConfigError(fmt::format("{}: cannot create the output folder", out));
+  const fs::path dir(out);
+  scenario::writeFileAtomic((dir / "cases.jsonl").string(), lines);
+  scenario::writeFileAtomic((dir / "summary.csv").string(), summaryCsv(rows));
+  scenario::writeFileAtomic((dir / "sweep.json").string(), meta.dump(2) + "\n");
+  return report;
+}
+
+}  // namespace carbench::batch

@@ -1,0 +1,674 @@
+#include "report/svg_plot.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+
+namespace carbench::report {
+
+namespace {
+
+constexpr const char* kFont = "DejaVu Sans, Helvetica, Arial, sans-serif";
+constexpr double kCharWidth = 0.58;  // average glyph width per px of font size (for layout only)
+
+double textWidth(std::string_view text, double font_px) {
+  // UTF-8 continuation bytes do not start a glyph.
+  std::size_t glyphs = 0;
+  for (unsigned char c : text) glyphs += (c & 0xC0) != 0x80 ? 1 : 0;
+  return static_cast<double>(glyphs) * font_px * kCharWidth;
+}
+
+// Pixel coordinates with one decimal: enough for a screen, small files.
+std::string px(double v) { return formatFixed(v, 1); }
+
+std::string truncateText(const std::string& text, double max_px, double font_px) {
+  if (textWidth(text, font_px) <= max_px) return text;
+  std::string out;
+  for (unsigned char c : text) {
+    if (textWidth(out, font_px) + 2 * font_px * kCharWidth > max_px && (c & 0xC0) != 0x80) break;
+    out += static_cast<char>(c);
+  }
+  return out + "…";
+}
+
+// Greedy word wrap into at most `max_lines` lines; the last one is cut with an ellipsis.
+std::vector<std::string> wrapText(const std::string& text, double max_px, double font_px, std::size_t max_lines) {
+  std::vector<std::string> lines;
+  std::string line;
+  std::size_t pos = 0;
+  while (pos < text.size()) {
+    std::size_t end = text.find(' ', pos);
+    if (end == std::string::npos) end = text.size();
+    const std::string word = text.substr(pos, end - pos);
+    const std::string candidate = line.empty() ? word : line + " " + word;
+    if (!line.empty() && textWidth(candidate, font_px) > max_px) {
+      if (lines.size() + 1 == max_lines) {
+        lines.push_back(truncateText(line + " " + text.substr(pos), max_px, font_px));
+        return lines;
+      }
+      lines.push_back(line);
+      line = word;
+    } else {
+      line = candidate;
+    }
+    pos = end + 1;
+  }
+  if (!line.empty()) lines.push_back(truncateText(line, max_px, font_px));
+  return lines;
+}
+
+struct Range {
+  double lo = std::numeric_limits<double>::infinity();
+  double hi = -std::numeric_limits<double>::infinity();
+  void add(double v) {
+    if (!std::isfinite(v)) return;
+    lo = std::min(lo, v);
+    hi = std::max(hi, v);
+  }
+  bool empty() const { return !(lo <= hi); }
+  double span() const { return hi - lo; }
+};
+
+// Resolves an axis range from the data: fixed ends stay, free ends get `pad` of the span.
+Range resolveRange(Range data, const Axis& axis, double pad) {
+  if (!axis.categories.empty()) return {-0.5, static_cast<double>(axis.categories.size()) - 0.5};
+  if (axis.include_zero) data.add(0.0);
+  if (axis.has_min) data.lo = axis.has_max ? std::min(axis.min, axis.max) : axis.min;
+  if (axis.has_max) data.hi = axis.has_min ? std::max(axis.min, axis.max) : axis.max;
+  if (data.empty()) data = {0.0, 1.0};
+  if (data.span() <= 0.0) {
+    const double half = data.lo != 0.0 ? std::abs(data.lo) * 0.1 : 1.0;
+    if (!axis.has_min) data.lo -= half;
+    if (!axis.has_max) data.hi += half;
+    if (data.span() <= 0.0) data.hi = data.lo + 2 * half;
+    return data;
+  }
+  const double p = pad * data.span();
+  if (!axis.has_min) data.lo -= p;
+  if (!axis.has_max) data.hi += p;
+  return data;
+}
+
+struct Frame {
+  double left = 0, top = 0, width = 0, height = 0;  // plot area in px
+  Range x, y;
+  double sx = 1, sy = 1;  // px per data unit
+  double mapX(double v) const { return left + (v - x.lo) * sx; }
+  double mapY(double v) const { return top + height - (v - y.lo) * sy; }
+};
+
+struct LegendItem {
+  std::string kind;  // line | marker | patch | band
+  std::string label, color, dash, symbol;
+  double width = 1.6;
+};
+
+std::string markerSvg(const std::string& symbol, double x, double y, double r, const std::string& color) {
+  if (symbol == "square") {
+    return fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="{}" stroke="#ffffff" stroke-width="1"/>)",
+                       px(x - r), px(y - r), px(2 * r), px(2 * r), color);
+  }
+  if (symbol == "triangle") {
+    return fmt::format(R"(<polygon points="{},{} {},{} {},{}" fill="{}" stroke="#ffffff" stroke-width="1"/>)", px(x),
+                       px(y - 1.2 * r), px(x - 1.1 * r), px(y + 0.8 * r), px(x + 1.1 * r), px(y + 0.8 * r), color);
+  }
+  return fmt::format(R"(<circle cx="{}" cy="{}" r="{}" fill="{}" stroke="#ffffff" stroke-width="1"/>)", px(x), px(y),
+                     px(r), color);
+}
+
+// Title, subtitle and legend rows above the plot; returns the SVG and the height used.
+std::pair<std::string, double> header(const std::string& title, const std::string& subtitle,
+                                      const std::vector<LegendItem>& legend, double width, double left) {
+  std::string out;
+  double y = 22;
+  if (!title.empty()) {
+    out += fmt::format(R"(<text class="title" x="{}" y="{}" font-size="15" font-weight="bold" fill="#222">{}</text>)",
+                       px(left), px(y), escapeXml(truncateText(title, width - left - 10, 15)));
+    y += 18;
+  }
+  if (!subtitle.empty()) {
+    const auto lines = wrapText(subtitle, width - left - 10, 12, 3);
+    for (const auto& line : lines) {
+      out += fmt::format(R"(<text class="subtitle" x="{}" y="{}" font-size="12" fill="#555">{}</text>)", px(left), px(y),
+                         escapeXml(line));
+      y += 15;
+    }
+    y += 1;
+  }
+  if (!legend.empty()) {
+    out += R"(<g class="legend" font-size="12" fill="#333">)";
+    double x = left;
+    y += 4;
+    for (const auto& item : legend) {
+      const double w = 30 + textWidth(item.label, 12) + 18;
+      if (x + w > width - 8 && x > left) {
+        x = left;
+        y += 18;
+      }
+      const double cy = y;
+      if (item.kind == "line") {
+        out += fmt::format(R"(<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="{}" stroke-width="{}"{}/>)", px(x),
+                           px(cy - 4), px(x + 24), px(cy - 4), item.color, formatFixed(std::max(item.width, 2.0), 1),
+                           item.dash.empty() ? "" : fmt::format(R"( stroke-dasharray="{}")", item.dash));
+      } else if (item.kind == "marker") {
+        out += markerSvg(item.symbol, x + 12, cy - 4, 5, item.color);
+      } else {
+        out += fmt::format(R"(<rect x="{}" y="{}" width="24" height="10" fill="{}" stroke="{}"/>)", px(x), px(cy - 9),
+                           item.color, item.kind == "band" ? item.color : item.dash);
+      }
+      out += fmt::format(R"(<text x="{}" y="{}">{}</text>)", px(x + 30), px(cy), escapeXml(item.label));
+      x += w;
+    }
+    out += "</g>";
+    y += 8;
+  }
+  return {out, y + 6};
+}
+
+std::string axisTicksX(const Frame& f, const Ticks& ticks, const Axis& axis) {
+  std::string out = fmt::format(R"(<g class="axis x" font-size="11" fill="#333" text-anchor="middle">)");
+  const double base = f.top + f.height;
+  if (!axis.categories.empty()) {
+    const double slot = f.width / static_cast<double>(axis.categories.size());
+    for (std::size_t i = 0; i < axis.categories.size(); ++i) {
+      const double x = f.mapX(static_cast<double>(i));
+      out += fmt::format(R"(<line x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="#333"/>)", px(x), px(base), px(base + 5));
+      out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(x), px(base + 18),
+                         escapeXml(truncateText(axis.categories[i], slot - 4, 11)));
+    }
+  } else {
+    for (double v : ticks.values) {
+      const double x = f.mapX(v);
+      out += fmt::format(R"(<line x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="#333"/>)", px(x), px(base), px(base + 5));
+      out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(x), px(base + 18),
+                         formatFixed(v, ticks.decimals));
+    }
+  }
+  out += fmt::format(R"(<text class="label" x="{}" y="{}" font-size="12">{}</text>)", px(f.left + f.width / 2),
+                     px(base + 38), escapeXml(axis.label));
+  return out + "</g>";
+}
+
+std::string axisTicksY(const Frame& f, const Ticks& ticks, const Axis& axis, double label_x) {
+  std::string out = R"(<g class="axis y" font-size="11" fill="#333" text-anchor="end">)";
+  if (!axis.categories.empty()) {
+    for (std::size_t i = 0; i < axis.categories.size(); ++i) {
+      const double y = f.mapY(static_cast<double>(i));
+      out += fmt::format(R"(<line x1="{0}" y1="{1}" x2="{2}" y2="{1}" stroke="#333"/>)", px(f.left - 5), px(y), px(f.left));
+      out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(f.left - 8), px(y + 4),
+                         escapeXml(axis.categories[i]));
+    }
+  } else {
+    for (double v : ticks.values) {
+      const double y = f.mapY(v);
+      out += fmt::format(R"(<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="#333"/>)", px(f.left - 5), px(y), px(f.left),
+                         px(y));
+      out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(f.left - 8), px(y + 4),
+                         formatFixed(v, ticks.decimals));
+    }
+  }
+  const double cy = f.top + f.height / 2;
+  out += fmt::format(R"~(<text class="label" x="{0}" y="{1}" font-size="12" text-anchor="middle" transform="rotate(-90 {0} {1})">{2}</text>)~",
+                     px(label_x), px(cy), escapeXml(truncateText(axis.label, f.height + 40, 12)));
+  return out + "</g>";
+}
+
+double maxTickLabelWidth(const Ticks& ticks, const Axis& axis) {
+  double w = 0;
+  if (!axis.categories.empty()) {
+    for (const auto& c : axis.categories) w = std::max(w, textWidth(c, 11));
+  } else {
+    for (double v : ticks.values) w = std::max(w, textWidth(formatFixed(v, ticks.decimals), 11));
+  }
+  return w;
+}
+
+}  // namespace
+
+std::string escapeXml(std::string_view text) {
+  std::string out;
+  out.reserve(text.size());
+  for (char c : text) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      case '\'': out += "&#39;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+double niceStep(double span, int target) {
+  if (!(span > 0.0) || !std::isfinite(span)) return 1.0;
+  const double raw = span / std::max(1, target);
+  const double mag = std::pow(10.0, std::floor(std::log10(raw)));
+  const double f = raw / mag;
+  const double nice = f < 1.5 ? 1.0 : f < 3.0 ? 2.0 : f < 7.0 ? 5.0 : 10.0;
+  return nice * mag;
+}
+
+Ticks ticksWithStep(double lo, double hi, double step) {
+  Ticks t;
+  t.step = step > 0.0 && std::isfinite(step) ? step : 1.0;
+  t.decimals = std::max(0, static_cast<int>(-std::floor(std::log10(t.step) + 1e-9)));
+  if (t.decimals > 12) t.decimals = 12;
+  if (!(lo <= hi)) return t;
+  const double slack = 1e-9 * t.step;
+  const double first = std::ceil((lo - slack) / t.step);
+  const double last = std::floor((hi + slack) / t.step);
+  for (double k = first; k <= last && t.values.size() < 1000; k += 1.0) {
+    const double v = k * t.step;
+    t.values.push_back(std::abs(v) < 1e-12 * t.step ? 0.0 : v);
+  }
+  return t;
+}
+
+Ticks niceTicks(double lo, double hi, int target) { return ticksWithStep(lo, hi, niceStep(hi - lo, target)); }
+
+std::string formatFixed(double value, int decimals) {
+  if (!std::isfinite(value)) return std::isnan(value) ? "nan" : (value > 0 ? "inf" : "-inf");
+  std::string s = fmt::format("{:.{}f}", value, std::max(0, decimals));
+  if (s.front() == '-' && s.find_first_not_of("-0.") == std::string::npos) s.erase(0, 1);
+  return s;
+}
+
+std::string formatSignificant(double value, int digits) {
+  if (!std::isfinite(value)) return std::isnan(value) ? "nan" : (value > 0 ? "inf" : "-inf");
+  if (value == 0.0) return "0";
+  const double mag = std::floor(std::log10(std::abs(value)));
+  if (mag < -4 || mag >= 7) return fmt::format("{:.{}e}", value, std::max(0, digits - 1));
+  const int decimals = std::max(0, digits - 1 - static_cast<int>(mag));
+  std::string s = formatFixed(value, decimals);
+  if (s.find('.') != std::string::npos) {
+    while (s.back() == '0') s.pop_back();
+    if (s.back() == '.') s.pop_back();
+  }
+  return s;
+}
+
+std::string viridis(double t) {
+  static constexpr std::array<std::array<int, 3>, 11> kStops{{{0x44, 0x01, 0x54},
+                                                               {0x48, 0x24, 0x75},
+                                                               {0x41, 0x44, 0x87},
+                                                               {0x35, 0x5f, 0x8d},
+                                                               {0x2a, 0x78, 0x8e},
+                                                               {0x21, 0x91, 0x8c},
+                                                               {0x22, 0xa8, 0x84},
+                                                               {0x44, 0xbf, 0x70},
+                                                               {0x7a, 0xd1, 0x51},
+                                                               {0xbd, 0xdf, 0x26},
+                                                               {0xfd, 0xe7, 0x25}}};
+  if (!std::isfinite(t)) t = 0.0;
+  t = std::clamp(t, 0.0, 1.0) * 10.0;
+  const int i = std::min(9, static_cast<int>(t));
+  const double f = t - i;
+  int rgb[3];
+  for (int c = 0; c < 3; ++c) rgb[c] = static_cast<int>(std::lround(kStops[i][c] + f * (kStops[i + 1][c] - kStops[i][c])));
+  return fmt::format("#{:02x}{:02x}{:02x}", rgb[0], rgb[1], rgb[2]);
+}
+
+std::string renderPlot(const PlotSpec& spec) {
+  // Legend entries, in drawing order.
+  std::vector<LegendItem> legend;
+  for (const auto& b : spec.bands) {
+    if (!b.label.empty()) legend.push_back({"band", b.label, b.color, "", "", 1});
+  }
+  if (!spec.shapes.empty() && !spec.shapes_label.empty()) {
+    legend.push_back({"patch", spec.shapes_label, spec.shapes.front().fill, spec.shapes.front().stroke, "", 1});
+  }
+  for (const auto& h : spec.hlines) {
+    if (!h.label.empty()) legend.push_back({"line", h.label, h.color, h.dash, "", 1.2});
+  }
+  for (const auto& s : spec.series) {
+    if (!s.label.empty()) legend.push_back({"line", s.label, s.color, s.dash, "", s.width});
+  }
+  for (const auto& m : spec.markers) {
+    if (!m.label.empty()) legend.push_back({"marker", m.label, m.color, "", m.symbol, 1});
+  }
+
+  // Data ranges.
+  Range xr, yr;
+  for (const auto& s : spec.series) {
+    const std::size_t n = std::min(s.x.size(), s.y.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) {
+        xr.add(s.x[i]);
+        yr.add(s.y[i]);
+      }
+    }
+  }
+  for (const auto& sh : spec.shapes) {
+    if (sh.radius > 0) {
+      xr.add(sh.centre.x - sh.radius);
+      xr.add(sh.centre.x + sh.radius);
+      yr.add(sh.centre.y - sh.radius);
+      yr.add(sh.centre.y + sh.radius);
+    }
+    for (const auto& p : sh.polygon) {
+      xr.add(p.x);
+      yr.add(p.y);
+    }
+  }
+  for (const auto& m : spec.markers) {
+    xr.add(m.at.x);
+    yr.add(m.at.y);
+  }
+  for (const auto& h : spec.hlines) yr.add(h.y);
+
+  const double width = std::max(spec.width, 240);
+  auto [head_svg, head_h] = header(spec.title, spec.subtitle, legend, width, 12);
+  Frame f;
+  f.x = resolveRange(xr, spec.x, spec.equal_aspect ? 0.03 : 0.0);
+  f.y = resolveRange(yr, spec.y, spec.equal_aspect ? 0.03 : 0.06);
+  const double mr = 24;
+  const double mb = 50;
+  double ml = 70;
+  f.top = head_h;
+  Ticks xt, yt;
+  double height = std::max(spec.height, 160);
+  if (spec.equal_aspect) {
+    // Fit the x range to the width, then grow whichever range is needed so that one data
+    // unit is the same number of pixels on both axes; ticks share one step.
+    const Ticks guess = niceTicks(f.y.lo, f.y.hi, 8);
+    ml = std::max(56.0, maxTickLabelWidth(guess, spec.y) + 34);
+    f.width = width - ml - mr;
+    double s = f.width / f.x.span();
+    double plot_h = f.y.span() * s;
+    if (plot_h > spec.max_plot_height) {
+      s = spec.max_plot_height / f.y.span();
+      plot_h = spec.max_plot_height;
+      const double grow = (f.width / s - f.x.span()) / 2;
+      f.x.lo -= grow;
+      f.x.hi += grow;
+    } else if (plot_h < spec.min_plot_height) {
+      plot_h = spec.min_plot_height;
+      const double grow = (plot_h / s - f.y.span()) / 2;
+      f.y.lo -= grow;
+      f.y.hi += grow;
+    }
+    f.height = plot_h;
+    f.sx = f.sy = s;
+    const double step = niceStep(std::max(f.x.span(), f.y.span()), static_cast<int>(std::max(f.width, f.height) / 85));
+    xt = ticksWithStep(f.x.lo, f.x.hi, step);
+    yt = ticksWithStep(f.y.lo, f.y.hi, step);
+    height = f.top + f.height + mb;
+  } else {
+    f.height = std::max(60.0, height - f.top - mb);
+    yt = niceTicks(f.y.lo, f.y.hi, std::max(4, static_cast<int>(f.height / 40)));
+    ml = std::max(56.0, maxTickLabelWidth(yt, spec.y) + 34);
+    f.width = width - ml - mr;
+    xt = niceTicks(f.x.lo, f.x.hi, std::max(2, static_cast<int>(f.width / 90)));
+    f.sx = f.width / f.x.span();
+    f.sy = f.height / f.y.span();
+  }
+  f.left = ml;
+
+  const std::string clip = spec.id.empty() ? "plot-clip" : spec.id + "-clip";
+  std::string out = fmt::format(
+      R"(<svg xmlns="http://www.w3.org/2000/svg" class="plot"{} width="{}" height="{}" viewBox="0 0 {} {}" font-family="{}" )"
+      R"(data-x-min="{}" data-x-max="{}" data-y-min="{}" data-y-max="{}" data-px-per-x="{}" data-px-per-y="{}" role="img">)",
+      spec.id.empty() ? "" : fmt::format(R"( id="{}")", escapeXml(spec.id)), px(width), px(height), px(width), px(height),
+      kFont, formatSignificant(f.x.lo, 8), formatSignificant(f.x.hi, 8), formatSignificant(f.y.lo, 8),
+      formatSignificant(f.y.hi, 8), formatSignificant(f.sx, 8), formatSignificant(f.sy, 8));
+  out += fmt::format("<title>{}</title>", escapeXml(spec.title));
+  out += fmt::format(R"(<rect x="0" y="0" width="{}" height="{}" fill="#ffffff"/>)", px(width), px(height));
+  out += fmt::format(R"(<defs><clipPath id="{}"><rect x="{}" y="{}" width="{}" height="{}"/></clipPath></defs>)",
+                     escapeXml(clip), px(f.left), px(f.top), px(f.width), px(f.height));
+  out += head_svg;
+  out += fmt::format(R"(<rect class="plot-area" x="{}" y="{}" width="{}" height="{}" fill="#fcfcfc"/>)", px(f.left),
+                     px(f.top), px(f.width), px(f.height));
+  const std::string clipped = fmt::format(R"~(clip-path="url(#{})")~", escapeXml(clip));
+
+  out += fmt::format(R"(<g class="bands" {}>)", clipped);
+  for (const auto& b : spec.bands) {
+    const double x0 = std::clamp(f.mapX(std::min(b.x0, b.x1)), f.left, f.left + f.width);
+    const double x1 = std::clamp(f.mapX(std::max(b.x0, b.x1)), f.left, f.left + f.width);
+    out += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="{}"><title>{}</title></rect>)", px(x0),
+                       px(f.top), px(x1 - x0), px(f.height), b.color, escapeXml(b.label));
+  }
+  out += "</g>";
+
+  // Grid.
+  out += R"(<g class="grid" stroke="#e3e3e3" stroke-width="1">)";
+  if (spec.x.categories.empty()) {
+    for (double v : xt.values) {
+      out += fmt::format(R"(<line x1="{0}" y1="{1}" x2="{0}" y2="{2}"/>)", px(f.mapX(v)), px(f.top), px(f.top + f.height));
+    }
+  }
+  if (spec.y.categories.empty()) {
+    for (double v : yt.values) {
+      out += fmt::format(R"(<line x1="{1}" y1="{0}" x2="{2}" y2="{0}"/>)", px(f.mapY(v)), px(f.left), px(f.left + f.width));
+    }
+  }
+  out += "</g>";
+
+  if (!spec.shapes.empty()) {
+    out += fmt::format(R"(<g class="shapes" {} stroke-width="1">)", clipped);
+    for (const auto& sh : spec.shapes) {
+      const std::string tip = sh.tooltip.empty() ? "" : fmt::format("<title>{}</title>", escapeXml(sh.tooltip));
+      if (sh.radius > 0) {
+        out += fmt::format(R"(<circle class="shape" cx="{}" cy="{}" r="{}" fill="{}" stroke="{}">{}</circle>)",
+                           px(f.mapX(sh.centre.x)), px(f.mapY(sh.centre.y)), px(std::max(0.5, sh.radius * f.sx)),
+                           sh.fill, sh.stroke, tip);
+      } else if (sh.polygon.size() >= 3) {
+        std::string pts;
+        for (const auto& p : sh.polygon) pts += fmt::format("{},{} ", px(f.mapX(p.x)), px(f.mapY(p.y)));
+        pts.pop_back();
+        out += fmt::format(R"(<polygon class="shape" points="{}" fill="{}" stroke="{}">{}</polygon>)", pts, sh.fill,
+                           sh.stroke, tip);
+      }
+    }
+    out += "</g>";
+  }
+
+  for (const auto& h : spec.hlines) {
+    const double y = f.mapY(h.y);
+    out += fmt::format(R"(<line class="hline" x1="{}" y1="{}" x2="{}" y2="{}" stroke="{}" stroke-width="1.2"{} {}/>)",
+                       px(f.left), px(y), px(f.left + f.width), px(y), h.color,
+                       h.dash.empty() ? "" : fmt::format(R"( stroke-dasharray="{}")", h.dash), clipped);
+  }
+
+  out += fmt::format(R"(<g class="data" {} fill="none" stroke-linejoin="round" stroke-linecap="round">)", clipped);
+  for (std::size_t si = 0; si < spec.series.size(); ++si) {
+    const auto& s = spec.series[si];
+    const std::size_t n = std::min(s.x.size(), s.y.size());
+    std::string pts;
+    std::size_t count = 0;
+    std::string dots;
+    auto flush = [&] {
+      if (count > 0) {
+        out += fmt::format(
+            R"(<polyline class="series" data-series="{}" data-label="{}" data-points="{}" stroke="{}" stroke-width="{}"{}{} points="{}"/>)",
+            si, escapeXml(s.label), count, s.color, formatFixed(s.width, 1),
+            s.dash.empty() ? "" : fmt::format(R"( stroke-dasharray="{}")", s.dash),
+            s.opacity < 1.0 ? fmt::format(R"( stroke-opacity="{}")", formatFixed(s.opacity, 2)) : "", pts);
+      }
+      pts.clear();
+      count = 0;
+    };
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
+        flush();
+        continue;
+      }
+      if (count > 0) pts += ' ';
+      pts += fmt::format("{},{}", px(f.mapX(s.x[i])), px(f.mapY(s.y[i])));
+      ++count;
+      if (s.markers) {
+        dots += fmt::format(R"(<circle cx="{}" cy="{}" r="3.2" fill="{}" stroke="#ffffff" stroke-width="0.8"/>)",
+                            px(f.mapX(s.x[i])), px(f.mapY(s.y[i])), s.color);
+      }
+    }
+    flush();
+    out += dots;
+  }
+  out += "</g>";
+
+  out += R"(<g class="markers">)";
+  for (const auto& m : spec.markers) {
+    out += markerSvg(m.symbol, f.mapX(m.at.x), f.mapY(m.at.y), 5.5, m.color);
+  }
+  out += "</g>";
+
+  out += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#444" stroke-width="1"/>)",
+                     px(f.left), px(f.top), px(f.width), px(f.height));
+  out += axisTicksX(f, xt, spec.x);
+  out += axisTicksY(f, yt, spec.y, 16);
+  out += "</svg>";
+  return out;
+}
+
+std::string renderHeatMap(const HeatMapSpec& spec) {
+  const std::size_t rows = spec.y_categories.size();
+  const std::size_t cols = spec.x_categories.size();
+  Range vr;
+  for (std::size_t r = 0; r < rows && r < spec.values.size(); ++r) {
+    for (std::size_t c = 0; c < cols && c < spec.values[r].size(); ++c) vr.add(spec.values[r][c]);
+  }
+  double ylab_w = 0;
+  for (const auto& c : spec.y_categories) ylab_w = std::max(ylab_w, textWidth(c, 11));
+  // Colour bar ticks first: their labels decide the right margin.
+  Ticks bar_ticks;
+  if (!vr.empty()) {
+    if (vr.span() > 0) {
+      bar_ticks = niceTicks(vr.lo, vr.hi, 5);
+    } else {
+      bar_ticks.values = {vr.lo};
+    }
+  }
+  auto barLabel = [&](double v) { return vr.span() > 0 ? formatFixed(v, bar_ticks.decimals) : formatSignificant(v, 4); };
+  double tick_w = 0;
+  for (double v : bar_ticks.values) tick_w = std::max(tick_w, textWidth(barLabel(v), 11));
+  const double ml = std::max(64.0, ylab_w + 40);
+  const double bar_gap = 24, bw = 16;
+  const double mr = bar_gap + bw + 7 + tick_w + 34;  // colour bar, its ticks and its rotated label
+  const double avail = std::max(120.0, spec.width - ml - mr);
+  const double cw = std::clamp(avail / static_cast<double>(std::max<std::size_t>(1, cols)), 38.0, 120.0);
+  const double ch = std::clamp(cw * 0.55, 26.0, 44.0);
+  const double total_w = std::max(ml + cw * static_cast<double>(cols) + mr, static_cast<double>(spec.width));
+  auto [head_svg, head_h] = header(spec.title, spec.subtitle, {}, total_w, 12);
+  const double top = head_h + 10;
+  const double grid_h = ch * static_cast<double>(rows);
+  const double bar_h = std::max(grid_h, 140.0);
+  const double mb = 52;
+  const double height = top + std::max(grid_h, bar_h) + mb;
+
+  std::string out = fmt::format(
+      R"(<svg xmlns="http://www.w3.org/2000/svg" class="heatmap"{} width="{}" height="{}" viewBox="0 0 {} {}" font-family="{}" data-rows="{}" data-cols="{}" data-v-min="{}" data-v-max="{}" role="img">)",
+      spec.id.empty() ? "" : fmt::format(R"( id="{}")", escapeXml(spec.id)), px(total_w), px(height), px(total_w),
+      px(height), kFont, rows, cols, vr.empty() ? "nan" : formatSignificant(vr.lo, 8),
+      vr.empty() ? "nan" : formatSignificant(vr.hi, 8));
+  out += fmt::format("<title>{}</title>", escapeXml(spec.title));
+  out += fmt::format(R"(<rect x="0" y="0" width="{}" height="{}" fill="#ffffff"/>)", px(total_w), px(height));
+  const std::string hatch = (spec.id.empty() ? std::string("heatmap") : spec.id) + "-nodata";
+  out += fmt::format(
+      R"~(<defs><pattern id="{}" width="6" height="6" patternUnits="userSpaceOnUse" patternTransform="rotate(45)"><rect width="6" height="6" fill="#eeeeee"/><line x1="0" y1="0" x2="0" y2="6" stroke="#cccccc" stroke-width="2"/></pattern></defs>)~",
+      escapeXml(hatch));
+  out += head_svg;
+
+  auto colourAt = [&](double v) {
+    if (vr.empty()) return viridis(0.5);
+    return viridis(vr.span() > 0 ? (v - vr.lo) / vr.span() : 0.5);
+  };
+  out += R"(<g class="cells" font-size="11" text-anchor="middle">)";
+  for (std::size_t r = 0; r < rows; ++r) {
+    for (std::size_t c = 0; c < cols; ++c) {
+      const double v = r < spec.values.size() && c < spec.values[r].size() ? spec.values[r][c]
+                                                                           : std::numeric_limits<double>::quiet_NaN();
+      const double x = ml + cw * static_cast<double>(c);
+      const double y = top + grid_h - ch * static_cast<double>(r + 1);
+      const bool has = std::isfinite(v);
+      std::string tip = r < spec.tooltips.size() && c < spec.tooltips[r].size() ? spec.tooltips[r][c] : "";
+      if (tip.empty()) {
+        tip = fmt::format("{} = {}, {} = {}: {}", spec.x_label, spec.x_categories[c], spec.y_label, spec.y_categories[r],
+                          has ? formatSignificant(v, 5) : "no data");
+      }
+      const std::string fill = has ? colourAt(v) : fmt::format("url(#{})", escapeXml(hatch));
+      out += fmt::format(
+          R"(<rect class="cell" data-row="{}" data-col="{}" data-value="{}" x="{}" y="{}" width="{}" height="{}" fill="{}" stroke="#ffffff" stroke-width="1"><title>{}</title></rect>)",
+          r, c, has ? formatSignificant(v, 8) : "nan", px(x), px(y), px(cw), px(ch), fill, escapeXml(tip));
+      if (cw >= 34) {
+        const double t = vr.span() > 0 ? (v - vr.lo) / vr.span() : 0.5;
+        const std::string ink = !has ? "#777777" : t > 0.62 ? "#111111" : "#ffffff";
+        // Narrow cells get shorter text.
+        const bool wide = cw >= 56;
+        std::string label = r < spec.labels.size() && c < spec.labels[r].size() ? spec.labels[r][c] : "";
+        if (label.empty()) label = has ? formatSignificant(v, wide ? 3 : 2) : (wide ? "no data" : "–");
+        out += fmt::format(R"(<text x="{}" y="{}" fill="{}" pointer-events="none">{}</text>)", px(x + cw / 2),
+                           px(y + ch / 2 + 4), ink, escapeXml(truncateText(label, cw - 4, 11)));
+      }
+    }
+  }
+  out += "</g>";
+  out += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#444"/>)", px(ml), px(top),
+                     px(cw * static_cast<double>(cols)), px(grid_h));
+  if (spec.outline_best && !vr.empty() && vr.span() > 0) {
+    const double best = spec.higher_is_better ? vr.hi : vr.lo;
+    for (std::size_t r = 0; r < rows && r < spec.values.size(); ++r) {
+      for (std::size_t c = 0; c < cols && c < spec.values[r].size(); ++c) {
+        if (spec.values[r][c] != best) continue;
+        out += fmt::format(
+            R"(<rect class="best" data-row="{}" data-col="{}" x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#e8283a" stroke-width="3"/>)",
+            r, c, px(ml + cw * static_cast<double>(c) + 1.5), px(top + grid_h - ch * static_cast<double>(r + 1) + 1.5),
+            px(cw - 3), px(ch - 3));
+      }
+    }
+  }
+
+  // Axes: categories under the columns and beside the rows.
+  out += R"(<g class="axis x" font-size="11" fill="#333" text-anchor="middle">)";
+  for (std::size_t c = 0; c < cols; ++c) {
+    out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(ml + cw * (static_cast<double>(c) + 0.5)),
+                       px(top + grid_h + 16), escapeXml(truncateText(spec.x_categories[c], cw - 2, 11)));
+  }
+  out += fmt::format(R"(<text class="label" x="{}" y="{}" font-size="12">{}</text></g>)",
+                     px(ml + cw * static_cast<double>(cols) / 2), px(top + grid_h + 36), escapeXml(spec.x_label));
+  out += R"(<g class="axis y" font-size="11" fill="#333" text-anchor="end">)";
+  for (std::size_t r = 0; r < rows; ++r) {
+    out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(ml - 6),
+                       px(top + grid_h - ch * (static_cast<double>(r) + 0.5) + 4), escapeXml(spec.y_categories[r]));
+  }
+  out += fmt::format(
+      R"~(<text class="label" x="16" y="{0}" font-size="12" text-anchor="middle" transform="rotate(-90 16 {0})">{1}</text></g>)~",
+      px(top + grid_h / 2), escapeXml(truncateText(spec.y_label, grid_h + 30, 12)));
+
+  // Colour bar.
+  const double bx = ml + cw * static_cast<double>(cols) + bar_gap;
+  out += R"(<g class="colorbar" font-size="11" fill="#333">)";
+  constexpr int kSteps = 48;
+  for (int i = 0; i < kSteps; ++i) {
+    const double t0 = static_cast<double>(i) / kSteps;
+    out += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="{}"/>)", px(bx),
+                       px(top + bar_h * (1.0 - t0 - 1.0 / kSteps)), px(bw), px(bar_h / kSteps + 0.6),
+                       viridis(t0 + 0.5 / kSteps));
+  }
+  out += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#444"/>)", px(bx), px(top), px(bw),
+                     px(bar_h));
+  for (double v : bar_ticks.values) {
+    const double t = vr.span() > 0 ? (v - vr.lo) / vr.span() : 0.5;
+    const double y = top + bar_h * (1.0 - t);
+    out += fmt::format(R"(<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="#333"/>)", px(bx + bw), px(y), px(bx + bw + 4),
+                       px(y));
+    out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(bx + bw + 7), px(y + 4), barLabel(v));
+  }
+  const std::string good = spec.higher_is_better ? "better" : "worse";
+  const std::string bad = spec.higher_is_better ? "worse" : "better";
+  out += fmt::format(R"(<text x="{}" y="{}" font-size="10" fill="#555" text-anchor="middle">high ({})</text>)",
+                     px(bx + bw / 2), px(top - 4), good);
+  out += fmt::format(R"(<text x="{}" y="{}" font-size="10" fill="#555" text-anchor="middle">low ({})</text>)",
+                     px(bx + bw / 2), px(top + bar_h + 13), bad);
+  const double lx = bx + bw + 7 + tick_w + 16;
+  out += fmt::format(
+      R"~(<text class="label" x="{0}" y="{1}" font-size="12" text-anchor="middle" transform="rotate(-90 {0} {1})">{2}</text>)~",
+      px(lx), px(top + bar_h / 2), escapeXml(truncateText(spec.value_label, bar_h + 20, 12)));
+  out += "</g></svg>";
+  return out;
+}
+
+}  // namespace carbench::report

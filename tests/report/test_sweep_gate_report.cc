@@ -1,0 +1,232 @@
+// Sweep and gate reports from hand-made folders.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+
+#include <fmt/format.h>
+
+#include "core/error.h"
+#include "core/params.h"
+#include "report/report.h"
+#include "report/report_fixture.h"
+
+namespace carbench::report {
+namespace {
+
+namespace fs = std::filesystem;
+using core::Json;
+using testing::attr;
+using testing::count;
+using testing::elements;
+using testing::openTags;
+
+// lateral_rms_m of a hand-made case: lower with lower lag and a higher gain, a little per seed.
+double lateral(double tau, double gain, int seed) { return 0.1 * tau + 0.01 * (1.0 - gain) + 0.001 * seed; }
+
+// A 3 (tau) x 2 (gain) grid, seeds 1 and 2; case c_0.12_0.3_2 failed outright.
+fs::path makeSweep(const std::string& name) {
+  const fs::path d = testing::freshDir(name);
+  const std::vector<double> taus = {0.04, 0.08, 0.12}, gains = {0.3, 0.5};
+  Json meta = {{"sweep", "lag_x_gain"},
+               {"base", "scenarios/standard_track.json"},
+               {"version", "0.1.0"},
+               {"axes", Json::array({{{"key", "car.motor.tau_s"}, {"kind", "grid"}, {"values", taus}},
+                                     {{"key", "controller.lookahead_gain"}, {"kind", "grid"}, {"values", gains}}})},
+               {"cases", Json::array()},
+               {"total", 12}};
+  std::string lines;
+  for (double tau : taus) {
+    for (double gain : gains) {
+      for (int seed : {1, 2}) {
+        const std::string id = fmt::format("c_{}_{}_{}", tau, gain, seed);
+        const bool failed = tau == 0.12 && gain == 0.3 && seed == 2;
+        const double lat = lateral(tau, gain, seed);
+        Json result = {{"scenario", "standard_track"},
+                       {"seed", seed},
+                       {"status", failed ? "failed" : "ok"},
+                       {"reason", failed ? "the car left the world" : ""},
+                       {"metrics", {{"lateral_rms_m", failed ? 9.0 : lat}, {"yaw_rms_rad", 2 * lat}, {"completed", 1.0}}},
+                       {"criteria", Json::array({{{"metric", "lateral_rms_m"}, {"op", "<="}, {"expected", 0.02}, {"actual", lat}, {"pass", lat <= 0.02}}})},
+                       {"pass", !failed && lat <= 0.02}};
+        const Json params = {{"car.motor.tau_s", tau}, {"controller.lookahead_gain", gain}};
+        meta["cases"].push_back({{"id", id}, {"params", params}, {"seed", seed}});
+        lines += Json{{"id", id}, {"params", params}, {"seed", seed}, {"scenario", "standard_track"}, {"result", result}}.dump() + "\n";
+      }
+    }
+  }
+  testing::writeFile(d / "sweep.json", meta.dump(2));
+  testing::writeFile(d / "cases.jsonl", lines);
+  return d;
+}
+
+std::vector<std::string> heatmapsFor(const std::string& html, const std::string& metric) {
+  std::vector<std::string> out;
+  for (const auto& svg : elements(html, "svg")) {
+    if (attr(openTags(svg, "svg").at(0), "class") == "heatmap" && svg.find("<title>" + metric + " ") != std::string::npos) {
+      out.push_back(svg);
+    }
+  }
+  return out;
+}
+
+TEST(SweepReport, HeatMapPerMetricAveragedOverSeeds) {
+  const Report rep = buildReport(makeSweep("sweep").string());
+  EXPECT_EQ(rep.kind, "sweep");
+  // lateral_rms_m and yaw_rms_rad vary; completed is constant (listed, not mapped).
+  EXPECT_EQ(count(rep.html, "class=\"heatmap\""), 2u);
+  EXPECT_NE(rep.html.find("completed = 1"), std::string::npos);
+  const auto maps = heatmapsFor(rep.html, "lateral_rms_m");
+  ASSERT_EQ(maps.size(), 1u);
+  const auto root = openTags(maps[0], "svg").at(0);
+  EXPECT_EQ(attr(root, "data-rows"), "2") << "gain up";
+  EXPECT_EQ(attr(root, "data-cols"), "3") << "tau across";
+  const auto cells = openTags(maps[0], "rect", "class=\"cell\"");
+  ASSERT_EQ(cells.size(), 6u);
+  const std::vector<double> taus = {0.04, 0.08, 0.12}, gains = {0.3, 0.5};
+  for (const auto& c : cells) {
+    const int r = std::stoi(attr(c, "data-row")), col = std::stoi(attr(c, "data-col"));
+    const double tau = taus[col], gain = gains[r];
+    // The mean over both seeds, except where seed 2 failed: then seed 1 alone.
+    const double expected = tau == 0.12 && gain == 0.3 ? lateral(tau, gain, 1)
+                                                       : (lateral(tau, gain, 1) + lateral(tau, gain, 2)) / 2;
+    EXPECT_NEAR(std::stod(attr(c, "data-value")), expected, 1e-9) << "tau " << tau << " gain " << gain;
+  }
+  EXPECT_NE(maps[0].find("1 failed"), std::string::npos) << "the failed run is counted in its cell's tooltip";
+  EXPECT_NE(maps[0].find(">car.motor.tau_s<"), std::string::npos);
+  EXPECT_NE(maps[0].find(">controller.lookahead_gain<"), std::string::npos);
+  EXPECT_NE(maps[0].find("class=\"colorbar\""), std::string::npos);
+}
+
+TEST(SweepReport, TablesAreSortedByTheChosenMetric) {
+  const fs::path dir = makeSweep("sweep_sort");
+  Report rep = buildReport(dir.string());
+  const auto tables = elements(rep.html, "table");
+  ASSERT_EQ(tables.size(), 3u) << "axes, best combinations, all cases";
+  // Best combination: the lowest mean lateral_rms_m is tau 0.04, gain 0.5.
+  const auto best_rows = elements(tables[1], "tr");
+  ASSERT_GE(best_rows.size(), 2u);
+  EXPECT_NE(best_rows[1].find("<td class=\"num\">0.04</td><td class=\"num\">0.5</td>"), std::string::npos) << best_rows[1];
+  // All cases, lowest first; the failed run (no usable value... it has 9.0) last.
+  const auto rows = elements(tables[2], "tr");
+  ASSERT_EQ(rows.size(), 13u);
+  EXPECT_NE(rows[1].find(">c_0.04_0.5_1<"), std::string::npos);
+  EXPECT_NE(rows[12].find(">c_0.12_0.3_2<"), std::string::npos);
+  EXPECT_NE(rows[12].find("run failed"), std::string::npos);
+  EXPECT_NE(tables[2].find("class=\"cases sortable\""), std::string::npos);
+  // Markdown: the same order and the grid of the sort metric.
+  EXPECT_LT(rep.markdown.find("c_0.04_0.5_1"), rep.markdown.find("c_0.12_0.3_1"));
+  EXPECT_NE(rep.markdown.find("## lateral_rms_m (mean over seeds)"), std::string::npos);
+
+  ReportOptions o;
+  o.sort_metric = "completed";  // higher is better: ties keep the file order
+  rep = buildReport(dir.string(), o);
+  EXPECT_NE(rep.html.find("All cases, sorted by completed"), std::string::npos);
+  o.sort_metric = "no_such_metric";
+  EXPECT_THROW(buildReport(dir.string(), o), core::ConfigError);
+}
+
+TEST(SweepReport, AxesOption) {
+  const fs::path dir = makeSweep("sweep_axes");
+  ReportOptions o;
+  o.axes = {"controller.lookahead_gain", "car.motor.tau_s"};
+  Report rep = buildReport(dir.string(), o);
+  auto maps = heatmapsFor(rep.html, "lateral_rms_m");
+  ASSERT_EQ(maps.size(), 1u);
+  EXPECT_EQ(attr(openTags(maps[0], "svg").at(0), "data-rows"), "3");
+  EXPECT_EQ(attr(openTags(maps[0], "svg").at(0), "data-cols"), "2");
+  EXPECT_EQ(count(maps[0], "class=\"cell\""), 6u);
+
+  // One axis: line plots of the mean over the seeds and the other axis.
+  o.axes = {"car.motor.tau_s"};
+  rep = buildReport(dir.string(), o);
+  EXPECT_EQ(count(rep.html, "class=\"heatmap\""), 0u);
+  bool found = false;
+  for (const auto& svg : elements(rep.html, "svg")) {
+    if (svg.find("<title>lateral_rms_m") == std::string::npos) continue;
+    found = true;
+    const auto mean = openTags(svg, "polyline", "data-label=\"mean\"");
+    ASSERT_EQ(mean.size(), 1u);
+    EXPECT_EQ(attr(mean[0], "data-points"), "3");
+    EXPECT_NE(svg.find(">car.motor.tau_s<"), std::string::npos);
+  }
+  EXPECT_TRUE(found);
+  EXPECT_NE(rep.html.find("the mean over seeds and controller.lookahead_gain"), std::string::npos);
+
+  o.axes = {"car.motor.tau"};
+  EXPECT_THROW(buildReport(dir.string(), o), core::ConfigError);
+  o.axes = {"car.motor.tau_s", "car.motor.tau_s"};
+  EXPECT_THROW(buildReport(dir.string(), o), core::ConfigError);
+}
+
+TEST(SweepReport, PartialSweepShowsEmptyCells) {
+  const fs::path dir = makeSweep("sweep_partial");
+  // Keep only the cases with tau 0.04 and 0.08 (a shard still running): tau 0.12 is declared.
+  std::ifstream in(dir / "cases.jsonl");
+  std::string line, kept;
+  while (std::getline(in, line)) {
+    if (line.find("c_0.12") == std::string::npos) kept += line + "\n";
+  }
+  in.close();
+  testing::writeFile(dir / "cases.jsonl", kept + R"({"id": "c_partial", "par)");
+  const Report rep = buildReport(dir.string());
+  const auto maps = heatmapsFor(rep.html, "lateral_rms_m");
+  ASSERT_EQ(maps.size(), 1u);
+  EXPECT_EQ(count(maps[0], "data-value=\"nan\""), 2u) << "tau 0.12 has no case yet";
+  EXPECT_NE(rep.html.find("8 of 12 cases"), std::string::npos);
+}
+
+TEST(GateReport, RegressionsComeFirst) {
+  const fs::path dir = testing::freshDir("gate");
+  const Json gate = {
+      {"baseline", "results/baselines/smoke"},
+      {"current", "results/smoke"},
+      {"pass", false},
+      {"warnings", {"case standard_track: version differs from the baseline's: 0.1.0 -> 0.2.0"}},
+      {"rows",
+       Json::array({
+           {{"case", "figure_eight"}, {"metric", "lateral_rms_m"}, {"baseline", 0.02}, {"current", 0.0201}, {"delta", 0.0001},
+            {"tolerance", {{"abs", 0.003}, {"rel", 0.1}, {"direction", "lower_is_better"}, {"limit", 0.023}}}, {"verdict", "ok"}},
+           {{"case", "standard_track"}, {"metric", "cmd_jitter_std_rad_s"}, {"baseline", 0.08}, {"current", 0.05}, {"delta", -0.03},
+            {"tolerance", {{"abs", 0.01}, {"rel", 0.1}, {"direction", "lower_is_better"}, {"limit", 0.09}}}, {"verdict", "improved"}},
+           {{"case", "standard_track"}, {"metric", "lateral_rms_m"}, {"baseline", 0.021}, {"current", 0.035}, {"delta", 0.014},
+            {"tolerance", {{"abs", 0.003}, {"rel", 0.1}, {"direction", "lower_is_better"}, {"limit", 0.0241}}}, {"verdict", "regressed"},
+            {"message", "lateral_rms_m rose from 0.021 to 0.035 (limit 0.0241)"}},
+           {{"case", "queue_drop"}, {"metric", "*"}, {"baseline", nullptr}, {"current", nullptr}, {"delta", nullptr},
+            {"tolerance", nullptr}, {"verdict", "missing"}},
+           {{"case", "delay_stress"}, {"metric", "criteria"}, {"baseline", 1}, {"current", 0}, {"delta", -1},
+            {"tolerance", nullptr}, {"verdict", "criteria_failed"}, {"message", "lateral_rms_m <= 0.03: actual 0.04 <script>"}},
+       })}};
+  testing::writeFile(dir / "gate.json", gate.dump(2));
+  Report rep = buildReport(dir.string());
+  EXPECT_EQ(rep.kind, "gate");
+  EXPECT_NE(rep.html.find("GATE FAILED"), std::string::npos);
+  EXPECT_NE(rep.html.find("version differs"), std::string::npos);
+  // Order: regressed, criteria_failed, missing, then improved, then ok.
+  const auto rows = openTags(rep.html, "tr", "class=\"v-");
+  ASSERT_EQ(rows.size(), 5u);
+  EXPECT_EQ(attr(rows[0], "class"), "v-regressed");
+  EXPECT_EQ(attr(rows[1], "class"), "v-criteria_failed");
+  EXPECT_EQ(attr(rows[2], "class"), "v-missing");
+  EXPECT_EQ(attr(rows[3], "class"), "v-improved");
+  EXPECT_EQ(attr(rows[4], "class"), "v-ok");
+  EXPECT_LT(rep.html.find("Regressions, failed criteria"), rep.html.find("Improvements"));
+  EXPECT_LT(rep.html.find("Improvements"), rep.html.find("Within tolerance"));
+  EXPECT_NE(rep.html.find("+0.014 (+66.7%)"), std::string::npos);
+  EXPECT_NE(rep.html.find("&lt;= 0.0241"), std::string::npos);
+  EXPECT_EQ(rep.html.find("0.04 <script>"), std::string::npos) << "messages are escaped";
+  EXPECT_LT(rep.markdown.find("**regressed**"), rep.markdown.find("| improved |"));
+  EXPECT_LT(rep.markdown.find("| improved |"), rep.markdown.find("| ok |"));
+  EXPECT_NE(rep.markdown.find("GATE FAILED"), std::string::npos);
+
+  // gate.json is read whichever way it is named; a malformed one is a ConfigError.
+  EXPECT_EQ(buildReport((dir / "gate.json").string()).kind, "gate");
+  testing::writeFile(dir / "gate.json", R"({"pass": true})");
+  EXPECT_THROW(buildReport(dir.string()), core::ConfigError);
+  testing::writeFile(dir / "gate.json", R"({"pass": tr)");
+  EXPECT_THROW(buildReport(dir.string()), core::ConfigError);
+}
+
+}  // namespace
+}  // namespace carbench::report
