@@ -22,7 +22,7 @@ int rank(const std::string& verdict) {
   if (verdict == "missing") return 2;
   if (verdict == "improved") return 3;
   if (verdict == "ok") return 4;
-  return 5;
+  return 2;  // a verdict this version does not know: shown with the failures, not hidden
 }
 
 std::string textOf(const Json& row, const char* key) {
@@ -76,8 +76,7 @@ std::string limitText(const Json& row) {
 
 }  // namespace
 
-Section gateSections(const Json& gate, const std::string& file, ReportContext& ctx) {
-  (void)ctx;
+Section gateSections(const Json& gate, const std::string& file, ReportContext& /*ctx*/) {
   if (!gate.is_object() || !gate.contains("rows") || !gate["rows"].is_array()) {
     throw core::ConfigError(fmt::format("{}: not a gate result (needs a \"rows\" array)", file));
   }
@@ -159,7 +158,7 @@ Section gateSections(const Json& gate, const std::string& file, ReportContext& c
           "criteria, or a case or metric is in only one of the two folders.",
           0, 2);
   section("Improvements", "Metrics that moved beyond their tolerance in the good direction (consider a new baseline).", 3, 3);
-  section("Within tolerance", "Everything else that was compared.", 4, 5);
+  section("Within tolerance", "Everything else that was compared.", 4, 4);
   if (rows.empty()) s.html += R"(<p class="note">gate.json has no rows: nothing was compared.</p>)";
   return s;
 }

@@ -545,7 +545,7 @@ std::string renderHeatMap(const HeatMapSpec& spec) {
   auto barLabel = [&](double v) { return vr.span() > 0 ? formatFixed(v, bar_ticks.decimals) : formatSignificant(v, 4); };
   double tick_w = 0;
   for (double v : bar_ticks.values) tick_w = std::max(tick_w, textWidth(barLabel(v), 11));
-  const double ml = std::max(64.0, ylab_w + 40);
+  const double ml = std::max(48.0, ylab_w + 18);
   const double bar_gap = 24, bw = 16;
   const double mr = bar_gap + bw + 7 + tick_w + 34;  // colour bar, its ticks and its rotated label
   const double avail = std::max(120.0, spec.width - ml - mr);
@@ -553,7 +553,7 @@ std::string renderHeatMap(const HeatMapSpec& spec) {
   const double ch = std::clamp(cw * 0.55, 26.0, 44.0);
   const double total_w = std::max(ml + cw * static_cast<double>(cols) + mr, static_cast<double>(spec.width));
   auto [head_svg, head_h] = header(spec.title, spec.subtitle, {}, total_w, 12);
-  const double top = head_h + 10;
+  const double top = head_h + 22;  // room for the rows' name above the grid
   const double grid_h = ch * static_cast<double>(rows);
   const double bar_h = std::max(grid_h, 140.0);
   const double mb = 52;
@@ -634,9 +634,9 @@ std::string renderHeatMap(const HeatMapSpec& spec) {
     out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(ml - 6),
                        px(top + grid_h - ch * (static_cast<double>(r) + 0.5) + 4), escapeXml(spec.y_categories[r]));
   }
-  out += fmt::format(
-      R"~(<text class="label" x="16" y="{0}" font-size="12" text-anchor="middle" transform="rotate(-90 16 {0})">{1}</text></g>)~",
-      px(top + grid_h / 2), escapeXml(truncateText(spec.y_label, grid_h + 30, 12)));
+  // Parameter names are long: the rows' name goes above the grid, horizontally.
+  out += fmt::format(R"(<text class="label" x="12" y="{}" font-size="12" text-anchor="start">↑ {}</text></g>)",
+                     px(top - 8), escapeXml(truncateText(spec.y_label, ml + cw * static_cast<double>(cols) - 40, 12)));
 
   // Colour bar.
   const double bx = ml + cw * static_cast<double>(cols) + bar_gap;

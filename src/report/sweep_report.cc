@@ -414,7 +414,7 @@ Section sweepSections(const batch::ResultsFolder& f, ReportContext& ctx) {
       const std::string subtitle = fmt::format("{}{}Mean over {}; {} is better{}.", mi.description,
                                                mi.description.empty() ? "" : ". ", averaged,
                                                mi.higher_is_better ? "higher" : "lower",
-                                               Y != nullptr ? "; the best cell is outlined" : "");
+                                               Y != nullptr ? "; best cell outlined" : "");
       if (Y != nullptr) {
         HeatMapSpec h;
         h.id = ctx.nextId("heat-" + metric);

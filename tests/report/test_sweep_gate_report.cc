@@ -95,7 +95,7 @@ TEST(SweepReport, HeatMapPerMetricAveragedOverSeeds) {
   }
   EXPECT_NE(maps[0].find("1 failed"), std::string::npos) << "the failed run is counted in its cell's tooltip";
   EXPECT_NE(maps[0].find(">car.motor.tau_s<"), std::string::npos);
-  EXPECT_NE(maps[0].find(">controller.lookahead_gain<"), std::string::npos);
+  EXPECT_NE(maps[0].find(">↑ controller.lookahead_gain<"), std::string::npos) << "the rows' name, above the grid";
   EXPECT_NE(maps[0].find("class=\"colorbar\""), std::string::npos);
 }
 
@@ -175,6 +175,37 @@ TEST(SweepReport, PartialSweepShowsEmptyCells) {
   ASSERT_EQ(maps.size(), 1u);
   EXPECT_EQ(count(maps[0], "data-value=\"nan\""), 2u) << "tau 0.12 has no case yet";
   EXPECT_NE(rep.html.find("8 of 12 cases"), std::string::npos);
+}
+
+TEST(SweepReport, SweepOverASuiteTreatsTheScenarioAsAnAxis) {
+  const fs::path d = testing::freshDir("sweep_suite");
+  testing::writeFile(d / "sweep.json", R"({"sweep": "suite_lag", "base_kind": "suite",
+      "axes": [{"key": "car.motor.tau_s", "kind": "grid", "values": [0.04, 0.08, 0.12]}]})");
+  std::string lines;
+  for (const char* sc : {"standard_track", "figure_eight"}) {
+    for (double tau : {0.04, 0.08, 0.12}) {
+      const double lat = (sc[0] == 'f' ? 0.02 : 0.01) + tau;
+      lines += Json{{"id", fmt::format("{}_{}", sc, tau)},
+                    {"params", {{"car.motor.tau_s", tau}}},
+                    {"seed", 1},
+                    {"result", {{"scenario", sc}, {"status", "ok"}, {"metrics", {{"lateral_rms_m", lat}}}, {"pass", true}}}}
+                   .dump() +
+               "\n";
+    }
+  }
+  testing::writeFile(d / "cases.jsonl", lines);
+  const Report rep = buildReport(d.string());
+  const auto maps = heatmapsFor(rep.html, "lateral_rms_m");
+  ASSERT_EQ(maps.size(), 1u) << "tau across, the base scenario up: scenarios are never averaged together";
+  EXPECT_EQ(attr(openTags(maps[0], "svg").at(0), "data-rows"), "2");
+  EXPECT_EQ(attr(openTags(maps[0], "svg").at(0), "data-cols"), "3");
+  EXPECT_NE(maps[0].find(">figure_eight<"), std::string::npos);
+  EXPECT_NE(rep.html.find("base scenario"), std::string::npos);
+  for (const auto& c : openTags(maps[0], "rect", "class=\"cell\"")) {
+    const int r = std::stoi(attr(c, "data-row")), col = std::stoi(attr(c, "data-col"));
+    // Rows sorted by name: figure_eight, then standard_track.
+    EXPECT_NEAR(std::stod(attr(c, "data-value")), (r == 0 ? 0.02 : 0.01) + 0.04 * (col + 1), 1e-9);
+  }
 }
 
 TEST(GateReport, RegressionsComeFirst) {
