@@ -164,6 +164,14 @@ std::string configSha(const scenario::Scenario& s) { return scenario::sha256Hex(
 
 }  // namespace
 
+scenario::Scenario loadCaseScenario(const SweepCase& c) {
+  scenario::Scenario s = scenario::loadScenario(c.base_file, c.overrides);
+  if (configSha(s) != c.config_sha256) {
+    throw core::ConfigError(fmt::format("{}: changed while the sweep was running (case {}); run the sweep again", c.base_file, c.id));
+  }
+  return s;
+}
+
 std::string caseId(const std::string& scenario_name, const Json& params, std::int64_t seed) {
   const Json canonical{{"params", params}, {"scenario", scenario_name}, {"seed", seed}};
   return "c" + scenario::sha256Hex(canonical.dump()).substr(0, 12);
@@ -344,9 +352,9 @@ Sweep loadSweep(const std::string& file, const std::vector<std::string>& extra_o
     for (const auto& p : combos) {
       std::vector<std::string> overrides = base_overrides;
       for (const auto& [k, v] : p.items()) overrides.push_back(k + "=" + v.dump());
-      scenario::Scenario resolved;
+      std::string config_sha;
       try {
-        resolved = scenario::loadScenario(base.file, overrides);
+        config_sha = configSha(scenario::loadScenario(base.file, overrides));
       } catch (const core::ConfigError& e) {
         throw core::ConfigError(fmt::format("{}: the case {} on {} is invalid: {}", file, paramText(p, case_seeds.front()),
                                             base_scenario.name, e.what()));
@@ -359,7 +367,7 @@ Sweep loadSweep(const std::string& file, const std::vector<std::string>& extra_o
         c.id = caseId(c.scenario, c.params, c.seed);
         c.base_file = base.file;
         c.overrides = overrides;
-        c.resolved = resolved;
+        c.config_sha256 = config_sha;
         const std::string what = fmt::format("{} on {}", paramText(p, seed), c.scenario);
         if (auto [it, fresh] = seen.emplace(c.id, what); !fresh) {
           fail(file, "cases", fmt::format("two cases have the same parameters ({}; and {}): make them differ", it->second, what));
@@ -392,7 +400,7 @@ Sweep loadSweep(const std::string& file, const std::vector<std::string>& extra_o
   sw.seeds = seeds ? Json(*seeds) : Json(nullptr);
 
   Json list = Json::array();
-  for (const auto& c : sw.cases) list.push_back({{"id", c.id}, {"seed", c.seed}, {"config_sha256", configSha(c.resolved)}});
+  for (const auto& c : sw.cases) list.push_back({{"id", c.id}, {"seed", c.seed}, {"config_sha256", c.config_sha256}});
   sw.sha256 = scenario::sha256Hex(Json{{"version", scenario::version()}, {"cases", list}}.dump());
   return sw;
 }

@@ -34,8 +34,13 @@ struct SweepCase {
   std::int64_t seed = 0;
   std::string base_file;                     // the scenario file the case starts from
   std::vector<std::string> overrides;        // key=value applied to base_file, in order
-  scenario::Scenario resolved;               // the validated scenario
+  std::string config_sha256;                 // of the validated scenario's resolved configuration
 };
+
+// The case's scenario, loaded again from base_file and overrides (cases keep no scenario, so a
+// sweep of 10^5 cases stays small). Throws core::ConfigError if the result differs from what
+// was validated (a scenario file edited since the sweep was loaded).
+scenario::Scenario loadCaseScenario(const SweepCase& c);
 
 struct Sweep {
   std::string name;

@@ -131,7 +131,9 @@ std::string summaryCsv(const std::vector<CaseRecord>& records) {
 CasesFile::CasesFile(const std::string& path) : path_(path) {
   fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_APPEND | O_CLOEXEC, 0644);
   if (fd_ < 0) throw core::ConfigError(fmt::format("{}: cannot open for appending: {}", path, std::strerror(errno)));
-  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+  // Held while this process writes; a file system without locks (some network mounts answer
+  // ENOLCK) is used without one.
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0 && errno == EWOULDBLOCK) {
     ::close(fd_);
     fd_ = -1;
     throw core::ConfigError(fmt::format("{}: another carbench sweep is writing this folder", path));

@@ -101,21 +101,25 @@ class Progress {
   std::size_t last_decile_ = 0;
 };
 
-scenario::RunResult runCase(const SweepCase& c) {
+// The case's result.json object. A scenario file edited since the sweep was validated throws
+// (the sweep stops: it is no longer the sweep its sweep_sha256 names).
+Json runCase(const SweepCase& c) {
+  const scenario::Scenario s = loadCaseScenario(c);
+  scenario::RunResult r;
   try {
-    return scenario::runScenario(c.resolved, c.seed);
+    r = scenario::runScenario(s, c.seed);
   } catch (const std::exception& e) {
     // The runner turns what goes wrong in a run into a failed run; anything else is recorded
     // the same way so one bad case never stops the sweep.
-    scenario::RunResult r;
-    r.scenario = c.resolved.name;
+    r = scenario::RunResult{};
+    r.scenario = s.name;
     r.seed = c.seed;
     r.status = "failed";
     r.reason = fmt::format("exception: {}", e.what());
-    r.criteria = scenario::evaluateCriteria(c.resolved.criteria, {}, false);
+    r.criteria = scenario::evaluateCriteria(s.criteria, {}, false);
     r.pass = false;
-    return r;
   }
+  return scenario::resultJson(s, r);
 }
 
 bool passed(const CaseRecord& r) { return r.result.is_object() && r.result.value("pass", false); }
@@ -189,9 +193,9 @@ SweepRunReport runSweep(const Sweep& sweep, const SweepRunOptions& o) {
       pending.size(), jobs,
       [&](std::size_t i) {
         const SweepCase& c = *pending[i];
-        const scenario::RunResult r = runCase(c);
-        writer.append(caseLine(c.id, c.params, c.seed, c.scenario, scenario::resultJson(c.resolved, r)).dump());
-        progress.caseDone(r.pass);
+        const Json result = runCase(c);
+        writer.append(caseLine(c.id, c.params, c.seed, c.scenario, result).dump());
+        progress.caseDone(result.value("pass", false));
       },
       [&] { progress.tick(); }, std::chrono::milliseconds(o.progress == ProgressMode::kNone ? 1000 : 250));
   progress.finish();

@@ -205,8 +205,11 @@ TEST(SweepExpansion, GridProductRangesAndSeeds) {
     gains.insert(c.params["controller.lookahead_gain"].get<double>());
     seeds.insert(c.seed);
     // The override reached the scenario.
-    EXPECT_EQ(c.resolved.resolved["car"]["motor"]["tau_s"], c.params["car.motor.tau_s"]);
-    EXPECT_EQ(c.resolved.resolved["duration_s"], 6);
+    const scenario::Scenario sc = loadCaseScenario(c);
+    EXPECT_EQ(sc.resolved["car"]["motor"]["tau_s"], c.params["car.motor.tau_s"]);
+    EXPECT_EQ(sc.resolved["duration_s"], 6);
+    EXPECT_EQ(sc.resolved["controller"]["lookahead"]["mode"], "gain");
+    EXPECT_EQ(c.config_sha256.size(), 64u);
     EXPECT_EQ(c.scenario, "standard_track");
     EXPECT_EQ(c.id.size(), 13u);
     EXPECT_EQ(c.id[0], 'c');
@@ -329,6 +332,20 @@ TEST(SweepExpansion, ShardsPartitionTheCases) {
   }
 }
 
+TEST(SweepExpansion, AScenarioEditedAfterValidationIsCaught) {
+  const auto d = freshDir("edited");
+  fs::copy_file(dataPath("scenarios/standard_track.json"), d / "base.json");
+  Json j = tinySweep({{"car.motor.tau_s", {0.05, 0.1}}});
+  j["base"] = "base.json";  // relative to the sweep file
+  const Sweep s = loadSweep(writeSweep(d, j));
+  EXPECT_EQ(loadCaseScenario(s.cases[0]).name, "standard_track");
+  Json base = core::loadJsonFile((d / "base.json").string());
+  base["driver"]["rate_hz"] = 20;
+  writeFile(d / "base.json", base.dump());
+  EXPECT_THROW(loadCaseScenario(s.cases[0]), core::ConfigError);
+  EXPECT_NE(loadSweep((d / "sweep.json").string()).sha256, s.sha256) << "the sweep's identity covers its scenarios";
+}
+
 TEST(SweepExpansion, ShippedSweepsLoadAndAreSmall) {
   int n = 0;
   for (const auto& e : fs::directory_iterator(dataPath("scenarios/sweeps"))) {
@@ -414,6 +431,7 @@ TEST(SweepRun, WorkerCountDoesNotChangeResults) {
   EXPECT_EQ(readFile(d / "j1" / "summary.csv"), readFile(d / "j2" / "summary.csv"));
   EXPECT_EQ(sweepJsonWithoutTiming(d / "j1"), sweepJsonWithoutTiming(d / "j2"));
   // Each case ran its own parameters and seed.
+  for (const auto& c : s.cases) EXPECT_EQ(a.at(c.id)["result"]["config_sha256"], c.config_sha256);
   for (const auto& [id, line] : a) {
     EXPECT_EQ(line["result"]["seed"], line["seed"]);
     EXPECT_EQ(line["result"]["status"], "ok") << line["result"]["reason"];
@@ -484,8 +502,15 @@ TEST(SweepRun, ExistingFoldersAreNeverOverwritten) {
   EXPECT_EQ(readFile(d / "other" / "notes.txt"), "mine");
   EXPECT_EQ(snapshot(d / "other").size(), 1u);
 
-  // Resuming a finished sweep runs nothing and keeps every case line.
   o.shard.reset();
+  {
+    // A second sweep cannot write a folder that a running one holds.
+    CasesFile running((d / "out" / "cases.jsonl").string());
+    EXPECT_THROW(runSweep(s, o), core::ConfigError);
+  }
+  EXPECT_EQ(snapshot(d / "out"), before);
+
+  // Resuming a finished sweep runs nothing and keeps every case line.
   const std::string lines = readFile(d / "out" / "cases.jsonl");
   const auto r = runSweep(s, o);
   EXPECT_EQ(r.ran, 0u);
