@@ -2,6 +2,8 @@
 // the JUnit / Markdown / gate.json outputs. Folders are built by hand in a temporary folder.
 #include <gtest/gtest.h>
 
+#include "support/config_error.h"
+
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -96,14 +98,7 @@ const GateRow* findRow(const GateReport& r, const std::string& id, const std::st
   return nullptr;
 }
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const core::ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test_support::errorOf;
 
 // Two suite folders "smoke" with cases a and b; `edit` changes the current side.
 struct Pair {

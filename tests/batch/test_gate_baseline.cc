@@ -2,6 +2,8 @@
 // baseline.json, drops trajectories, never leaves half a baseline; the gate checks baseline.json.
 #include <gtest/gtest.h>
 
+#include "support/config_error.h"
+
 #include <filesystem>
 #include <fstream>
 
@@ -28,14 +30,7 @@ fs::path freshDir(const std::string& name) {
   return d;
 }
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const core::ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test_support::errorOf;
 
 // A suite folder as `carbench run SUITE` writes it, from hand-made results.
 void writeHandSuite(const fs::path& dir, const std::vector<std::string>& ids) {

@@ -1,6 +1,8 @@
 // The registry: construction by name, parameters, errors that name the file and the key, docs.
 #include <gtest/gtest.h>
 
+#include "support/config_error.h"
+
 #include <functional>
 #include <set>
 #include <string>
@@ -17,14 +19,7 @@ namespace {
 
 using core::Json;
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const core::ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test_support::errorOf;
 
 std::string makeError(const char* json) {
   const Json j = Json::parse(json);

@@ -4,18 +4,12 @@
 
 #include "core/error.h"
 #include "fixture.h"
+#include "support/config_error.h"
 
 namespace carbench::sim {
 namespace {
 
-std::string errorOf(const std::function<void()>& f) {
-  try {
-    f();
-  } catch (const core::ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test_support::errorOf;
 
 class BadInputTest : public testing::MujocoTest {
  protected:
