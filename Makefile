@@ -31,9 +31,9 @@ test: build
 sanitize:
 	$(MAKE) test BUILD_DIR=build-asan BUILD_TYPE=RelWithDebInfo CMAKE_FLAGS="-DCARBENCH_SANITIZE=ON -DCARBENCH_BUILD_BENCHMARKS=OFF"
 
+# Both benchmark programs, merged into results/bench/bench.{json,md,html}.
 bench: build
-	$(BUILD_DIR)/bench/bench_sim
-	$(BUILD_DIR)/bench/bench_scenario
+	$(CARBENCH) bench --out results/bench
 
 clean:
 	rm -rf build build-asan
