@@ -1,14 +1,8 @@
 // carbench: the command line. Each subcommand is a thin layer over the libraries.
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
-#include <iostream>
 #include <string>
-#include <vector>
 
 #include <CLI/CLI.hpp>
-#include <fmt/format.h>
-#include <spdlog/spdlog.h>
 
 #include "app/commands.h"
 #include "core/error.h"
