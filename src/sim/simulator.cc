@@ -213,7 +213,8 @@ void Simulator::advance(double seconds) {
 std::vector<core::SensorMessage> Simulator::takeDelivered() {
   std::vector<core::SensorMessage> out;
   while (!outbox_.empty() && outbox_.top().deliver <= now_) {
-    out.push_back(outbox_.top().msg);
+    // top() is const only to protect the heap order, which pop() discards anyway.
+    out.push_back(std::move(const_cast<Pending&>(outbox_.top()).msg));
     outbox_.pop();
   }
   return out;
