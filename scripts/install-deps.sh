@@ -22,6 +22,7 @@ PACKAGES=(
   libnlopt-cxx-dev
   libtbb-dev
   libssl-dev
+  libyaml-cpp-dev libpng-dev
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev
   parallel
   # headless browser: the report test renders the HTML pages (tests/report/test_browser.cc)

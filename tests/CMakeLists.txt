@@ -20,7 +20,7 @@ carbench_add_test(test_sim
           sim/test_driver.cc sim/test_determinism.cc sim/test_bad_input.cc sim/test_encoders.cc
   DEPS carbench::sim)
 
-foreach(stack_module planning control estimation)
+foreach(stack_module planning control estimation slam)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stack_module}/CMakeLists.txt)
     add_subdirectory(${stack_module})
   endif()
@@ -30,9 +30,11 @@ if(TARGET carbench_scenario)
   add_subdirectory(scenario)
   add_subdirectory(batch)
 endif()
-if(TARGET carbench_report AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/report/CMakeLists.txt)
-  add_subdirectory(report)
-endif()
+foreach(output_module report render io)
+  if(TARGET carbench_${output_module} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${output_module}/CMakeLists.txt)
+    add_subdirectory(${output_module})
+  endif()
+endforeach()
 
 if(TARGET carbench)
 add_test(NAME cli_smoke COMMAND ${CMAKE_COMMAND} -DCARBENCH=$<TARGET_FILE:carbench> -DSOURCE_DIR=${CARBENCH_SOURCE_DIR}

@@ -28,22 +28,6 @@ std::string sha256Hex(const std::string& text) {
   return hex;
 }
 
-void writeFileAtomic(const std::string& path, const std::string& text) {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    if (!out) throw core::ConfigError(fmt::format("{}: cannot write", path));
-    out << text;
-    out.flush();
-    if (!out) {
-      std::error_code ec;
-      fs::remove(tmp, ec);
-      throw core::ConfigError(fmt::format("{}: write failed", path));
-    }
-  }
-  fs::rename(tmp, path);
-}
-
 static std::string configText(const Scenario& s) { return s.resolved.dump(2) + "\n"; }
 
 Json resultJson(const Scenario& s, const RunResult& r) {

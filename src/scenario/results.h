@@ -4,6 +4,7 @@
 
 #include <string>
 
+#include "core/files.h"
 #include "core/params.h"
 #include "scenario/runner.h"
 #include "scenario/scenario.h"
@@ -27,7 +28,6 @@ void writeRunFolder(const std::string& dir, const Scenario& scenario, const RunR
 // folder whose scenarios are in DIR/<name>/.
 void writeSuiteFile(const std::string& dir, const std::string& suite, const std::vector<std::string>& scenarios);
 
-// Writes `text` to `path` through `path.tmp` and a rename.
-void writeFileAtomic(const std::string& path, const std::string& text);
+using core::writeFileAtomic;  // core/files.h
 
 }  // namespace carbench::scenario

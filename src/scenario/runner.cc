@@ -38,7 +38,9 @@ std::vector<CriterionResult> evaluateCriteria(const std::vector<Criterion>& crit
   return out;
 }
 
-RunResult runScenario(const Scenario& sc, std::int64_t seed, const ProgressFn& progress) {
+RunResult runScenario(const Scenario& sc, std::int64_t seed, const RunOptions& options) {
+  const ProgressFn& progress = options.progress;
+  const auto& observers = options.observers;
   RunResult result;
   result.scenario = sc.name;
   result.seed = seed;
@@ -61,6 +63,7 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const ProgressFn& p
     core::Path path = result.path;
     for (auto& p : path.points) p.t += sc.controller_timing.start_delay_s;
     controller->setPath(path);
+    for (auto* o : observers) o->onStart(sc, sim, path);
 
     core::PeriodicSchedule est_tick(sc.estimator_timing.rate_hz, sc.estimator_timing.phase_s);
     core::PeriodicSchedule ctl_tick(sc.controller_timing.rate_hz, sc.controller_timing.phase_s);
@@ -76,6 +79,8 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const ProgressFn& p
     core::Odometry latest;
     latest.pose = start;
     core::Twist last_cmd;
+    core::LaserScan last_scan;
+    bool have_scan = false;
     bool finished = false;
     core::Nanos finished_at = 0;
     double next_progress = 1.0;
@@ -84,7 +89,16 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const ProgressFn& p
       sim.step();
       t_now = sim.now();
       const double t = sim.time();
-      for (auto& m : sim.takeDelivered()) inbox.push_back(std::move(m));
+      for (auto& m : sim.takeDelivered()) {
+        for (auto* o : observers) o->onMessage(t, m);
+        if (!observers.empty()) {
+          if (const auto* scan = std::get_if<core::LaserScan>(&m)) {
+            last_scan = *scan;
+            have_scan = true;
+          }
+        }
+        inbox.push_back(std::move(m));
+      }
 
       if (est_tick.due(t_now)) {
         while (est_tick.due(t_now)) est_tick.advance();
@@ -99,6 +113,7 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const ProgressFn& p
       while (!published.empty() && published.front().first <= t_now) {
         latest = published.front().second;
         published.pop_front();
+        for (auto* o : observers) o->onEstimate(t, latest);
       }
 
       if (ctl_tick.due(t_now)) {
@@ -119,6 +134,7 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const ProgressFn& p
           }
         }
         sim.publish(cmd);
+        for (auto* o : observers) o->onCommand(cmd);
         estimator->onCommand(cmd);
         last_cmd = cmd;
         if (t_now >= start_delay && !finished) commands.push_back({t, cmd.linear_x, cmd.angular_z});
@@ -140,6 +156,14 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const ProgressFn& p
           s.obstacle_contacts = sim.obstacleContacts();
           samples.push_back(s);
         }
+      }
+      if (!observers.empty()) {
+        StackView view;
+        view.estimate = &latest;
+        view.command = &last_cmd;
+        view.last_scan = have_scan ? &last_scan : nullptr;
+        view.lookahead = controller->debug().lookahead;
+        for (auto* o : observers) o->onStep(sim, view);
       }
       // Once the path is done, let the car stop and end the run.
       if (finished && t_now - finished_at > core::kNanosPerSecond / 2) break;
@@ -178,6 +202,7 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const ProgressFn& p
   result.criteria = evaluateCriteria(sc.criteria, result.metrics, result.status == "ok");
   result.pass = result.status == "ok";
   for (const auto& c : result.criteria) result.pass = result.pass && c.pass;
+  for (auto* o : observers) o->onFinish(result);
   return result;
 }
 

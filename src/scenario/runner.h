@@ -14,6 +14,7 @@
 
 #include "core/path.h"
 #include "scenario/metrics.h"
+#include "scenario/run_observer.h"
 #include "scenario/scenario.h"
 
 namespace carbench::scenario {
@@ -49,7 +50,15 @@ struct RunResult {
 // Progress callback: called about once per simulated second with the simulated time.
 using ProgressFn = std::function<void(double sim_time_s, double duration_s)>;
 
-RunResult runScenario(const Scenario& scenario, std::int64_t seed, const ProgressFn& progress = {});
+struct RunOptions {
+  ProgressFn progress;
+  std::vector<RunObserver*> observers;  // not owned; called in order
+};
+
+RunResult runScenario(const Scenario& scenario, std::int64_t seed, const RunOptions& options);
+inline RunResult runScenario(const Scenario& scenario, std::int64_t seed, const ProgressFn& progress = {}) {
+  return runScenario(scenario, seed, RunOptions{progress, {}});
+}
 
 // Evaluates criteria against metrics (a failed run fails every criterion).
 std::vector<CriterionResult> evaluateCriteria(const std::vector<Criterion>& criteria, const MetricMap& metrics,
