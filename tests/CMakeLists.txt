@@ -12,12 +12,13 @@ function(carbench_add_test name)
 endfunction()
 
 carbench_add_test(test_core
-  SOURCES core/test_angles.cc core/test_random.cc core/test_params.cc core/test_time.cc
+  SOURCES core/test_angles.cc core/test_random.cc core/test_params.cc core/test_time.cc core/test_map_io.cc
   DEPS carbench::core)
 
 carbench_add_test(test_sim
   SOURCES sim/test_assets.cc sim/test_motor.cc sim/test_drive.cc sim/test_lidar.cc sim/test_imu_jp61.cc
           sim/test_driver.cc sim/test_determinism.cc sim/test_bad_input.cc sim/test_encoders.cc
+          sim/test_world_map.cc
   DEPS carbench::sim)
 
 foreach(stack_module planning control estimation slam)
