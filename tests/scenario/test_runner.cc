@@ -174,3 +174,60 @@ TEST_F(RunTest, WritesTheThreeFiles) {
 
 }  // namespace
 }  // namespace carbench::scenario
+
+namespace carbench::scenario {
+namespace {
+
+// Counts what an observer is shown; watching must not change the run.
+class CountingObserver : public RunObserver {
+ public:
+  void onStart(const Scenario&, const sim::Simulator&, const core::Path& path) override {
+    ++starts;
+    path_points = path.points.size();
+  }
+  void onStep(const sim::Simulator&, const StackView& view) override {
+    ++steps;
+    if (view.last_scan) ++steps_with_scan;
+    if (view.lookahead) ++steps_with_lookahead;
+  }
+  void onMessage(double t, const core::SensorMessage& m) override {
+    ++messages;
+    if (std::holds_alternative<core::LaserScan>(m)) ++scans;
+    stamps_ok = stamps_ok && std::visit([&](const auto& msg) { return msg.stamp <= t + 1e-9; }, m);
+  }
+  void onEstimate(double, const core::Odometry&) override { ++estimates; }
+  void onCommand(const core::Twist&) override { ++commands; }
+  void onFinish(const RunResult& r) override { finished_metrics = r.metrics.size(); }
+
+  int starts = 0, steps = 0, steps_with_scan = 0, steps_with_lookahead = 0, messages = 0, scans = 0;
+  int estimates = 0, commands = 0;
+  std::size_t path_points = 0, finished_metrics = 0;
+  bool stamps_ok = true;
+};
+
+TEST_F(RunTest, ObserversSeeTheRunWithoutChangingIt) {
+  const Suite suite = loadSuite(dataPath("scenarios/suites/smoke.json"));
+  Scenario s = loadScenario(suite.entries[0].file, suite.entries[0].overrides);
+  const RunResult plain = runScenario(s, 3);
+  CountingObserver a, b;
+  const RunResult watched = runScenario(s, 3, RunOptions{{}, {&a, &b}});
+  EXPECT_EQ(plain.metrics, watched.metrics);
+  EXPECT_EQ(plain.trajectory.size(), watched.trajectory.size());
+  EXPECT_EQ(a.starts, 1);
+  EXPECT_GT(a.path_points, 10u);
+  // One call per physics step (1 kHz) over the simulated time.
+  EXPECT_NEAR(a.steps, watched.sim_time_s * 1000.0, 2.0);
+  EXPECT_GT(a.messages, a.steps / 10);
+  EXPECT_GT(a.scans, 0);
+  EXPECT_GT(a.steps_with_scan, 0);
+  EXPECT_GT(a.steps_with_lookahead, 0);  // pure pursuit reports its lookahead point
+  EXPECT_GT(a.estimates, 0);
+  EXPECT_GT(a.commands, 0);
+  EXPECT_TRUE(a.stamps_ok) << "a message was delivered before it was measured";
+  EXPECT_EQ(a.finished_metrics, watched.metrics.size());
+  EXPECT_EQ(a.messages, b.messages);
+  EXPECT_EQ(a.steps, b.steps);
+}
+
+}  // namespace
+}  // namespace carbench::scenario
