@@ -1,0 +1,222 @@
+#include "render/scene_renderer.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <mutex>
+
+#include <fmt/format.h>
+
+#include "core/error.h"
+#include "render/gl_context.h"
+
+namespace carbench::render {
+namespace {
+
+// MuJoCo's mju_error() exits the process unless a handler is installed, and its GL loader
+// keeps global function pointers: context creation is serialised, and errors raised while
+// creating it are collected for this thread and turned into a ConfigError afterwards.
+std::mutex g_context_mutex;
+thread_local std::string* t_capture = nullptr;
+void (*g_previous_error)(const char*) = nullptr;
+
+void onMujocoError(const char* msg) {
+  if (t_capture != nullptr) {
+    *t_capture += msg;
+    return;
+  }
+  if (g_previous_error != nullptr) {
+    g_previous_error(msg);
+    return;
+  }
+  std::fprintf(stderr, "MuJoCo error: %s\n", msg);
+  std::abort();
+}
+
+void installErrorHandler() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    g_previous_error = mju_user_error;
+    mju_user_error = onMujocoError;
+  });
+}
+
+constexpr double kPi = 3.14159265358979323846;
+
+}  // namespace
+
+WorldBounds worldBounds(const mjModel* m) {
+  WorldBounds b{1e300, -1e300, 1e300, -1e300};
+  for (int g = 0; g < m->ngeom; ++g) {
+    if (m->geom_bodyid[g] != 0) continue;
+    const mjtNum* p = m->geom_pos + 3 * g;
+    double rx = 0, ry = 0;
+    if (m->geom_type[g] == mjGEOM_PLANE) {
+      rx = m->geom_size[3 * g];
+      ry = m->geom_size[3 * g + 1];
+      if (rx <= 0 || ry <= 0) continue;  // infinite plane: no extent
+    } else if (m->geom_type[g] == mjGEOM_BOX) {
+      // Axis-aligned extent of a rotated box.
+      const mjtNum* q = m->geom_quat + 4 * g;
+      mjtNum mat[9];
+      mju_quat2Mat(mat, q);
+      for (int k = 0; k < 3; ++k) {
+        rx += std::abs(mat[k]) * m->geom_size[3 * g + k];
+        ry += std::abs(mat[3 + k]) * m->geom_size[3 * g + k];
+      }
+    } else {
+      rx = ry = m->geom_rbound[g];
+    }
+    b.x_min = std::min(b.x_min, p[0] - rx);
+    b.x_max = std::max(b.x_max, p[0] + rx);
+    b.y_min = std::min(b.y_min, p[1] - ry);
+    b.y_max = std::max(b.y_max, p[1] + ry);
+  }
+  if (b.x_min > b.x_max) b = WorldBounds{};
+  return b;
+}
+
+FreeCamera topCamera(const WorldBounds& b, double aspect) {
+  FreeCamera c;
+  c.fovy_deg = 20.0;  // narrow: nearly orthographic from far away
+  c.lookat = {0.5 * (b.x_min + b.x_max), 0.5 * (b.y_min + b.y_max), 0.0};
+  const double half_h = std::max(0.5 * (b.y_max - b.y_min), 0.5 * (b.x_max - b.x_min) / aspect) * 1.05;
+  c.distance = half_h / std::tan(0.5 * c.fovy_deg * kPi / 180.0);
+  c.azimuth_deg = 90.0;  // world +y up, +x right in the picture
+  c.elevation_deg = -90.0;
+  return c;
+}
+
+struct SceneRenderer::Gl {
+  OsMesaContext context;
+  mjvScene scene;
+  mjvOption option;
+  mjvCamera camera;
+  mjrContext con;
+};
+
+SceneRenderer::SceneRenderer(const mjModel* sim_model, const RenderOptions& o, int extra_geoms)
+    : width_(o.width), height_(o.height), samples_(o.samples) {
+  validateRenderOptions(o);
+  installErrorHandler();
+  std::lock_guard lock(g_context_mutex);
+  gl_ = std::make_unique<Gl>();
+  const int max_side = gl_->context.maxRenderbufferSize();
+  if (width_ > max_side || height_ > max_side) {
+    throw core::ConfigError(fmt::format("--size {}x{}: larger than the renderer's largest buffer ({} px a side)",
+                                        width_, height_, max_side));
+  }
+  model_ = mj_copyModel(nullptr, sim_model);
+  data_ = mj_makeData(model_);
+  if (model_ == nullptr || data_ == nullptr) throw core::ConfigError("render: cannot copy the MuJoCo model");
+  model_->vis.global.offwidth = width_;
+  model_->vis.global.offheight = height_;
+  model_->vis.quality.offsamples = samples_;
+  model_->vis.quality.shadowsize = o.shadow_size;
+  if (o.camera.mode == CameraMode::kFixed) {
+    fixed_camera_ = mj_name2id(model_, mjOBJ_CAMERA, o.camera.name.c_str());
+    if (fixed_camera_ < 0) {
+      std::string names;
+      for (int i = 0; i < model_->ncam; ++i) {
+        const char* n = mj_id2name(model_, mjOBJ_CAMERA, i);
+        names += fmt::format("{}{}", names.empty() ? "" : ", ", n != nullptr ? n : "(unnamed)");
+      }
+      throw core::ConfigError(fmt::format("--camera fixed:{}: no camera of that name in the world or car model ({})",
+                                          o.camera.name, names.empty() ? "the model has no cameras" : "cameras: " + names));
+    }
+  }
+
+  mjv_defaultScene(&gl_->scene);
+  mjv_defaultOption(&gl_->option);
+  mjv_defaultCamera(&gl_->camera);
+  mjr_defaultContext(&gl_->con);
+  mjv_makeScene(model_, &gl_->scene, model_->ngeom + extra_geoms + 100);
+  gl_->scene.flags[mjRND_SHADOW] = o.shadows ? 1 : 0;
+  gl_->scene.flags[mjRND_REFLECTION] = o.reflections ? 1 : 0;
+  gl_->scene.flags[mjRND_SKYBOX] = 0;
+
+  const int font_scale = height_ <= 300 ? mjFONTSCALE_50 : height_ <= 800 ? mjFONTSCALE_100 : mjFONTSCALE_150;
+  std::string errors;
+  t_capture = &errors;
+  mjr_makeContext(model_, &gl_->con, font_scale);
+  mjr_setBuffer(mjFB_OFFSCREEN, &gl_->con);
+  t_capture = nullptr;
+  if (!errors.empty()) {
+    throw core::ConfigError(fmt::format("render: MuJoCo could not create the off-screen buffer at {}x{}: {}", width_,
+                                        height_, errors));
+  }
+  if (gl_->con.currentBuffer != mjFB_OFFSCREEN || gl_->con.offFBO == 0) {
+    throw core::ConfigError("render: the off-screen framebuffer is not in use (mjr_setBuffer did not select it)");
+  }
+  if (gl_->con.offWidth != width_ || gl_->con.offHeight != height_) {
+    throw core::ConfigError(fmt::format("render: the off-screen buffer is {}x{}, not the requested {}x{}",
+                                        gl_->con.offWidth, gl_->con.offHeight, width_, height_));
+  }
+}
+
+SceneRenderer::~SceneRenderer() {
+  if (gl_) {
+    gl_->context.makeCurrent();
+    mjr_freeContext(&gl_->con);
+    mjv_freeScene(&gl_->scene);
+  }
+  if (data_ != nullptr) mj_deleteData(data_);
+  if (model_ != nullptr) mj_deleteModel(model_);
+}
+
+std::string SceneRenderer::glRenderer() const { return gl_->context.renderer(); }
+
+void SceneRenderer::setState(const mjData* sim_data) {
+  data_->time = sim_data->time;
+  std::memcpy(data_->qpos, sim_data->qpos, sizeof(mjtNum) * model_->nq);
+  if (model_->nmocap > 0) {
+    std::memcpy(data_->mocap_pos, sim_data->mocap_pos, sizeof(mjtNum) * 3 * model_->nmocap);
+    std::memcpy(data_->mocap_quat, sim_data->mocap_quat, sizeof(mjtNum) * 4 * model_->nmocap);
+  }
+  mj_kinematics(model_, data_);
+  mj_comPos(model_, data_);
+  mj_camlight(model_, data_);
+}
+
+mjvScene& SceneRenderer::updateScene(const FreeCamera& c, bool use_fixed) {
+  mjvCamera& cam = gl_->camera;
+  if (use_fixed && fixed_camera_ >= 0) {
+    cam.type = mjCAMERA_FIXED;
+    cam.fixedcamid = fixed_camera_;
+  } else {
+    cam.type = mjCAMERA_FREE;
+    for (int k = 0; k < 3; ++k) cam.lookat[k] = c.lookat[k];
+    cam.distance = c.distance;
+    cam.azimuth = c.azimuth_deg;
+    cam.elevation = c.elevation_deg;
+    model_->vis.global.fovy = static_cast<float>(c.fovy_deg);
+  }
+  mjv_updateScene(model_, data_, &gl_->option, nullptr, &cam, mjCAT_ALL, &gl_->scene);
+  return gl_->scene;
+}
+
+void SceneRenderer::render(const std::string& labels, const std::string& values) {
+  gl_->context.makeCurrent();  // several renderers may share a thread
+  const mjrRect viewport{0, 0, width_, height_};
+  mjr_render(viewport, &gl_->scene, &gl_->con);
+  if (!labels.empty()) mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport, labels.c_str(), values.c_str(), &gl_->con);
+}
+
+void SceneRenderer::readRgba(unsigned char* out) {
+  if (samples_ > 0) {
+    // Multisampled: MuJoCo resolves into its second buffer; read RGB and widen.
+    std::vector<unsigned char> rgb(static_cast<std::size_t>(width_) * height_ * 3);
+    mjr_readPixels(rgb.data(), nullptr, mjrRect{0, 0, width_, height_}, &gl_->con);
+    const std::size_t n = static_cast<std::size_t>(width_) * height_;
+    for (std::size_t i = 0; i < n; ++i) {
+      out[4 * i] = rgb[3 * i];
+      out[4 * i + 1] = rgb[3 * i + 1];
+      out[4 * i + 2] = rgb[3 * i + 2];
+      out[4 * i + 3] = 255;
+    }
+    return;
+  }
+  gl_->context.readRgba(width_, height_, out);
+}
+
+}  // namespace carbench::render

@@ -1,0 +1,195 @@
+#include "render/video_recorder.h"
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+
+#include <fmt/format.h>
+
+#include "core/error.h"
+#include "scenario/runner.h"
+#include "scenario/scenario.h"
+#include "sim/simulator.h"
+
+namespace carbench::render {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+constexpr Rgba kPathColour{0.1f, 0.75f, 0.2f, 1.0f};
+constexpr Rgba kTruthColour{0.1f, 0.3f, 0.95f, 1.0f};
+constexpr Rgba kEstimateColour{1.0f, 0.55f, 0.0f, 1.0f};
+constexpr Rgba kBeamColour{0.95f, 0.15f, 0.15f, 0.35f};
+constexpr Rgba kHitColour{0.95f, 0.1f, 0.1f, 1.0f};
+constexpr Rgba kLookaheadColour{0.9f, 0.1f, 0.9f, 1.0f};
+constexpr double kLineZ = 0.004;  // m above the floor: no z-fighting with the floor plane
+constexpr int kOverlayGeoms = 6000;
+
+std::unique_ptr<FrameWriter> makeWriter(const std::string& out, const RenderOptions& o) {
+  switch (o.format) {
+    case OutputFormat::kMp4: return makeMp4Writer(out, o);
+    case OutputFormat::kPngSequence: return makePngSequenceWriter(out, o);
+    case OutputFormat::kPngFrame: return makePngFrameWriter(out, o);
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+VideoRecorder::VideoRecorder(std::string out, RenderOptions options, RenderProgressFn progress)
+    : out_(std::move(out)), o_(std::move(options)), progress_(std::move(progress)) {
+  validateRenderOptions(o_);
+  const std::filesystem::path p(out_);
+  if (p.has_parent_path() && !std::filesystem::is_directory(p.parent_path())) {
+    throw core::ConfigError(fmt::format("--out {}: folder {} does not exist", out_, p.parent_path().string()));
+  }
+  const bool async = o_.async_encode && o_.format == OutputFormat::kMp4;
+  pipe_ = std::make_unique<FramePipe>(makeWriter(out_, o_), o_.width, o_.height, async);
+}
+
+VideoRecorder::~VideoRecorder() = default;
+
+void VideoRecorder::onStart(const scenario::Scenario& sc, const sim::Simulator& sim, const core::Path& path) {
+  renderer_ = std::make_unique<SceneRenderer>(sim.model(), o_, kOverlayGeoms);
+  stats_.gl_renderer = renderer_->glRenderer();
+  scenario_name_ = sc.name;
+  path_ = path;
+  path_line_.clear();
+  // The path at about 2 cm spacing is plenty for a line on the floor.
+  double last_s = -1.0;
+  for (const auto& pt : path.points) {
+    if (pt.s - last_s >= 0.02 || &pt == &path.points.back()) {
+      path_line_.push_back({pt.x, pt.y, kLineZ});
+      last_s = pt.s;
+    }
+  }
+  bounds_ = worldBounds(renderer_->model());
+  lidar_site_ = mj_name2id(renderer_->model(), mjOBJ_SITE, "lidar");
+  end_ = core::toNanos(sc.duration_s);
+  total_frames_ = static_cast<std::size_t>((end_ * o_.fps + core::kNanosPerSecond - 1) /
+                                           core::kNanosPerSecond);
+  if (o_.format == OutputFormat::kPngFrame) {
+    // Only the frame at the requested time: start the frame clock there.
+    next_frame_ = -1;
+    total_frames_ = 1;
+  }
+}
+
+void VideoRecorder::onStep(const sim::Simulator& sim, const scenario::StackView& stack) {
+  if (failed_ || !renderer_) return;
+  const core::Nanos now = sim.now();
+  // Trails follow every step (cheap); pictures only at video time.
+  const core::GroundTruth gt = sim.truth();
+  truth_trail_.add(gt.pose.x, gt.pose.y, kLineZ * 2);
+  if (stack.estimate != nullptr) {
+    const core::Pose2 e = stack.map_to_odom.compose(stack.estimate->pose);
+    estimate_trail_.add(e.x, e.y, kLineZ * 3);
+  }
+  try {
+    if (o_.format == OutputFormat::kPngFrame) {
+      if (next_frame_ == -1 && now >= core::toNanos(o_.frame_time_s)) {
+        renderFrame(sim, stack, sim.time());
+        next_frame_ = 0;
+      }
+      return;
+    }
+    while (true) {
+      const core::Nanos t_frame =
+          next_frame_ * core::kNanosPerSecond / o_.fps;
+      if (t_frame >= end_ || now < t_frame) break;
+      renderFrame(sim, stack, sim.time());
+      ++next_frame_;
+    }
+  } catch (...) {
+    // Never throw into the run (that would turn into a failed run): stop and report at the end.
+    failed_ = true;
+    error_ = std::current_exception();
+  }
+}
+
+void VideoRecorder::renderFrame(const sim::Simulator& sim, const scenario::StackView& stack, double t) {
+  auto t0 = Clock::now();
+  renderer_->setState(sim.data());
+  const core::GroundTruth gt = sim.truth();
+  FreeCamera cam;
+  const double aspect = static_cast<double>(o_.width) / o_.height;
+  if (o_.camera.mode == CameraMode::kTop) {
+    cam = topCamera(bounds_, aspect);
+  } else {
+    cam = followCamera(follow_, gt.pose, 1.0 / o_.fps, o_);
+  }
+  mjvScene& scene = renderer_->updateScene(cam, o_.camera.mode == CameraMode::kFixed);
+  const float line_px = o_.height >= 600 ? 3.0f : 2.0f;
+  const auto& ov = o_.overlays;
+  if (ov.path) addPolyline(scene, path_line_, line_px, kPathColour);
+  if (ov.truth) addPolyline(scene, truth_trail_.withHead(), line_px, kTruthColour);
+  if (ov.estimate) addPolyline(scene, estimate_trail_.withHead(), line_px, kEstimateColour);
+  if (ov.lidar && stack.last_scan != nullptr && lidar_site_ >= 0) {
+    const mjData* d = renderer_->data();
+    const mjtNum* p = d->site_xpos + 3 * lidar_site_;
+    const mjtNum* R = d->site_xmat + 9 * lidar_site_;
+    const core::LaserScan& scan = *stack.last_scan;
+    std::vector<Point3> hits;
+    hits.reserve(scan.ranges.size());
+    for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+      const double r = scan.ranges[i];
+      if (!std::isfinite(r)) continue;
+      const double a = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
+      const double lx = r * std::cos(a), ly = r * std::sin(a);
+      hits.push_back({p[0] + R[0] * lx + R[1] * ly, p[1] + R[3] * lx + R[4] * ly, p[2] + R[6] * lx + R[7] * ly});
+    }
+    addRays(scene, Point3{p[0], p[1], p[2]}, hits, 1.0f, kBeamColour);
+    addMarkers(scene, hits, 0.02, kHitColour);
+  }
+  if (ov.lookahead && stack.lookahead) {
+    const core::Pose2 la = stack.map_to_odom.compose(*stack.lookahead);
+    addSphere(scene, Point3{la.x, la.y, 0.03}, 0.03, kLookaheadColour);
+  }
+  std::string labels, values;
+  if (ov.text) {
+    const double speed = std::hypot(gt.linear_velocity.x(), gt.linear_velocity.y());
+    std::string lateral = "-";
+    if (path_.points.size() >= 2) {
+      const auto proj = core::projectOntoPath(path_, gt.pose.x, gt.pose.y, path_hint_, 5, 200);
+      path_hint_ = proj.segment;
+      lateral = fmt::format("{:+.3f} m", proj.lateral);
+    }
+    labels = "scenario\ntime\nspeed\nlateral error";
+    values = fmt::format("{}\n{:.2f} s\n{:.2f} m/s\n{}", scenario_name_, t, speed, lateral);
+  }
+  stats_.scene_s += since(t0);
+  t0 = Clock::now();
+  renderer_->render(labels, values);
+  stats_.render_s += since(t0);
+  t0 = Clock::now();
+  unsigned char* buffer = pipe_->buffer();
+  stats_.submit_s += since(t0);
+  t0 = Clock::now();
+  renderer_->readRgba(buffer);
+  stats_.readback_s += since(t0);
+  t0 = Clock::now();
+  pipe_->submit();
+  stats_.submit_s += since(t0);
+  ++stats_.frames;
+  if (progress_ && (stats_.frames - last_progress_ >= 30 || stats_.frames == total_frames_)) {
+    last_progress_ = stats_.frames;
+    progress_(stats_.frames, total_frames_);
+  }
+}
+
+void VideoRecorder::onFinish(const scenario::RunResult& /*result*/) {
+  if (error_) {
+    renderer_.reset();
+    pipe_.reset();  // removes the temporary file
+    std::rethrow_exception(error_);
+  }
+  if (!renderer_) throw core::ConfigError(fmt::format("{}: the run ended before rendering started", out_));
+  const auto t0 = Clock::now();
+  pipe_->finish();
+  stats_.finish_s = since(t0);
+  stats_.frames = pipe_->frames();
+  renderer_.reset();
+}
+
+}  // namespace carbench::render
