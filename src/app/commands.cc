@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "app/cli.h"
+#include "app/video_options.h"
 #include "core/error.h"
 
 namespace carbench::app {
@@ -29,6 +30,9 @@ void registerCommands(CLI::App& app) {
   addSweepCommands(app);
   addGateCommands(app);
   addReportCommands(app);
+#ifdef CARBENCH_WITH_RENDER
+  addRenderCommands(app);
+#endif
   addSimCommands(app);
 }
 

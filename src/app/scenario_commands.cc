@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "app/cli.h"
+#include "app/video_options.h"
 #include "control/controller.h"
 #include "core/error.h"
 #include "estimation/estimator.h"
@@ -27,6 +28,9 @@ struct RunOptions {
   std::int64_t seed = -1;
   std::vector<std::string> sets;
   bool quiet = false;
+#ifdef CARBENCH_WITH_RENDER
+  std::shared_ptr<VideoRequest> video;
+#endif
 };
 
 // A live line on a terminal; nothing when stderr is a file or --quiet.
@@ -64,7 +68,12 @@ int runOne(const RunOptions& o) {
   const scenario::Scenario sc = scenario::loadScenario(o.file, o.sets);
   const std::int64_t seed = o.seed >= 0 ? o.seed : sc.seed;
   const std::string dir = o.out.empty() ? fmt::format("results/{}/seed_{}", sc.name, seed) : o.out;
+#ifdef CARBENCH_WITH_RENDER
+  const auto result = wantsVideo(*o.video) ? runWithVideo(*o.video, sc, seed, progressLine(sc.name, o.quiet))
+                                           : scenario::runScenario(sc, seed, progressLine(sc.name, o.quiet));
+#else
   const auto result = scenario::runScenario(sc, seed, progressLine(sc.name, o.quiet));
+#endif
   clearProgress(o.quiet);
   scenario::writeRunFolder(dir, sc, result);
   if (!o.quiet) printResult(result, dir);
@@ -72,6 +81,9 @@ int runOne(const RunOptions& o) {
 }
 
 int runSuite(const RunOptions& o) {
+#ifdef CARBENCH_WITH_RENDER
+  if (wantsVideo(*o.video)) throw core::ConfigError("--video: renders one scenario; use it with a scenario file, not a suite");
+#endif
   const scenario::Suite suite = scenario::loadSuite(o.file);
   // Validate every scenario before running any, so bad input fails fast and writes nothing.
   std::vector<scenario::Scenario> scenarios;
@@ -118,6 +130,9 @@ void addRun(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "seed of every noise stream (default: the scenario's)")->check(CLI::Range(INT64_C(0), INT64_MAX));
   cmd->add_option("--set", o->sets, "override a scenario key, e.g. --set controller.lookahead_gain=0.5 (repeatable)");
   cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code tells pass (0) / fail (1) / bad input (2)");
+#ifdef CARBENCH_WITH_RENDER
+  o->video = addVideoOptions(cmd, false);
+#endif
   cmd->footer(
       "Writes DIR/result.json, DIR/trajectory.csv and DIR/config.json (the resolved configuration).\n"
       "Examples:\n"

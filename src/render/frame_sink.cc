@@ -53,6 +53,7 @@ void flipToRgb(const unsigned char* rgba, int w, int h, unsigned char* rgb) {
 class Mp4Writer final : public FrameWriter {
  public:
   Mp4Writer(const std::string& path, const RenderOptions& o) : path_(path), tmp_(path + ".tmp"), w_(o.width), h_(o.height) {
+    av_log_set_level(AV_LOG_ERROR);  // x264's statistics are noise on our stderr
     const AVCodec* codec = avcodec_find_encoder_by_name(o.codec.c_str());
     if (codec == nullptr) {
       throw core::ConfigError(fmt::format("--codec {}: no such encoder in this libavcodec (H.264 encoders here: {})",

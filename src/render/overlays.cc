@@ -71,6 +71,33 @@ int addSphere(mjvScene& scene, const Point3& centre, double radius_m, Rgba colou
   return 1;
 }
 
+std::vector<Point3> simplifyPolyline(const std::vector<Point3>& pts, double min_step, double max_step, double max_turn) {
+  if (pts.size() <= 2) return pts;
+  std::vector<Point3> out{pts.front()};
+  double heading = 0.0;
+  bool have_heading = false;
+  for (std::size_t i = 1; i + 1 < pts.size(); ++i) {
+    const Point3& a = out.back();
+    const double dx = pts[i].x - a.x, dy = pts[i].y - a.y;
+    const double d = std::hypot(dx, dy);
+    if (d < min_step) continue;
+    const double h = std::atan2(dy, dx);
+    double turn = have_heading ? std::abs(std::remainder(h - heading, 2.0 * M_PI)) : 0.0;
+    // Keep the point before the turn grows too big, so the chord stays close to the line.
+    if (d >= max_step || turn > max_turn) {
+      out.push_back(pts[i]);
+      heading = h;
+      have_heading = true;
+    } else if (!have_heading && d >= min_step) {
+      heading = h;
+      have_heading = true;
+      out.push_back(pts[i]);
+    }
+  }
+  out.push_back(pts.back());
+  return out;
+}
+
 void Trail::add(double x, double y, double z) {
   head_ = Point3{x, y, z};
   if (!points_.empty()) {

@@ -30,6 +30,13 @@ int addMarkers(mjvScene& scene, const std::vector<Point3>& points, double half_m
 // One sphere of radius `radius_m`. Returns geoms added (0 or 1).
 int addSphere(mjvScene& scene, const Point3& centre, double radius_m, Rgba colour);
 
+// Fewer points for the same line: keeps a point when it is max_step_m from the last kept one,
+// or at least min_step_m and the line has turned more than max_turn_rad since the last kept
+// segment. The first and last points are always kept. A software renderer pays per geom, so
+// the overlays draw straight stretches as one segment.
+std::vector<Point3> simplifyPolyline(const std::vector<Point3>& points, double min_step_m = 0.03,
+                                     double max_step_m = 1.0, double max_turn_rad = 0.05);
+
 // Keeps every point that is at least `min_step_m` from the last kept one (a trail that grows
 // with distance travelled, not with time).
 class Trail {
@@ -39,6 +46,8 @@ class Trail {
   const std::vector<Point3>& points() const { return points_; }
   // The kept points plus the latest position, so the trail ends at the car.
   std::vector<Point3> withHead() const;
+  // withHead(), simplified for drawing (see simplifyPolyline).
+  std::vector<Point3> forDrawing() const { return simplifyPolyline(withHead()); }
 
  private:
   double min_step_;

@@ -20,11 +20,13 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 constexpr Rgba kPathColour{0.1f, 0.75f, 0.2f, 1.0f};
 constexpr Rgba kTruthColour{0.1f, 0.3f, 0.95f, 1.0f};
 constexpr Rgba kEstimateColour{1.0f, 0.55f, 0.0f, 1.0f};
-constexpr Rgba kBeamColour{0.95f, 0.15f, 0.15f, 0.35f};
+constexpr Rgba kBeamColour{0.95f, 0.2f, 0.2f, 0.3f};
 constexpr Rgba kHitColour{0.95f, 0.1f, 0.1f, 1.0f};
 constexpr Rgba kLookaheadColour{0.9f, 0.1f, 0.9f, 1.0f};
 constexpr double kLineZ = 0.004;  // m above the floor: no z-fighting with the floor plane
 constexpr int kOverlayGeoms = 6000;
+constexpr std::size_t kBeamStride = 10;
+constexpr double kContourGapM = 0.15;  // neighbouring hits further apart are not joined
 
 std::unique_ptr<FrameWriter> makeWriter(const std::string& out, const RenderOptions& o) {
   switch (o.format) {
@@ -44,6 +46,9 @@ VideoRecorder::VideoRecorder(std::string out, RenderOptions options, RenderProgr
   if (p.has_parent_path() && !std::filesystem::is_directory(p.parent_path())) {
     throw core::ConfigError(fmt::format("--out {}: folder {} does not exist", out_, p.parent_path().string()));
   }
+  if (o_.format != OutputFormat::kPngSequence && std::filesystem::is_directory(p)) {
+    throw core::ConfigError(fmt::format("--out {}: is a folder, expected a file name", out_));
+  }
   const bool async = o_.async_encode && o_.format == OutputFormat::kMp4;
   pipe_ = std::make_unique<FramePipe>(makeWriter(out_, o_), o_.width, o_.height, async);
 }
@@ -55,15 +60,9 @@ void VideoRecorder::onStart(const scenario::Scenario& sc, const sim::Simulator& 
   stats_.gl_renderer = renderer_->glRenderer();
   scenario_name_ = sc.name;
   path_ = path;
-  path_line_.clear();
-  // The path at about 2 cm spacing is plenty for a line on the floor.
-  double last_s = -1.0;
-  for (const auto& pt : path.points) {
-    if (pt.s - last_s >= 0.02 || &pt == &path.points.back()) {
-      path_line_.push_back({pt.x, pt.y, kLineZ});
-      last_s = pt.s;
-    }
-  }
+  std::vector<Point3> line;
+  for (const auto& pt : path.points) line.push_back({pt.x, pt.y, kLineZ});
+  path_line_ = simplifyPolyline(line, 0.02);
   bounds_ = worldBounds(renderer_->model());
   lidar_site_ = mj_name2id(renderer_->model(), mjOBJ_SITE, "lidar");
   end_ = core::toNanos(sc.duration_s);
@@ -123,8 +122,8 @@ void VideoRecorder::renderFrame(const sim::Simulator& sim, const scenario::Stack
   const float line_px = o_.height >= 600 ? 3.0f : 2.0f;
   const auto& ov = o_.overlays;
   if (ov.path) addPolyline(scene, path_line_, line_px, kPathColour);
-  if (ov.truth) addPolyline(scene, truth_trail_.withHead(), line_px, kTruthColour);
-  if (ov.estimate) addPolyline(scene, estimate_trail_.withHead(), line_px, kEstimateColour);
+  if (ov.truth) addPolyline(scene, truth_trail_.forDrawing(), line_px, kTruthColour);
+  if (ov.estimate) addPolyline(scene, estimate_trail_.forDrawing(), line_px, kEstimateColour);
   if (ov.lidar && stack.last_scan != nullptr && lidar_site_ >= 0) {
     const mjData* d = renderer_->data();
     const mjtNum* p = d->site_xpos + 3 * lidar_site_;
@@ -139,8 +138,23 @@ void VideoRecorder::renderFrame(const sim::Simulator& sim, const scenario::Stack
       const double lx = r * std::cos(a), ly = r * std::sin(a);
       hits.push_back({p[0] + R[0] * lx + R[1] * ly, p[1] + R[3] * lx + R[4] * ly, p[2] + R[6] * lx + R[7] * ly});
     }
-    addRays(scene, Point3{p[0], p[1], p[2]}, hits, 1.0f, kBeamColour);
-    addMarkers(scene, hits, 0.02, kHitColour);
+    // Every beam as a line would cover the picture: draw one in kBeamStride. The hits are drawn
+    // as the scan's contour — neighbouring hits joined, straight runs merged — because a
+    // software renderer pays per geom and 360 markers cost more than the rest of the frame.
+    std::vector<Point3> rays;
+    for (std::size_t i = 0; i < hits.size(); i += kBeamStride) rays.push_back(hits[i]);
+    addRays(scene, Point3{p[0], p[1], p[2]}, rays, 1.0f, kBeamColour);
+    std::vector<Point3> run;
+    auto flush = [&] {
+      if (run.size() == 1) run.push_back({run[0].x + 0.01, run[0].y + 0.01, run[0].z});  // a lone hit: a dot
+      addPolyline(scene, simplifyPolyline(run, 0.02, 1.0, 0.1), line_px + 1.0f, kHitColour);
+      run.clear();
+    };
+    for (const auto& h : hits) {
+      if (!run.empty() && std::hypot(h.x - run.back().x, h.y - run.back().y) > kContourGapM) flush();
+      run.push_back(h);
+    }
+    if (!run.empty()) flush();
   }
   if (ov.lookahead && stack.lookahead) {
     const core::Pose2 la = stack.map_to_odom.compose(*stack.lookahead);
