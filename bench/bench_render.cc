@@ -31,8 +31,8 @@ std::string outFile(const std::string& name) { return (fs::temp_directory_path()
 
 // The render set-ups compared (each one knob away from "tuned", the default).
 enum Setup : int {
-  kTuned = 0,         // defaults: no shadows, no reflection, no multisampling, async encode, veryfast
-  kMujocoDefaults,    // MuJoCo's own: shadows (4096 map), reflections, 4x multisampling; sync encode
+  kTuned = 0,         // defaults: no shadows, no reflection, no multisampling, nearest texels, async encode, veryfast
+  kMujocoDefaults,    // MuJoCo's own: shadows (4096 map), reflections, 4x multisampling, trilinear; sync encode
   kSyncEncode,        // tuned, encoding on the rendering thread
   kNoOverlays,        // tuned without overlays
   kShadows1024,       // tuned + shadows with a 1024 map
@@ -40,11 +40,13 @@ enum Setup : int {
   kSamples4,          // tuned + 4x multisampling
   kUltrafast,         // tuned with x264 preset ultrafast
   kMedium,            // tuned with x264 preset medium
+  kTrilinear,         // tuned with MuJoCo's trilinear texture sampling
+  kLast = kTrilinear,
 };
 
 const char* setupName(int s) {
   static const char* const kNames[] = {"tuned", "mujoco_defaults", "sync_encode", "no_overlays", "shadows_1024",
-                                       "reflections", "samples_4", "x264_ultrafast", "x264_medium"};
+                                       "reflections", "samples_4", "x264_ultrafast", "x264_medium", "trilinear"};
   return kNames[s];
 }
 
@@ -59,7 +61,9 @@ RenderOptions setupOptions(int setup, int w, int h) {
       o.reflections = true;
       o.samples = 4;
       o.async_encode = false;
+      o.texture_filter = TextureFilter::kTrilinear;
       break;
+    case kTrilinear: o.texture_filter = TextureFilter::kTrilinear; break;
     case kSyncEncode: o.async_encode = false; break;
     case kNoOverlays: o.overlays = OverlayOptions{false, false, false, false, false, false}; break;
     case kShadows1024: o.shadows = true; break;
@@ -168,7 +172,7 @@ int main(int argc, char** argv) {
   using carbench::render::BM_Frame;
   auto* frame = benchmark::RegisterBenchmark("BM_Frame", BM_Frame)->Unit(benchmark::kMillisecond)->Iterations(60)->UseRealTime();
   frame->ArgNames({"w", "h", "setup"});
-  for (int setup = 0; setup <= carbench::render::kMedium; ++setup) {
+  for (int setup = 0; setup <= carbench::render::kLast; ++setup) {
     frame->Args({640, 480, setup});
     frame->Args({1280, 720, setup});
   }

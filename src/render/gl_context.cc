@@ -15,6 +15,10 @@ using GetStringFn = const GLubyte* (*)(GLenum);
 using GetIntegervFn = void (*)(GLenum, GLint*);
 using ReadPixelsFn = void (*)(GLint, GLint, GLsizei, GLsizei, GLenum, GLenum, void*);
 using PixelStoreiFn = void (*)(GLenum, GLint);
+using BindTextureFn = void (*)(GLenum, GLuint);
+using TexParameteriFn = void (*)(GLenum, GLenum, GLint);
+using TexParameterfFn = void (*)(GLenum, GLenum, GLfloat);
+constexpr GLenum kMaxAnisotropy = 0x84FE;  // GL_TEXTURE_MAX_ANISOTROPY (EXT_texture_filter_anisotropic)
 
 template <class F>
 F glFunction(const char* name) {
@@ -32,6 +36,9 @@ struct OsMesaContext::Impl {
   GetIntegervFn get_integerv = nullptr;
   ReadPixelsFn read_pixels = nullptr;
   PixelStoreiFn pixel_storei = nullptr;
+  BindTextureFn bind_texture = nullptr;
+  TexParameteriFn tex_parameteri = nullptr;
+  TexParameterfFn tex_parameterf = nullptr;
 };
 
 OsMesaContext::OsMesaContext() : impl_(std::make_unique<Impl>()) {
@@ -44,6 +51,9 @@ OsMesaContext::OsMesaContext() : impl_(std::make_unique<Impl>()) {
   impl_->get_integerv = glFunction<GetIntegervFn>("glGetIntegerv");
   impl_->read_pixels = glFunction<ReadPixelsFn>("glReadPixels");
   impl_->pixel_storei = glFunction<PixelStoreiFn>("glPixelStorei");
+  impl_->bind_texture = glFunction<BindTextureFn>("glBindTexture");
+  impl_->tex_parameteri = glFunction<TexParameteriFn>("glTexParameteri");
+  impl_->tex_parameterf = glFunction<TexParameterfFn>("glTexParameterf");
 }
 
 OsMesaContext::~OsMesaContext() {
@@ -71,6 +81,26 @@ int OsMesaContext::maxRenderbufferSize() const {
 void OsMesaContext::readRgba(int width, int height, unsigned char* out) const {
   impl_->pixel_storei(GL_PACK_ALIGNMENT, 4);
   impl_->read_pixels(0, 0, width, height, GL_RGBA, GL_UNSIGNED_BYTE, out);
+}
+
+void OsMesaContext::setTextureFilter(unsigned texture, TextureFilter filter) {
+  impl_->bind_texture(GL_TEXTURE_2D, texture);
+  impl_->tex_parameterf(GL_TEXTURE_2D, kMaxAnisotropy, 1.0f);
+  switch (filter) {
+    case TextureFilter::kNearest:
+      impl_->tex_parameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST_MIPMAP_NEAREST);
+      impl_->tex_parameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+      break;
+    case TextureFilter::kBilinear:
+      impl_->tex_parameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_NEAREST);
+      impl_->tex_parameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      break;
+    case TextureFilter::kTrilinear:
+      impl_->tex_parameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
+      impl_->tex_parameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+      break;
+  }
+  impl_->bind_texture(GL_TEXTURE_2D, 0);
 }
 
 }  // namespace carbench::render

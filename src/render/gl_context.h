@@ -8,6 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "render/render_options.h"
+
 namespace carbench::render {
 
 class OsMesaContext {
@@ -27,6 +29,8 @@ class OsMesaContext {
   // Reads the currently bound read framebuffer as RGBA (bottom row first); faster than RGB in
   // llvmpipe (no per-pixel repacking).
   void readRgba(int width, int height, unsigned char* out) const;
+  // Sampling of a 2D texture (no anisotropic filtering in any mode).
+  void setTextureFilter(unsigned texture, TextureFilter filter);
 
  private:
   struct Impl;

@@ -38,6 +38,13 @@ CameraChoice parseCamera(const std::string& text) {
   throw core::ConfigError(fmt::format("--camera {}: expected follow, top or fixed:NAME (a camera in the world file)", text));
 }
 
+TextureFilter parseTextureFilter(const std::string& text) {
+  if (text == "nearest") return TextureFilter::kNearest;
+  if (text == "bilinear") return TextureFilter::kBilinear;
+  if (text == "trilinear") return TextureFilter::kTrilinear;
+  throw core::ConfigError(fmt::format("--texture-filter {}: expected nearest, bilinear or trilinear", text));
+}
+
 std::string cameraText(const CameraChoice& c) {
   switch (c.mode) {
     case CameraMode::kFollow: return "follow";

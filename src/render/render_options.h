@@ -24,6 +24,11 @@ struct OverlayOptions {
   bool text = true;       // time, speed, lateral error, scenario name (top left)
 };
 
+// How textures (the checkered floor) are sampled. MuJoCo's own choice is trilinear; nearest
+// keeps a checker sharp and costs about a quarter less CPU per 720p frame in llvmpipe.
+enum class TextureFilter { kNearest, kBilinear, kTrilinear };
+TextureFilter parseTextureFilter(const std::string& text);  // nearest | bilinear | trilinear
+
 enum class OutputFormat { kMp4, kPngSequence, kPngFrame };
 
 struct RenderOptions {
@@ -44,6 +49,7 @@ struct RenderOptions {
   bool reflections = false;  // reflective floor (draws the scene twice)
   int samples = 0;           // multisampling of the off-screen buffer, 0..16 (0: none)
   int shadow_size = 1024;    // px, shadow map size when shadows are on, 128..8192
+  TextureFilter texture_filter = TextureFilter::kNearest;
   OverlayOptions overlays;
   double follow_distance_m = 1.6;   // follow camera: distance to the car, m, 0.2..50
   double follow_elevation_deg = -30;  // follow camera: pitch, degrees, -89..-1 (negative looks down)

@@ -148,6 +148,10 @@ SceneRenderer::SceneRenderer(const mjModel* sim_model, const RenderOptions& o, i
   if (gl_->con.currentBuffer != mjFB_OFFSCREEN || gl_->con.offFBO == 0) {
     throw core::ConfigError("render: the off-screen framebuffer is not in use (mjr_setBuffer did not select it)");
   }
+  // MuJoCo samples textures trilinearly; in llvmpipe that is most of the cost of a textured floor.
+  for (int i = 0; i < gl_->con.ntexture; ++i) {
+    if (gl_->con.textureType[i] == mjTEXTURE_2D) gl_->context.setTextureFilter(gl_->con.texture[i], o.texture_filter);
+  }
   if (gl_->con.offWidth != width_ || gl_->con.offHeight != height_) {
     throw core::ConfigError(fmt::format("render: the off-screen buffer is {}x{}, not the requested {}x{}",
                                         gl_->con.offWidth, gl_->con.offHeight, width_, height_));

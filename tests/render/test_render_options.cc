@@ -22,6 +22,8 @@ TEST(RenderOptions, ParsesSizeAndCamera) {
   EXPECT_EQ(fixed.mode, CameraMode::kFixed);
   EXPECT_EQ(fixed.name, "overhead");
   EXPECT_EQ(cameraText(fixed), "fixed:overhead");
+  EXPECT_EQ(parseTextureFilter("trilinear"), TextureFilter::kTrilinear);
+  EXPECT_NE(errorOf([] { parseTextureFilter("aniso"); }).find("--texture-filter aniso: expected nearest"), std::string::npos);
 }
 
 TEST(RenderOptions, BadValuesNameTheOptionAndRange) {
