@@ -31,7 +31,7 @@ std::string outFile(const std::string& name) { return (fs::temp_directory_path()
 
 // The render set-ups compared (each one knob away from "tuned", the default).
 enum Setup : int {
-  kTuned = 0,         // defaults: no shadows, no reflection, no multisampling, nearest texels, async encode, veryfast
+  kTuned = 0,         // defaults: no shadows, no reflection, no multisampling, nearest texels, async encode, superfast
   kMujocoDefaults,    // MuJoCo's own: shadows (4096 map), reflections, 4x multisampling, trilinear; sync encode
   kSyncEncode,        // tuned, encoding on the rendering thread
   kNoOverlays,        // tuned without overlays
@@ -40,13 +40,14 @@ enum Setup : int {
   kSamples4,          // tuned + 4x multisampling
   kUltrafast,         // tuned with x264 preset ultrafast
   kMedium,            // tuned with x264 preset medium
+  kVeryfast,          // tuned with x264 preset veryfast
   kTrilinear,         // tuned with MuJoCo's trilinear texture sampling
   kLast = kTrilinear,
 };
 
 const char* setupName(int s) {
   static const char* const kNames[] = {"tuned", "mujoco_defaults", "sync_encode", "no_overlays", "shadows_1024",
-                                       "reflections", "samples_4", "x264_ultrafast", "x264_medium", "trilinear"};
+                                       "reflections", "samples_4", "x264_ultrafast", "x264_medium", "x264_veryfast", "trilinear"};
   return kNames[s];
 }
 
@@ -71,6 +72,7 @@ RenderOptions setupOptions(int setup, int w, int h) {
     case kSamples4: o.samples = 4; break;
     case kUltrafast: o.preset = "ultrafast"; break;
     case kMedium: o.preset = "medium"; break;
+    case kVeryfast: o.preset = "veryfast"; break;
     default: break;
   }
   return o;

@@ -53,7 +53,7 @@ void addLookOptions(CLI::App* cmd, VideoRequest& r, const std::string& prefix) {
   cmd->add_option(prefix + "size", r.size, "WIDTHxHEIGHT in pixels, even, 16..4096; default 1280x720");
   cmd->add_option(prefix + "fps", r.options.fps, "frames per second of simulated time, 1..120; default 30");
   cmd->add_option(prefix + "crf", r.options.crf, "H.264 quality: constant rate factor 0 (lossless) .. 51; default 23");
-  cmd->add_option(prefix + "preset", r.options.preset, "x264 preset ultrafast .. veryslow (slower: smaller file); default veryfast");
+  cmd->add_option(prefix + "preset", r.options.preset, "x264 preset ultrafast .. veryslow (slower: smaller file, more CPU); default superfast");
 }
 
 void addDetailOptions(CLI::App* cmd, VideoRequest& r) {
@@ -66,8 +66,8 @@ void addDetailOptions(CLI::App* cmd, VideoRequest& r) {
   cmd->add_flag("--reflections", o.reflections, "reflective floor (draws the scene twice); default off");
   cmd->add_option("--texture-filter", r.texture_filter, "nearest, bilinear or trilinear (MuJoCo's; about a third more CPU); default nearest");
   cmd->add_option("--samples", o.samples, "multisampling (anti-aliasing) samples, 0..16; default 0");
-  cmd->add_option("--follow-distance", o.follow_distance_m, "follow camera distance to the car, m, 0.2..50; default 1.6");
-  cmd->add_option("--follow-elevation", o.follow_elevation_deg, "follow camera pitch, degrees, -89..-1; default -30");
+  cmd->add_option("--follow-distance", o.follow_distance_m, "follow camera distance to the car, m, 0.2..50; default 2.5");
+  cmd->add_option("--follow-elevation", o.follow_elevation_deg, "follow camera pitch, degrees, -89..-1; default -35");
   cmd->add_option("--follow-smoothing", o.follow_smoothing_s, "follow camera smoothing time constant, s, 0..10; default 0.5");
   auto& ov = o.overlays;
   cmd->add_flag("!--no-path", ov.path, "do not draw the reference path (green)");

@@ -41,7 +41,9 @@ struct RenderOptions {
   // Encoder (kMp4).
   std::string codec = "libx264";  // an H.264 encoder of the linked libavcodec
   int crf = 23;                   // x264 constant rate factor, 0 (lossless) .. 51 (worst); lower is better
-  std::string preset = "veryfast";  // x264 preset, ultrafast .. veryslow
+  // x264 preset, ultrafast .. veryslow. superfast keeps 720p at 30 fps faster than real time in
+  // CPU time; veryfast makes files about 2.4x smaller for about 25% more CPU (bench_render).
+  std::string preset = "superfast";
   int encoder_threads = 0;          // x264 threads; 0: libx264 decides
   bool async_encode = true;         // encode on a second thread, overlapping the next frame's render
   // Render effects: each costs time in a software renderer (see bench/bench_render.cc).
@@ -51,8 +53,8 @@ struct RenderOptions {
   int shadow_size = 1024;    // px, shadow map size when shadows are on, 128..8192
   TextureFilter texture_filter = TextureFilter::kNearest;
   OverlayOptions overlays;
-  double follow_distance_m = 1.6;   // follow camera: distance to the car, m, 0.2..50
-  double follow_elevation_deg = -30;  // follow camera: pitch, degrees, -89..-1 (negative looks down)
+  double follow_distance_m = 2.5;   // follow camera: distance to the car, m, 0.2..50
+  double follow_elevation_deg = -35;  // follow camera: pitch, degrees, -89..-1 (negative looks down)
   double follow_smoothing_s = 0.5;  // follow camera: time constant of the heading/position smoothing, s, 0..10
 };
 

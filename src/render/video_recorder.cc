@@ -20,7 +20,7 @@ double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock:
 constexpr Rgba kPathColour{0.1f, 0.75f, 0.2f, 1.0f};
 constexpr Rgba kTruthColour{0.1f, 0.3f, 0.95f, 1.0f};
 constexpr Rgba kEstimateColour{1.0f, 0.55f, 0.0f, 1.0f};
-constexpr Rgba kBeamColour{0.95f, 0.2f, 0.2f, 0.3f};
+constexpr Rgba kBeamColour{0.95f, 0.2f, 0.2f, 0.2f};
 constexpr Rgba kHitColour{0.95f, 0.1f, 0.1f, 1.0f};
 constexpr Rgba kLookaheadColour{0.9f, 0.1f, 0.9f, 1.0f};
 constexpr double kLineZ = 0.004;  // m above the floor: no z-fighting with the floor plane
