@@ -60,6 +60,47 @@ double purePursuitCurvature(double goal_x, double goal_y) {
   return 2.0 * goal_y / l2;
 }
 
+double purePursuitFeedForwardOmega(double v, double kappa_pp, double kappa_pp_on_path, double kappa_path, double gain) {
+  return v * (kappa_pp + gain * (kappa_path - kappa_pp_on_path));
+}
+
+double timeScaledLookahead(double speed_mps, double lookahead_time_s, double min_m, double max_m) {
+  return std::clamp(std::abs(speed_mps) * lookahead_time_s, min_m, std::max(min_m, max_m));
+}
+
+namespace {
+// |v| brought down to `scaled` (>= 0) but not below min(|v|, floor), with the sign of v.
+double lowerSpeed(double v, double scaled, double floor) {
+  const double mag = std::abs(v);
+  const double out = std::min(mag, std::max(scaled, std::min(mag, floor)));
+  return v < 0.0 ? -out : out;
+}
+}  // namespace
+
+double curvatureRegulatedSpeed(double v, double curvature, double min_radius_m, double min_speed_mps) {
+  const double k = std::abs(curvature);
+  if (k < 1e-12 || 1.0 / k >= min_radius_m) return v;
+  return lowerSpeed(v, std::abs(v) * (1.0 / k) / min_radius_m, min_speed_mps);
+}
+
+double approachScaledSpeed(double v, double remaining_m, double scaling_dist_m, double min_speed_mps) {
+  if (scaling_dist_m <= 0.0 || remaining_m >= scaling_dist_m) return v;
+  return lowerSpeed(v, std::abs(v) * std::max(0.0, remaining_m) / scaling_dist_m, min_speed_mps);
+}
+
+core::Pose2 circleSegmentExit(const core::Pose2& a, const core::Pose2& b, double r) {
+  // |a + t (b - a)|^2 = r^2, a quadratic in t; the larger root is where the segment leaves.
+  const double dx = b.x - a.x, dy = b.y - a.y;
+  const double qa = dx * dx + dy * dy;
+  const double qb = 2.0 * (a.x * dx + a.y * dy);
+  const double qc = a.x * a.x + a.y * a.y - r * r;
+  const double disc = qb * qb - 4.0 * qa * qc;
+  if (qa < 1e-18 || disc < 0.0) return b;
+  const double t = (-qb + std::sqrt(disc)) / (2.0 * qa);
+  if (t < 0.0 || t > 1.0) return b;
+  return {a.x + t * dx, a.y + t * dy, a.yaw + t * core::angleDiff(b.yaw, a.yaw)};
+}
+
 core::Pose2 predictPose(const core::Pose2& pose, double v, double omega, double horizon_s) {
   const double dyaw = omega * horizon_s;
   const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);

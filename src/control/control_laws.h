@@ -72,6 +72,38 @@ double lookaheadDistance(const LookaheadCurve& curve, double speed_mps);
 // (m): kappa = 2 * y / L^2 with L^2 = x^2 + y^2. A goal at the origin returns 0.
 double purePursuitCurvature(double goal_x, double goal_y);
 
+// Curvature feed-forward for pure pursuit: the yaw rate (rad/s) at speed v (m/s) that keeps the
+// pure-pursuit feedback but steers the path's own curvature where the car is on the path,
+//   omega = v * (kappa_pp + gain * (kappa_path - kappa_pp_on_path)),
+// kappa_pp the pure-pursuit curvature from the car to its goal, kappa_pp_on_path the curvature
+// pure pursuit would command from the path point (the projection, with the path heading) to the
+// same goal, kappa_path the path's curvature (1/m each). gain 0 is plain pure pursuit; with
+// gain 1 a car exactly on the path commands v * kappa_path (no corner cutting) and the pure
+// pursuit term only corrects the deviation.
+double purePursuitFeedForwardOmega(double v, double kappa_pp, double kappa_pp_on_path, double kappa_path, double gain);
+
+// ---------------------------------------------------------------------------------------------
+// Regulated pure pursuit (the heuristics of Nav2's regulated pure pursuit, written here from its
+// documentation).
+
+// The lookahead (m) from speed and time: |v| * lookahead_time_s clamped to [min_m, max_m].
+double timeScaledLookahead(double speed_mps, double lookahead_time_s, double min_m, double max_m);
+
+// Curvature-regulated speed: on a turn tighter than min_radius_m (radius = 1 / |curvature|) the
+// speed is scaled by radius / min_radius_m, but not below min(|v|, min_speed_mps); otherwise v.
+// Keeps the sign of v; never raises |v|.
+double curvatureRegulatedSpeed(double v, double curvature, double min_radius_m, double min_speed_mps);
+
+// Approach-speed scaling: within scaling_dist_m of the goal (remaining_m, along the path) the
+// speed is scaled by remaining_m / scaling_dist_m, but not below min(|v|, min_speed_mps).
+// Keeps the sign of v; never raises |v|; scaling_dist_m <= 0 disables.
+double approachScaledSpeed(double v, double remaining_m, double scaling_dist_m, double min_speed_mps);
+
+// The point where a circle of radius r (m) about the origin leaves the segment a -> b (both
+// given relative to the circle's centre): the intersection with the largest segment parameter
+// in [0, 1]. Requires |a| <= r <= |b|; returns b when there is no intersection (degenerate input).
+core::Pose2 circleSegmentExit(const core::Pose2& a, const core::Pose2& b, double r);
+
 // ---------------------------------------------------------------------------------------------
 // Delay compensation.
 

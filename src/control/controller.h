@@ -45,7 +45,7 @@ class Controller {
   virtual ControllerDebug debug() const { return {}; }
 };
 
-// Registry names: "pure_pursuit", "stanley", "pid", "sliding_mode".
+// Registry names: "pure_pursuit", "stanley", "pid", "sliding_mode", "regulated_pure_pursuit", "mpc".
 const std::vector<std::string>& controllerTypes();
 
 // Builds the controller that `object` names (null: the default, pure_pursuit). Errors name

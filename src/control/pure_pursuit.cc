@@ -125,7 +125,13 @@ double PurePursuit::steer(const TrackingState& st) {
   }
   debug_.lookahead = goal;
   const core::Pose2 rel = st.pose.between(goal);
-  return st.v * purePursuitCurvature(rel.x, rel.y);
+  const double kappa_pp = purePursuitCurvature(rel.x, rel.y);
+  if (!params_.curvature_feedforward) return st.v * kappa_pp;
+  const core::Pose2 on_path{st.projection.x, st.projection.y, st.projection.yaw};
+  const core::Pose2 rel_on = on_path.between(goal);
+  const double kappa_path = curvatureAhead(st, params_.curvature_preview_s);
+  return purePursuitFeedForwardOmega(st.v, kappa_pp, purePursuitCurvature(rel_on.x, rel_on.y), kappa_path,
+                                     params_.feedforward_gain);
 }
 
 }  // namespace carbench::control

@@ -4,6 +4,9 @@
 // distance L(v) along the path from that projection (beyond the last point the path is
 // extended along its final heading), and the car steers on the arc through the goal:
 // omega = v * 2 * y_goal / |goal|^2, goal in the (predicted) robot frame.
+// With curvature_feedforward the path's curvature (read curvature_preview_s ahead at the
+// commanded speed) is fed forward and pure pursuit only corrects the deviation from the path
+// (purePursuitFeedForwardOmega in control_laws.h); it is off by default.
 #pragma once
 
 #include <string>
@@ -44,6 +47,9 @@ struct PurePursuitParams {
   double lookahead_min_m = 0.15;
   double lookahead_max_m = 1.0;
   std::string lookahead_speed = "reference";
+  bool curvature_feedforward = false;
+  double feedforward_gain = 1.0;
+  double curvature_preview_s = 0.0;
   TrackingParams tracking;
 
   // Pure pursuit compensates the delay by default; the other controllers do not.
@@ -56,6 +62,9 @@ struct PurePursuitParams {
     v.num("lookahead_min_m", lookahead_min_m, {.unit = "m", .min = 0.01, .max = 10.0, .doc = "smallest lookahead distance (every mode)"});
     v.num("lookahead_max_m", lookahead_max_m, {.unit = "m", .min = 0.01, .max = 10.0, .doc = "largest lookahead distance (every mode)"});
     v.choice("lookahead_speed", lookahead_speed, {"reference", "estimate"}, "speed that sets the lookahead: the path's reference speed at the projection, or the estimated speed");
+    v.flag("curvature_feedforward", curvature_feedforward, "feed the path curvature forward: omega = v * (kappa_pp + feedforward_gain * (kappa_path - kappa_pp_on_path)); off = plain pure pursuit");
+    v.num("feedforward_gain", feedforward_gain, {.unit = "", .min = 0.0, .max = 2.0, .doc = "weight of the curvature feed-forward (1: a car on the path commands exactly v * kappa_path)"});
+    v.num("curvature_preview_s", curvature_preview_s, {.unit = "s", .min = 0.0, .max = 2.0, .doc = "the fed-forward curvature is read this far ahead of the projection (at the commanded speed), to cover an uncompensated delay"});
     tracking.visit(v);
   }
 

@@ -2,15 +2,17 @@
 #include <memory>
 
 #include "control/controller.h"
+#include "control/mpc.h"
 #include "control/pid.h"
 #include "control/pure_pursuit.h"
+#include "control/regulated_pure_pursuit.h"
 #include "control/sliding_mode.h"
 #include "control/stanley.h"
 
 namespace carbench::control {
 
 const std::vector<std::string>& controllerTypes() {
-  static const std::vector<std::string> types = {"pure_pursuit", "stanley", "pid", "sliding_mode"};
+  static const std::vector<std::string> types = {"pure_pursuit", "stanley", "pid", "sliding_mode", "regulated_pure_pursuit", "mpc"};
   return types;
 }
 
@@ -32,6 +34,10 @@ std::unique_ptr<Controller> makeController(const core::Json* object, const std::
   if (type == "sliding_mode") {
     return std::make_unique<SlidingMode>(core::readComponentParams<SlidingModeParams>(object, source, prefix));
   }
+  if (type == "regulated_pure_pursuit") {
+    return std::make_unique<RegulatedPurePursuit>(core::readComponentParams<RegulatedPurePursuitParams>(object, source, prefix));
+  }
+  if (type == "mpc") return std::make_unique<Mpc>(core::readComponentParams<MpcParams>(object, source, prefix));
   return std::make_unique<PurePursuit>(readPurePursuitParams(object, source, prefix));
 }
 
@@ -41,6 +47,8 @@ core::Json effectiveControllerConfig(const core::Json* object, const std::string
   if (type == "stanley") out = core::toJson(core::readComponentParams<StanleyParams>(object, source, prefix));
   else if (type == "pid") out = core::toJson(core::readComponentParams<PidParams>(object, source, prefix));
   else if (type == "sliding_mode") out = core::toJson(core::readComponentParams<SlidingModeParams>(object, source, prefix));
+  else if (type == "regulated_pure_pursuit") out = core::toJson(core::readComponentParams<RegulatedPurePursuitParams>(object, source, prefix));
+  else if (type == "mpc") out = core::toJson(core::readComponentParams<MpcParams>(object, source, prefix));
   else out = toJson(readPurePursuitParams(object, source, prefix));
   out["type"] = type;
   return out;
@@ -69,6 +77,8 @@ std::vector<core::ParamDoc> describeControllers(const std::string& prefix) {
   append(core::describeParams<StanleyParams>(prefix + "stanley."));
   append(core::describeParams<PidParams>(prefix + "pid."));
   append(core::describeParams<SlidingModeParams>(prefix + "sliding_mode."));
+  append(core::describeParams<RegulatedPurePursuitParams>(prefix + "regulated_pure_pursuit."));
+  append(core::describeParams<MpcParams>(prefix + "mpc."));
   return rows;
 }
 

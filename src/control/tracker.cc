@@ -51,6 +51,11 @@ core::Pose2 PathTracker::predictFromHistory(const core::Pose2& pose, double now)
   return p;
 }
 
+double PathTracker::curvatureAhead(const TrackingState& st, double preview_s) const {
+  if (preview_s <= 0.0) return st.projection.kappa;
+  return core::interpolateAtS(path_, st.projection.s + std::abs(st.v) * preview_s, st.projection.segment).kappa;
+}
+
 core::Twist PathTracker::compute(const ControllerInput& in, double dt) {
   core::Twist out;
   out.stamp = in.stamp;
@@ -105,6 +110,7 @@ core::Twist PathTracker::compute(const ControllerInput& in, double dt) {
     const double v_min = tracking_.min_speed_mps;
     v = std::min(v, std::sqrt(v_min * v_min + 2.0 * tracking_.end_decel_mps2 * remaining));
   }
+  v = regulateSpeed(st, v);
   v = std::max(v, tracking_.min_speed_mps);
   st.v = limitLinear(v, in.last_cmd_v, dt, tracking_.limits);
 

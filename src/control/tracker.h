@@ -20,6 +20,7 @@
 //     the car brakes and arrives at the goal tolerance at min_speed_mps, raised to at least
 //     `min_speed_mps` (a path whose profile starts or ends at 0 m/s would otherwise never be
 //     started or finished), then limited by limits.max_linear and limits.max_linear_accel.
+//     A law may lower the speed before this (regulateSpeed(); regulated pure pursuit does).
 //     The step from min_speed_mps to zero at the end is the only change that bypasses the
 //     acceleration limit.
 //  5. Steering: the concrete law computes omega from the (predicted) pose, its projection and
@@ -107,6 +108,16 @@ class PathTracker : public Controller {
   // The yaw rate (rad/s) of the concrete law, before the limiter. May set debug_.lookahead
   // (which defaults to the projection point).
   virtual double steer(const TrackingState& state) = 0;
+  // The forward speed (m/s) the law asks for, given the reference speed of step 4 after the
+  // end-of-path braking (`v`). Called before min_speed_mps and the linear limits are applied,
+  // with state.v still unset. The default keeps `v`; regulated pure pursuit slows on curves.
+  virtual double regulateSpeed(const TrackingState& state, double v) {
+    (void)state;
+    return v;
+  }
+  // The path curvature (1/m) preview_s ahead of the projection at the commanded speed:
+  // at arc length projection.s + |v| * preview_s (clamped to the path).
+  double curvatureAhead(const TrackingState& state, double preview_s) const;
   // Clears the law's own state (integrators, filters).
   virtual void resetLaw() {}
 

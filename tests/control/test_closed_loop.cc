@@ -77,7 +77,8 @@ TEST_P(ClosedLoop, RespectsLimitsEveryTick) {
 INSTANTIATE_TEST_SUITE_P(Controllers, ClosedLoop,
                          ::testing::Values(Case{"pure_pursuit", 0}, Case{"stanley", 0}, Case{"pid", 0},
                                            Case{"sliding_mode", 0}, Case{"pure_pursuit", 4}, Case{"stanley", 4},
-                                           Case{"pid", 4}, Case{"sliding_mode", 4}),
+                                           Case{"pid", 4}, Case{"sliding_mode", 4}, Case{"regulated_pure_pursuit", 0},
+                                           Case{"regulated_pure_pursuit", 4}, Case{"mpc", 0}, Case{"mpc", 4}),
                          caseName);
 
 // Lateral RMS (after 2 s) of a controller on a delayed unicycle following a curved path.
@@ -130,6 +131,9 @@ TEST(DelayCompensation, HistoryPredictionIsExactForAPureDelay) {
   // undelayed loop shifted by the delay, tick for tick.
   const core::Path path = sinePath(10.0, 0.4, 2.5, 0.5);
   for (const auto& type : controllerTypes()) {
+    // The MPC predicts with its own motor-lag model, not with predict_with; regulated pure
+    // pursuit sets its lookahead from the measured speed, which lags the commands by the delay.
+    if (type == "mpc" || type == "regulated_pure_pursuit") continue;
     Json ideal_cfg = {{"type", type}, {"delay_compensation", false}};
     Json hist_cfg = {{"type", type}, {"delay_compensation", true}, {"predict_with", "history"}};
     auto ideal_c = makeController(&ideal_cfg, "test");

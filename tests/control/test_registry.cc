@@ -27,7 +27,7 @@ std::string makeError(const char* json) {
 }
 
 TEST(Registry, TypesAndDefault) {
-  EXPECT_EQ(controllerTypes(), (std::vector<std::string>{"pure_pursuit", "stanley", "pid", "sliding_mode"}));
+  EXPECT_EQ(controllerTypes(), (std::vector<std::string>{"pure_pursuit", "stanley", "pid", "sliding_mode", "regulated_pure_pursuit", "mpc"}));
   auto c = makeController(nullptr, "scenario.json");
   auto* pp = dynamic_cast<PurePursuit*>(c.get());
   ASSERT_NE(pp, nullptr);
@@ -101,7 +101,7 @@ TEST(Registry, UnknownKeysNameFileAndKey) {
 }
 
 TEST(Registry, BadTypeAndValues) {
-  std::string e = makeError(R"({"type": "mpc"})");
+  std::string e = makeError(R"({"type": "lqr"})");
   EXPECT_NE(e.find("controller.type"), std::string::npos) << e;
   EXPECT_NE(e.find("sliding_mode"), std::string::npos) << e;
   e = makeError(R"({"limits": {"max_linear": -1}})");

@@ -1,0 +1,288 @@
+#include "control/mpc.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "core/angles.h"
+#include "core/path_geometry.h"
+
+namespace carbench::control {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kSigma = 1e-6;  // ADMM proximal term: keeps K positive definite
+constexpr double kAlpha = 1.6;   // ADMM over-relaxation
+
+}  // namespace
+
+Mpc::Mpc(const MpcParams& params) : PathTracker(params.tracking), params_(params) {}
+
+void Mpc::resetLaw() {
+  sent_.clear();
+  solution_ = {};
+  have_warm_ = false;
+}
+
+void Mpc::resize(int n) {
+  if (n == n_) return;
+  n_ = n;
+  h_.setZero(n, n);
+  k_.setZero(n, n);
+  g_state_.setZero(3, n);
+  // C = [I; D] with D the first difference (row 0 of D: u_0, its bound holds u_{-1}).
+  c_.setZero(2 * n, n);
+  for (int i = 0; i < n; ++i) {
+    c_(i, i) = 1.0;
+    c_(n + i, i) = 1.0;
+    if (i > 0) c_(n + i, i - 1) = -1.0;
+  }
+  for (auto* v : {&g_, &u_, &v_, &kappa_, &u_max_, &tmp_, &xt_}) v->setZero(n);
+  for (auto* v : {&z_, &y_, &lo_, &hi_, &cu_, &z_old_, &rel_}) v->setZero(2 * n);
+  rhs_.setZero(n);
+  f_state_.setZero(3);
+  llt_ = Eigen::LLT<Eigen::MatrixXd>(n);
+  have_warm_ = false;
+}
+
+double Mpc::steer(const TrackingState& st) {
+  const ControllerInput& in = *st.input;
+  const double h = st.dt > 0.0 ? st.dt : 0.02;
+  const int n = std::clamp(static_cast<int>(std::lround(params_.horizon_s / h)), 1, 500);
+  resize(n);
+  const TrackingParams& tp = trackingParams();
+  const LimitParams& lim = tp.limits;
+  const double tau = params_.model_tau_s;
+
+  // The command published last tick went through the limiter: record what was really sent.
+  if (!sent_.empty()) {
+    sent_.back().v = in.last_cmd_v;
+    sent_.back().omega = in.last_cmd_omega;
+  }
+
+  // 1. Through the delay with the commands in flight and the motor lag.
+  core::Pose2 pose = in.pose;
+  double vel = in.v, w = in.omega;
+  const double delay = tp.delay_compensation ? tp.delay_s : 0.0;
+  if (delay > 0.0) {
+    double tv = in.v, tw = in.omega;  // before any recorded command the car keeps its motion
+    std::size_t k = 0;
+    while (k < sent_.size() && sent_[k].stamp + delay <= in.stamp) {
+      tv = sent_[k].v;
+      tw = sent_[k].omega;
+      ++k;
+    }
+    double t = in.stamp;
+    const double end = in.stamp + delay;
+    while (t < end - 1e-12) {
+      double next = std::min(end, t + 0.005);
+      if (k < sent_.size()) next = std::min(next, sent_[k].stamp + delay);
+      const double dt = next - t;
+      if (dt > 0.0) {
+        const double b = 1.0 - std::exp(-dt / tau);
+        const double v_mid = vel + 0.5 * b * (tv - vel), w_mid = w + 0.5 * b * (tw - w);
+        pose = predictPose(pose, v_mid, w_mid, dt);
+        vel += b * (tv - vel);
+        w += b * (tw - w);
+      }
+      t = next;
+      while (k < sent_.size() && sent_[k].stamp + delay <= t + 1e-12) {
+        tv = sent_[k].v;
+        tw = sent_[k].omega;
+        ++k;
+      }
+    }
+    debug_.predicted = pose;
+  }
+  const core::Path& p = path();
+  const core::PathProjection proj =
+      core::projectOntoPath(p, pose.x, pose.y, progress().segment, static_cast<std::size_t>(tp.search_back),
+                            static_cast<std::size_t>(tp.search_ahead));
+  const double d0 = proj.lateral;
+  const double psi0 = core::angleDiff(pose.yaw, proj.yaw);
+
+  // 2. Speeds and curvature over the horizon.
+  const double a = std::exp(-h / tau);
+  double v_cmd = st.v, s = proj.s, vel_k = vel;
+  std::size_t hint = proj.segment;
+  const double dv = lim.max_linear_accel > 0.0 ? lim.max_linear_accel * h : kInf;
+  for (int k = 0; k < n; ++k) {
+    const core::PathPoint ref = core::interpolateAtS(p, s, hint);
+    if (k > 0) v_cmd = std::clamp(std::min(std::abs(ref.v), lim.max_linear), v_cmd - dv, v_cmd + dv);
+    v_(k) = vel_k;
+    kappa_(k) = ref.kappa;
+    u_max_(k) = lim.max_angular;
+    s += h * vel_k;
+    vel_k = a * vel_k + (1.0 - a) * v_cmd;
+  }
+
+  // 3.-4. The condensed QP: 1/2 u' H u + g' u.
+  h_.setZero();
+  g_.setZero();
+  Eigen::VectorXd& gd = tmp_;  // rows of G_k for d, psi and w (reuse preallocated storage)
+  auto gpsi = g_state_.row(1).transpose();
+  auto gw = g_state_.row(2).transpose();
+  gd.setZero();
+  g_state_.setZero();
+  double fd = d0, fpsi = psi0, fw = w;
+  for (int k = 0; k < n; ++k) {
+    const double vk = v_(k), kk = kappa_(k);
+    // x_{k+1} from x_k (old values on the right).
+    gd.head(k + 1) += h * vk * gpsi.head(k + 1);
+    fd += h * vk * fpsi;
+    gpsi.head(k + 1) += h * gw.head(k + 1);
+    fpsi += h * (fw - vk * kk);
+    gw.head(k + 1) *= a;
+    gw(k) += 1.0 - a;
+    fw *= a;
+    const double factor = k + 1 == n ? params_.terminal_factor : 1.0;
+    const double qd = 2.0 * h * factor * params_.lateral_weight;
+    const double qp = 2.0 * h * factor * params_.heading_weight;
+    const int m = k + 1;  // only the first m entries are non-zero
+    h_.topLeftCorner(m, m).noalias() += qd * gd.head(m) * gd.head(m).transpose();
+    h_.topLeftCorner(m, m).noalias() += qp * gpsi.head(m) * gpsi.head(m).transpose();
+    g_.head(m) += qd * fd * gd.head(m) + qp * fpsi * gpsi.head(m);
+  }
+  const double ru = 2.0 * h * params_.input_weight;
+  const double rd = 2.0 * params_.rate_weight / h;
+  const double u_prev = in.last_cmd_omega;
+  for (int k = 0; k < n; ++k) {
+    h_(k, k) += ru + rd;
+    g_(k) -= ru * v_(k) * kappa_(k);
+    if (k == 0) {
+      g_(0) -= rd * u_prev;
+    } else {
+      h_(k - 1, k - 1) += rd;
+      h_(k, k - 1) -= rd;
+      h_(k - 1, k) -= rd;
+    }
+  }
+
+  // 5. Solve under the constraints.
+  const double rate_max = lim.max_angular_accel > 0.0 ? lim.max_angular_accel * h : kInf;
+  solve(u_prev, rate_max);
+
+  solution_.u.assign(u_.data(), u_.data() + n);
+  solution_.u_max.assign(u_max_.data(), u_max_.data() + n);
+  solution_.rate_max = rate_max;
+  solution_.previous_u = u_prev;
+  // The predicted errors of the chosen sequence (for tests and debugging).
+  solution_.lateral.assign(static_cast<std::size_t>(n), 0.0);
+  solution_.heading.assign(static_cast<std::size_t>(n), 0.0);
+  double dd = d0, pp = psi0, ww = w;
+  for (int k = 0; k < n; ++k) {
+    const double d_next = dd + h * v_(k) * pp;
+    const double p_next = pp + h * (ww - v_(k) * kappa_(k));
+    ww = a * ww + (1.0 - a) * u_(k);
+    dd = d_next;
+    pp = p_next;
+    solution_.lateral[static_cast<std::size_t>(k)] = dd;
+    solution_.heading[static_cast<std::size_t>(k)] = pp;
+  }
+
+  // Remember the command (the limiter's result replaces it next tick); keep one older than the delay.
+  sent_.push_back({in.stamp, st.v, u_(0)});
+  while (sent_.size() > 1 && sent_[1].stamp + delay <= in.stamp) sent_.pop_front();
+  return u_(0);
+}
+
+void Mpc::solve(double u_prev, double rate_max) {
+  const int n = n_;
+  for (int k = 0; k < n; ++k) {
+    lo_(k) = -u_max_(k);
+    hi_(k) = u_max_(k);
+    lo_(n + k) = -rate_max;
+    hi_(n + k) = rate_max;
+  }
+  lo_(n) += u_prev;
+  hi_(n) += u_prev;
+
+  auto feasible = [&](const Eigen::VectorXd& u) {
+    double prev = u_prev;
+    for (int k = 0; k < n; ++k) {
+      if (std::abs(u(k)) > u_max_(k) + 1e-9 || std::abs(u(k) - prev) > rate_max + 1e-9) return false;
+      prev = u(k);
+    }
+    return true;
+  };
+
+  llt_.compute(h_);
+  rhs_ = -g_;
+  u_ = llt_.solve(rhs_);
+  solution_.iterations = 0;
+  solution_.converged = true;
+  if (feasible(u_)) {
+    have_warm_ = false;  // the constraints are inactive: nothing to warm-start from
+    return;
+  }
+
+  // ADMM (OSQP's iteration) on min 1/2 u'Hu + g'u s.t. lo <= C u <= hi, with OSQP's rule for
+  // adapting the step rho to the ratio of the scaled residuals every kRhoInterval iterations.
+  constexpr int kRhoInterval = 25;
+  double rho = std::max(1e-9, 0.1 * h_.diagonal().mean());
+  const auto factor = [&] {
+    k_ = h_;
+    k_.diagonal().array() += kSigma;
+    k_.noalias() += rho * c_.transpose() * c_;
+    llt_.compute(k_);
+  };
+  factor();
+  Eigen::VectorXd& x = u_;
+  if (have_warm_) {
+    // The previous solution shifted by one tick (x_ already holds the unconstrained one; start
+    // from the shifted constrained one instead).
+    for (int i = 0; i + 1 < n; ++i) {
+      x(i) = solution_.u.size() == static_cast<std::size_t>(n) ? solution_.u[static_cast<std::size_t>(i + 1)] : x(i);
+    }
+    for (int i = 0; i + 1 < n; ++i) {
+      y_(i) = y_(i + 1);
+      y_(n + i) = y_(n + i + 1);
+    }
+  } else {
+    y_.setZero();
+  }
+  z_ = (c_ * x).cwiseMax(lo_).cwiseMin(hi_);
+  bool converged = false;
+  int it = 0;
+  for (; it < params_.max_iterations && !converged; ++it) {
+    rhs_ = kSigma * x - g_;
+    rhs_.noalias() += c_.transpose() * (rho * z_ - y_);
+    xt_ = llt_.solve(rhs_);
+    cu_.noalias() = c_ * xt_;
+    z_old_ = z_;
+    rel_ = kAlpha * cu_ + (1.0 - kAlpha) * z_old_;
+    z_ = (rel_ + y_ / rho).cwiseMax(lo_).cwiseMin(hi_);
+    y_ += rho * (rel_ - z_);
+    x = kAlpha * xt_ + (1.0 - kAlpha) * x;
+    cu_.noalias() = c_ * x;
+    const double primal = (cu_ - z_).lpNorm<Eigen::Infinity>();
+    xt_.noalias() = c_.transpose() * (z_ - z_old_);
+    const double dual = rho * xt_.lpNorm<Eigen::Infinity>();
+    converged = primal < params_.tolerance && dual < params_.tolerance;
+    if (!converged && (it + 1) % kRhoInterval == 0) {
+      xt_.noalias() = h_ * x;
+      const double p_scale = std::max({cu_.lpNorm<Eigen::Infinity>(), z_.lpNorm<Eigen::Infinity>(), 1e-12});
+      rhs_.noalias() = c_.transpose() * y_;
+      const double d_scale = std::max({xt_.lpNorm<Eigen::Infinity>(), rhs_.lpNorm<Eigen::Infinity>(), g_.lpNorm<Eigen::Infinity>(), 1e-12});
+      const double ratio = std::sqrt((primal / p_scale) / std::max(dual / d_scale, 1e-300));
+      if (ratio > 5.0 || ratio < 0.2) {
+        rho = std::clamp(rho * ratio, 1e-9, 1e9);
+        factor();
+      }
+    }
+  }
+  solution_.iterations = it;
+  solution_.converged = converged;
+  have_warm_ = true;
+
+  // Project onto the constraints step by step, so the sequence is feasible whatever ADMM reached.
+  double prev = u_prev;
+  for (int k = 0; k < n; ++k) {
+    double lo = std::max(-u_max_(k), prev - rate_max), hi = std::min(u_max_(k), prev + rate_max);
+    if (lo > hi) lo = hi = prev > u_max_(k) ? prev - rate_max : prev + rate_max;  // previous outside the box
+    x(k) = std::clamp(x(k), lo, hi);
+    prev = x(k);
+  }
+}
+
+}  // namespace carbench::control
