@@ -30,13 +30,6 @@ void Mpc::resize(int n) {
   h_.setZero(n, n);
   k_.setZero(n, n);
   g_state_.setZero(3, n);
-  // C = [I; D] with D the first difference (row 0 of D: u_0, its bound holds u_{-1}).
-  c_.setZero(2 * n, n);
-  for (int i = 0; i < n; ++i) {
-    c_(i, i) = 1.0;
-    c_(n + i, i) = 1.0;
-    if (i > 0) c_(n + i, i - 1) = -1.0;
-  }
   for (auto* v : {&g_, &u_, &v_, &kappa_, &u_max_, &tmp_, &xt_}) v->setZero(n);
   for (auto* v : {&z_, &y_, &lo_, &hi_, &cu_, &z_old_, &rel_}) v->setZero(2 * n);
   rhs_.setZero(n);
@@ -223,7 +216,14 @@ void Mpc::solve(double u_prev, double rate_max) {
   const auto factor = [&] {
     k_ = h_;
     k_.diagonal().array() += kSigma;
-    k_.noalias() += rho * c_.transpose() * c_;
+    // + rho C'C, with C'C = I + D'D tridiagonal.
+    for (int k = 0; k < n; ++k) {
+      k_(k, k) += rho * (k + 1 < n ? 3.0 : 2.0);
+      if (k + 1 < n) {
+        k_(k, k + 1) -= rho;
+        k_(k + 1, k) -= rho;
+      }
+    }
     llt_.compute(k_);
   };
   factor();
@@ -241,29 +241,43 @@ void Mpc::solve(double u_prev, double rate_max) {
   } else {
     y_.setZero();
   }
-  z_ = (c_ * x).cwiseMax(lo_).cwiseMin(hi_);
+  // C = [I; D] (D the first difference, row 0 the step from u_{-1}) is applied in O(N).
+  const auto applyC = [n](const Eigen::VectorXd& v, Eigen::VectorXd& out) {
+    out.head(n) = v;
+    out(n) = v(0);
+    for (int k = 1; k < n; ++k) out(n + k) = v(k) - v(k - 1);
+  };
+  const auto applyCt = [n](const Eigen::VectorXd& w, Eigen::VectorXd& out) {
+    out = w.head(n);
+    for (int k = 0; k + 1 < n; ++k) out(k) += w(n + k) - w(n + k + 1);
+    out(n - 1) += w(2 * n - 1);
+  };
+  applyC(x, cu_);
+  z_ = cu_.cwiseMax(lo_).cwiseMin(hi_);
   bool converged = false;
   int it = 0;
   for (; it < params_.max_iterations && !converged; ++it) {
-    rhs_ = kSigma * x - g_;
-    rhs_.noalias() += c_.transpose() * (rho * z_ - y_);
+    rel_ = rho * z_ - y_;
+    applyCt(rel_, tmp_);
+    rhs_ = kSigma * x - g_ + tmp_;
     xt_ = llt_.solve(rhs_);
-    cu_.noalias() = c_ * xt_;
+    applyC(xt_, cu_);
     z_old_ = z_;
     rel_ = kAlpha * cu_ + (1.0 - kAlpha) * z_old_;
     z_ = (rel_ + y_ / rho).cwiseMax(lo_).cwiseMin(hi_);
     y_ += rho * (rel_ - z_);
     x = kAlpha * xt_ + (1.0 - kAlpha) * x;
-    cu_.noalias() = c_ * x;
+    applyC(x, cu_);
     const double primal = (cu_ - z_).lpNorm<Eigen::Infinity>();
-    xt_.noalias() = c_.transpose() * (z_ - z_old_);
+    rel_ = z_ - z_old_;
+    applyCt(rel_, xt_);
     const double dual = rho * xt_.lpNorm<Eigen::Infinity>();
     converged = primal < params_.tolerance && dual < params_.tolerance;
     if (!converged && (it + 1) % kRhoInterval == 0) {
       xt_.noalias() = h_ * x;
       const double p_scale = std::max({cu_.lpNorm<Eigen::Infinity>(), z_.lpNorm<Eigen::Infinity>(), 1e-12});
-      rhs_.noalias() = c_.transpose() * y_;
-      const double d_scale = std::max({xt_.lpNorm<Eigen::Infinity>(), rhs_.lpNorm<Eigen::Infinity>(), g_.lpNorm<Eigen::Infinity>(), 1e-12});
+      applyCt(y_, tmp_);
+      const double d_scale = std::max({xt_.lpNorm<Eigen::Infinity>(), tmp_.lpNorm<Eigen::Infinity>(), g_.lpNorm<Eigen::Infinity>(), 1e-12});
       const double ratio = std::sqrt((primal / p_scale) / std::max(dual / d_scale, 1e-300));
       if (ratio > 5.0 || ratio < 0.2) {
         rho = std::clamp(rho * ratio, 1e-9, 1e9);
