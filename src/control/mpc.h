@@ -45,10 +45,13 @@ namespace carbench::control {
 struct MpcParams {
   double horizon_s = 1.0;
   double model_tau_s = 0.08;
-  double lateral_weight = 2.0e4;
-  double heading_weight = 50.0;
-  double input_weight = 0.5;
-  double rate_weight = 0.05;
+  // Defaults chosen after `carbench tune` searches on the standard track, delay stress and low
+  // friction (behind the EKF's noise a smoother command tracks better than a stiffer one), with
+  // enough lateral weight to pull a 0.2 m offset in within 5 s.
+  double lateral_weight = 5000.0;
+  double heading_weight = 100.0;
+  double input_weight = 1.0;
+  double rate_weight = 0.5;
   double terminal_factor = 5.0;
   int max_iterations = 400;
   double tolerance = 1e-5;
