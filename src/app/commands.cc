@@ -29,6 +29,7 @@ void registerCommands(CLI::App& app) {
   addSweepCommands(app);
   addGateCommands(app);
   addReportCommands(app);
+  addTuneCommands(app);
   addSimCommands(app);
 }
 

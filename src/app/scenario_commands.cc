@@ -73,6 +73,9 @@ int runOne(const RunOptions& o) {
 
 int runSuite(const RunOptions& o) {
   const scenario::Suite suite = scenario::loadSuite(o.file);
+  if (suite.isLeague()) {
+    throw core::ConfigError(fmt::format("{}: this suite has a grid or seeds (a league): run it with `carbench sweep {}`", o.file, o.file));
+  }
   // Validate every scenario before running any, so bad input fails fast and writes nothing.
   std::vector<scenario::Scenario> scenarios;
   for (const auto& e : suite.entries) {

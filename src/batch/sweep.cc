@@ -206,9 +206,13 @@ std::vector<SweepCase> shardCases(const std::vector<SweepCase>& sorted_cases, co
 Sweep loadSweep(const std::string& file, const std::vector<std::string>& extra_overrides) {
   const Json j = core::loadJsonFile(file);
   if (!j.is_object()) throw core::ConfigError(fmt::format("{}: a sweep must be a JSON object", file));
+  // A suite file with a grid or seeds (a league) is a sweep over its own scenarios.
+  const bool league = j.contains("scenarios");
   static const std::set<std::string> kKeys{"name", "description", "base", "suite", "set", "grid", "random", "seeds"};
+  static const std::set<std::string> kLeagueKeys{"name", "description", "scenarios", "grid", "seeds"};
   for (const auto& [k, v] : j.items()) {
-    if (!kKeys.count(k)) {
+    if (league && !kLeagueKeys.count(k)) fail(file, k, "unknown key (a suite swept as a league has name, description, scenarios, grid, seeds)");
+    if (!league && !kKeys.count(k)) {
       fail(file, k, "unknown key (a sweep has name, description, base or suite, set, grid, random, seeds)");
     }
   }
@@ -233,19 +237,25 @@ Sweep loadSweep(const std::string& file, const std::vector<std::string>& extra_o
   };
   std::vector<Base> bases;
   const fs::path dir = fs::path(file).parent_path();
-  if (j.contains("base") == j.contains("suite")) fail(file, "base", "give exactly one of \"base\" (a scenario file) or \"suite\"");
-  const std::string base_key = j.contains("base") ? "base" : "suite";
-  if (!j[base_key].is_string()) fail(file, base_key, "expected a file name relative to the sweep file");
-  sw.base = j[base_key].get<std::string>();
-  sw.base_kind = base_key == "base" ? "scenario" : "suite";
-  const std::string base_path = (dir / sw.base).lexically_normal().string();
-  if (!fs::is_regular_file(base_path)) fail(file, base_key, fmt::format("{} does not exist", base_path));
-  if (base_key == "base") {
-    if (scenario::isSuiteFile(base_path)) fail(file, "base", fmt::format("{} is a suite: write \"suite\": ...", base_path));
-    bases.push_back({base_path, {}});
+  if (league) {
+    sw.base = fs::path(file).filename().string();
+    sw.base_kind = "suite";
+    for (const auto& e : scenario::loadSuite(file).entries) bases.push_back({e.file, e.overrides});
   } else {
-    if (!scenario::isSuiteFile(base_path)) fail(file, "suite", fmt::format("{} is not a suite (no \"scenarios\")", base_path));
-    for (const auto& e : scenario::loadSuite(base_path).entries) bases.push_back({e.file, e.overrides});
+    if (j.contains("base") == j.contains("suite")) fail(file, "base", "give exactly one of \"base\" (a scenario file) or \"suite\"");
+    const std::string base_key = j.contains("base") ? "base" : "suite";
+    if (!j[base_key].is_string()) fail(file, base_key, "expected a file name relative to the sweep file");
+    sw.base = j[base_key].get<std::string>();
+    sw.base_kind = base_key == "base" ? "scenario" : "suite";
+    const std::string base_path = (dir / sw.base).lexically_normal().string();
+    if (!fs::is_regular_file(base_path)) fail(file, base_key, fmt::format("{} does not exist", base_path));
+    if (base_key == "base") {
+      if (scenario::isSuiteFile(base_path)) fail(file, "base", fmt::format("{} is a suite: write \"suite\": ...", base_path));
+      bases.push_back({base_path, {}});
+    } else {
+      if (!scenario::isSuiteFile(base_path)) fail(file, "suite", fmt::format("{} is not a suite (no \"scenarios\")", base_path));
+      for (const auto& e : scenario::loadSuite(base_path).entries) bases.push_back({e.file, e.overrides});
+    }
   }
 
   // Fixed overrides.

@@ -11,6 +11,9 @@
 //                        "car.calibration.track_error_m": {"normal": [0.0, 0.001]}}},
 //    "seeds": [1, 2, 3]}
 //
+// A suite file with "grid" and/or "seeds" (scenarios/suites/league.json) is also a sweep file:
+// its scenarios are the bases, with the same grid and seeds semantics (no "set" or "random").
+//
 // Cases = every base x (the cartesian product of the grid + the random draws) x seeds. A case's
 // id depends on its parameters only ("c" + 12 hex digits of the SHA-256 of the canonical JSON
 // {"params", "scenario", "seed"}), so ids survive the sweep file growing or its axes being

@@ -37,7 +37,15 @@ Report buildReport(const std::string& dir, const ReportOptions& options) {
   } else if (fs::is_directory(p) && fs::is_regular_file(p / "gate.json")) {
     gate_file = p / "gate.json";
   }
-  if (!gate_file.empty()) {
+  if (fs::is_directory(p) && fs::is_regular_file(p / "tune.json")) {
+    // A tuning folder (carbench tune --out DIR).
+    const Json tune = core::loadJsonFile((p / "tune.json").string());
+    rep.kind = "tune";
+    rep.title = options.title.empty() ? fmt::format("Tuning report: {}", p.filename().string()) : options.title;
+    const Section s = tuneSections(tune, (p / "tune.json").string(), ctx);
+    body = fmt::format("<h1>{}</h1>\n{}", escapeXml(rep.title), s.html);
+    rep.markdown = fmt::format("# {}\n\n{}", rep.title, s.markdown);
+  } else if (!gate_file.empty()) {
     const Json gate = core::loadJsonFile(gate_file.string());
     rep.kind = "gate";
     std::string name = gate.is_object() ? gate.value("name", std::string()) : std::string();

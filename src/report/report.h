@@ -9,7 +9,9 @@
 //                 cells averaged over seeds; the best parameter combinations; every case,
 //                 sorted by one metric;
 //   gate folder   (DIR/gate.json from `carbench gate --out DIR`) the verdict, warnings, and
-//                 every compared metric, regressions first.
+//                 every compared metric, regressions first;
+//   tune folder   (DIR/tune.json from `carbench tune --out DIR`) the parameters and their bounds,
+//                 the objective over the evaluations, the best parameters, every evaluation.
 //
 // docs/reports.md is the user documentation.
 #pragma once
@@ -27,7 +29,7 @@ struct ReportOptions {
 };
 
 struct Report {
-  std::string kind;      // "run" | "suite" | "sweep" | "gate"
+  std::string kind;      // "run" | "suite" | "sweep" | "gate" | "tune"
   std::string title;
   std::string html;      // the whole document
   std::string markdown;  // the summary

@@ -42,6 +42,11 @@ struct Section {
 Section runSection(const batch::CaseRecord& run, ReportContext& ctx, int level);
 Section suiteSections(const batch::ResultsFolder& suite, ReportContext& ctx);
 Section sweepSections(const batch::ResultsFolder& sweep, ReportContext& ctx);
+// The league table (league_report.cc), for a sweep with a controller.type axis.
+bool hasLeagueAxis(const batch::ResultsFolder& sweep);
+Section leagueSections(const batch::ResultsFolder& sweep);
+// A tuning folder's tune.json (tune_report.cc).
+Section tuneSections(const core::Json& tune, const std::string& file, ReportContext& ctx);
 Section gateSections(const core::Json& gate, const std::string& file, ReportContext& ctx);
 
 // A value for tables: 4 significant digits, "-" for a missing or non-numeric value.

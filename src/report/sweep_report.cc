@@ -347,6 +347,11 @@ Section sweepSections(const batch::ResultsFolder& f, ReportContext& ctx) {
     s.markdown += fmt::format("- axis `{}`: {}\n", a, vals);
   }
   s.markdown += "\n";
+  if (hasLeagueAxis(f)) {
+    const Section league = leagueSections(f);
+    s.html += league.html;
+    s.markdown += league.markdown;
+  }
 
   // Heat maps / line plots.
   std::vector<std::string> others;

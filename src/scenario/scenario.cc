@@ -166,7 +166,9 @@ Suite loadSuite(const std::string& file) {
   for (const auto& [k, v] : j.items()) {
     if (k == "name") suite.name = v.get<std::string>();
     else if (k == "description") suite.description = v.get<std::string>();
-    else if (k != "scenarios") throw core::ConfigError(fmt::format("{}: unknown key {} (a suite has name, description, scenarios)", file, k));
+    else if (k == "grid") suite.grid = v;
+    else if (k == "seeds") suite.seeds = v;
+    else if (k != "scenarios") throw core::ConfigError(fmt::format("{}: unknown key {} (a suite has name, description, scenarios, and for a league grid, seeds)", file, k));
   }
   const Json& list = j.at("scenarios");
   if (!list.is_array() || list.empty()) throw core::ConfigError(fmt::format("{}: scenarios must be a non-empty array", file));

@@ -74,6 +74,9 @@ Scenario loadScenario(const std::string& file, const std::vector<std::string>& o
 Scenario parseScenario(const core::Json& object, const std::string& source);
 
 // A suite: {"name": ..., "scenarios": [{"file": "../x.json", "set": {"duration_s": 5}}, ...]}.
+// A suite may also hold a "grid" and "seeds" as a sweep file does (see batch/sweep.h): it is
+// then a league of its scenarios, run with `carbench sweep SUITE` (every scenario x the grid's
+// product x the seeds); `carbench run` refuses such a suite rather than ignore the grid.
 struct SuiteEntry {
   std::string file;                    // resolved relative to the suite file
   std::vector<std::string> overrides;  // key=value, applied after the command line's
@@ -82,6 +85,9 @@ struct Suite {
   std::string name;
   std::string description;
   std::vector<SuiteEntry> entries;
+  core::Json grid = nullptr;   // as written, checked by batch::loadSweep
+  core::Json seeds = nullptr;  // as written, checked by batch::loadSweep
+  bool isLeague() const { return !grid.is_null() || !seeds.is_null(); }
 };
 bool isSuiteFile(const std::string& file);
 
