@@ -20,6 +20,9 @@ Mpc::Mpc(const MpcParams& params) : PathTracker(params.tracking), params_(params
 
 void Mpc::resetLaw() {
   sent_.clear();
+  have_model_ = false;
+  w_model_ = 0.0;
+  bias_ = 0.0;
   solution_ = {};
   have_warm_ = false;
 }
@@ -53,12 +56,31 @@ double Mpc::steer(const TrackingState& st) {
     sent_.back().omega = in.last_cmd_omega;
   }
 
-  // 1. Through the delay with the commands in flight and the motor lag.
+  const double delay = tp.delay_compensation ? tp.delay_s : 0.0;
+  // 0. Yaw-rate disturbance: the measured yaw rate minus what the model makes of this
+  // controller's own commands (delayed and lagged), low-passed; it absorbs a calibration error
+  // as an integrator would.
+  if (params_.disturbance_cutoff_hz > 0.0) {
+    if (!have_model_) {
+      w_model_ = in.omega;
+      have_model_ = true;
+    } else {
+      double active = w_model_;
+      for (const auto& c : sent_) {
+        if (c.stamp + delay <= in.stamp - 0.5 * h) active = c.omega;
+      }
+      w_model_ += (1.0 - std::exp(-h / tau)) * (active - w_model_);
+      bias_ = lowPassStep(bias_, in.omega - w_model_, h, params_.disturbance_cutoff_hz);
+    }
+  }
+  const double bias = bias_;
+
+  // 1. Through the delay with the commands in flight and the motor lag (the car's yaw rate
+  // tends to the command plus the disturbance).
   core::Pose2 pose = in.pose;
   double vel = in.v, w = in.omega;
-  const double delay = tp.delay_compensation ? tp.delay_s : 0.0;
   if (delay > 0.0) {
-    double tv = in.v, tw = in.omega;  // before any recorded command the car keeps its motion
+    double tv = in.v, tw = in.omega - bias;  // before any recorded command the car keeps its motion
     std::size_t k = 0;
     while (k < sent_.size() && sent_[k].stamp + delay <= in.stamp) {
       tv = sent_[k].v;
@@ -73,10 +95,10 @@ double Mpc::steer(const TrackingState& st) {
       const double dt = next - t;
       if (dt > 0.0) {
         const double b = 1.0 - std::exp(-dt / tau);
-        const double v_mid = vel + 0.5 * b * (tv - vel), w_mid = w + 0.5 * b * (tw - w);
+        const double v_mid = vel + 0.5 * b * (tv - vel), w_mid = w + 0.5 * b * (tw + bias - w);
         pose = predictPose(pose, v_mid, w_mid, dt);
         vel += b * (tv - vel);
-        w += b * (tw - w);
+        w += b * (tw + bias - w);
       }
       t = next;
       while (k < sent_.size() && sent_[k].stamp + delay <= t + 1e-12) {
@@ -117,6 +139,7 @@ double Mpc::steer(const TrackingState& st) {
   auto gw = g_state_.row(2).transpose();
   gd.setZero();
   g_state_.setZero();
+  w -= bias;  // from here on w is the part of the yaw rate the commands make
   double fd = d0, fpsi = psi0, fw = w;
   for (int k = 0; k < n; ++k) {
     const double vk = v_(k), kk = kappa_(k);
@@ -124,7 +147,7 @@ double Mpc::steer(const TrackingState& st) {
     gd.head(k + 1) += h * vk * gpsi.head(k + 1);
     fd += h * vk * fpsi;
     gpsi.head(k + 1) += h * gw.head(k + 1);
-    fpsi += h * (fw - vk * kk);
+    fpsi += h * (fw + bias - vk * kk);
     gw.head(k + 1) *= a;
     gw(k) += 1.0 - a;
     fw *= a;
@@ -165,7 +188,7 @@ double Mpc::steer(const TrackingState& st) {
   double dd = d0, pp = psi0, ww = w;
   for (int k = 0; k < n; ++k) {
     const double d_next = dd + h * v_(k) * pp;
-    const double p_next = pp + h * (ww - v_(k) * kappa_(k));
+    const double p_next = pp + h * (ww + bias - v_(k) * kappa_(k));
     ww = a * ww + (1.0 - a) * u_(k);
     dd = d_next;
     pp = p_next;

@@ -7,7 +7,8 @@
 //  1. Delay: starting from the estimated pose, speed and yaw rate, the car is simulated
 //     through delay_s (when delay_compensation is on) with this controller's own commands of
 //     the last delay_s (the commands still in flight) and the first-order motor lag
-//     model_tau_s on both the speed and the yaw rate; the result is projected onto the path:
+//     model_tau_s on both the speed and the yaw rate (which tends to the command plus b); the
+//     result is projected onto the path:
 //     lateral offset d0 (m, positive left of the path), heading error psi0 = car yaw - path yaw
 //     (rad), yaw rate w0 (rad/s). debug().predicted is that pose.
 //  2. Horizon: N = round(horizon_s / dt) steps of the control period h = dt. The commanded speed
@@ -15,9 +16,12 @@
 //     limits.max_linear_accel; the car's speed lags it (model_tau_s); the arc length, the
 //     path curvature kappa_k and the speed v_k at each step follow from it. The speed is not a
 //     decision variable: its box and rate constraints hold by construction.
+//  0. Disturbance: b = low-pass(measured yaw rate - the model's yaw rate from the commands
+//     sent, delayed and lagged), cutoff disturbance_cutoff_hz; it plays the part of an integrator
+//     (a wheel-radius or track calibration error shows up as such a yaw-rate offset).
 //  3. Model (Euler, linearised about the path):
 //       d_{k+1} = d_k + h v_k psi_k
-//       psi_{k+1} = psi_k + h (w_k - v_k kappa_k)
+//       psi_{k+1} = psi_k + h (w_k + b - v_k kappa_k)
 //       w_{k+1} = a w_k + (1 - a) u_k,  a = exp(-h / model_tau_s)
 //     with u_k the commanded yaw rate, the decision variables (u_0 is this tick's command).
 //  4. Cost, per second of horizon (each step weighted by h):
@@ -53,6 +57,7 @@ struct MpcParams {
   double input_weight = 1.0;
   double rate_weight = 0.5;
   double terminal_factor = 5.0;
+  double disturbance_cutoff_hz = 0.2;
   int max_iterations = 400;
   double tolerance = 1e-5;
   TrackingParams tracking;
@@ -69,6 +74,7 @@ struct MpcParams {
     v.num("input_weight", input_weight, {.unit = "s/rad^2", .min = 0.0, .max = 1e9, .doc = "cost of the yaw rate command minus the path's v * kappa"});
     v.num("rate_weight", rate_weight, {.unit = "s^3/rad^2", .min = 1e-9, .max = 1e9, .doc = "cost of the yaw rate command's rate of change (smoothness; > 0 keeps the QP strictly convex)"});
     v.num("terminal_factor", terminal_factor, {.unit = "", .min = 0.0, .max = 1e6, .doc = "the last horizon step's lateral and heading cost is multiplied by this"});
+    v.num("disturbance_cutoff_hz", disturbance_cutoff_hz, {.unit = "Hz", .min = 0.0, .max = 10.0, .doc = "low-pass cutoff of the yaw-rate disturbance estimate (measured yaw rate minus the model's response to the commands), which the model adds to every step; 0 disables"});
     v.integer("max_iterations", max_iterations, {.unit = "", .min = 1, .max = 100000, .doc = "ADMM iterations at most per tick (only when a constraint is active)"});
     v.num("tolerance", tolerance, {.unit = "rad/s", .min = 1e-12, .max = 1.0, .doc = "ADMM stops when the primal and dual residuals are below this"});
     tracking.visit(v);
@@ -116,6 +122,9 @@ class Mpc final : public PathTracker {
   Eigen::VectorXd g_, u_, z_, y_, lo_, hi_, rhs_, tmp_, cu_, z_old_, f_state_, v_, kappa_, u_max_, xt_, rel_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
   bool have_warm_ = false;
+  bool have_model_ = false;
+  double w_model_ = 0.0;  // rad/s, the model's yaw rate from the commands alone, at the estimate's time
+  double bias_ = 0.0;     // rad/s, the low-passed yaw-rate disturbance
 };
 
 }  // namespace carbench::control

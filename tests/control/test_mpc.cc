@@ -22,9 +22,10 @@ using testing::straightPath;
 // (the plant the MPC models), sampled at the control period.
 struct LaggedCar {
   core::Pose2 pose;
-  double v = 0.0, omega = 0.0, tau;
+  double v = 0.0, omega = 0.0, tau, bias = 0.0;  // bias: rad/s added to the yaw rate while moving
   std::deque<VelocityCommand> queue;
-  LaggedCar(const core::Pose2& start, int delay_ticks, double tau_s) : pose(start), tau(tau_s), queue(static_cast<std::size_t>(delay_ticks)) {}
+  LaggedCar(const core::Pose2& start, int delay_ticks, double tau_s, double bias_radps = 0.0)
+      : pose(start), tau(tau_s), bias(bias_radps), queue(static_cast<std::size_t>(delay_ticks)) {}
   void step(const core::Twist& cmd, double dt) {
     queue.push_back({cmd.linear_x, cmd.angular_z});
     const VelocityCommand u = queue.front();
@@ -33,7 +34,7 @@ struct LaggedCar {
     for (int i = 0; i < sub; ++i) {
       const double h = dt / sub, b = 1.0 - std::exp(-h / tau);
       v += b * (u.v - v);
-      omega += b * (u.omega - omega);
+      omega += b * (u.omega + (u.v != 0.0 ? bias : 0.0) - omega);
       pose = predictPose(pose, v, omega, h);
     }
   }
@@ -44,10 +45,11 @@ struct Trace {
   std::vector<MpcSolution> solutions;
 };
 
-Trace drive(Mpc& mpc, const core::Path& path, const core::Pose2& start, double duration, int delay_ticks, double tau) {
+Trace drive(Mpc& mpc, const core::Path& path, const core::Pose2& start, double duration, int delay_ticks, double tau,
+            double bias = 0.0) {
   const double dt = 0.02;
   mpc.setPath(path);
-  LaggedCar car(start, delay_ticks, tau);
+  LaggedCar car(start, delay_ticks, tau, bias);
   core::Twist last;
   Trace tr;
   std::size_t hint = 0;
@@ -120,6 +122,24 @@ TEST(Mpc, ConstrainedSolveMatchesTheUnconstrainedOneWhenInactive) {
   const core::Path path = sinePath(6.0, 0.05, 2.0, 0.4);
   const auto tr = drive(mpc, path, {0.0, 0.0, path.points.front().yaw}, 8.0, 4, 0.08);
   for (std::size_t k = 0; k < tr.solutions.size(); ++k) EXPECT_EQ(tr.solutions[k].iterations, 0) << k;
+}
+
+TEST(Mpc, DisturbanceEstimateRemovesAYawRateBias) {
+  // A 0.1 rad/s yaw-rate bias (a wheel-radius error) leaves a steady offset without the
+  // disturbance estimate; with it the offset goes (as with an integrator).
+  MpcParams with, without;
+  without.disturbance_cutoff_hz = 0.0;
+  Mpc a(with), b(without);
+  const core::Path path = straightPath(8.0, 0.4);
+  const auto ta = drive(a, path, {0.0, 0.0, 0.0}, 14.0, 4, 0.08, 0.1);
+  const auto tb = drive(b, path, {0.0, 0.0, 0.0}, 14.0, 4, 0.08, 0.1);
+  auto worstAfter = [](const Trace& t, std::size_t k0) {
+    double m = 0.0;
+    for (std::size_t k = k0; k < t.lateral.size(); ++k) m = std::max(m, std::abs(t.lateral[k]));
+    return m;
+  };
+  EXPECT_GT(worstAfter(tb, 400), 0.004);
+  EXPECT_LT(worstAfter(ta, 400), 0.001);
 }
 
 TEST(Mpc, ResetReplaysIdentically) {
