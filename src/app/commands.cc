@@ -33,6 +33,7 @@ void registerCommands(CLI::App& app) {
 #ifdef CARBENCH_WITH_RENDER
   addRenderCommands(app);
 #endif
+  addTuneCommands(app);
   addSimCommands(app);
 }
 
