@@ -30,6 +30,9 @@ void registerCommands(CLI::App& app) {
   addGateCommands(app);
   addReportCommands(app);
   addSimCommands(app);
+#ifdef CARBENCH_WITH_SLAM
+  addSlamCommands(app);
+#endif
 }
 
 int runSelected(CLI::App& app) {

@@ -1,0 +1,211 @@
+// carbench posegraph / slam / eval-relations: the SLAM tools on files (pose graphs, laser logs,
+// trajectories). Thin: the work is in src/slam.
+#ifdef CARBENCH_WITH_SLAM
+#include <chrono>
+#include <filesystem>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "app/cli.h"
+#include "core/error.h"
+#include "core/files.h"
+#include "core/map_io.h"
+#include "core/params.h"
+#include "slam/carmen.h"
+#include "slam/lidar_slam.h"
+#include "slam/pose_graph.h"
+#include "slam/trajectory_metrics.h"
+
+namespace carbench::app {
+
+namespace {
+
+struct PoseGraphCliOptions {
+  std::string file;
+  std::string out;
+  std::string guess = "auto";
+  std::string truth;
+  int max_iterations = 100;
+  double loop_huber = 0.0;
+};
+
+void addPoseGraphCommand(CLI::App& app) {
+  auto o = std::make_shared<PoseGraphCliOptions>();
+  auto* cmd = app.add_subcommand("posegraph", "Optimize a 2D pose graph (g2o VERTEX_SE2 / EDGE_SE2) with Ceres");
+  cmd->add_option("file", o->file, "the g2o file")->required();
+  cmd->add_option("--out", o->out, "write the optimized graph here (g2o)");
+  cmd->add_option("--initial-guess", o->guess, "file | spanning_tree | lago | auto (the lowest-cost of these)")
+      ->check(CLI::IsMember({"file", "spanning_tree", "lago", "auto"}))
+      ->capture_default_str();
+  cmd->add_option("--max-iterations", o->max_iterations, "Levenberg-Marquardt iteration limit")->capture_default_str();
+  cmd->add_option("--loop-huber", o->loop_huber, "Huber scale on loop-closure edges (0: plain least squares)")
+      ->capture_default_str();
+  cmd->add_option("--ground-truth", o->truth, "true poses `x y theta` per vertex: also print the ATE (m)");
+  cmd->footer(
+      "Prints the initial and final cost (0.5 * sum of squared information-weighted residuals, Ceres' figure),\n"
+      "the iterations and the solve time. Pose 0 is held fixed; sparse normal Cholesky, analytic SE(2) Jacobians.\n"
+      "Examples:\n"
+      "  carbench posegraph ../shared/data/slam/posegraph/input_M3500_g2o.g2o --out m3500_opt.g2o\n"
+      "  carbench posegraph manhattanOlson3500_g2o.g2o --ground-truth manhattanOlson3500_nodes_groundTruth.dat\n"
+      "Exit codes: 0 converged, 1 the solver stopped without converging, 2 bad input.");
+  commands().push_back({cmd, [o] {
+    if (!o->out.empty()) checkWritable(o->out);
+    int skipped = 0;
+    slam::PoseGraph g = slam::readG2o(o->file, &skipped);
+    int loops = 0;
+    for (const auto& e : g.edges) loops += e.loop ? 1 : 0;
+    fmt::print("{}: {} poses, {} edges ({} loop closures){}\n", o->file, g.poses.size(), g.edges.size(), loops,
+               skipped > 0 ? fmt::format(", {} non-SE(2) lines skipped", skipped) : "");
+    const double file_cost = slam::poseGraphCost(g);
+    slam::PoseGraphOptions po;
+    po.initial_guess = o->guess;
+    po.max_iterations = o->max_iterations;
+    po.loop_huber = o->loop_huber;
+    const auto s = slam::optimizePoseGraph(g, po);
+    fmt::print("cost of the file's poses: {:.6g}\n", file_cost);
+    fmt::print("initial guess: {} (cost {:.6g})\n", s.initial_guess, s.initial_cost);
+    fmt::print("final cost: {:.6g}  iterations: {}  time: {:.1f} ms  {}\n", s.final_cost, s.iterations, s.time_ms,
+               s.converged ? "converged" : "NOT converged");
+    fmt::print("solver: {}\n", s.message);
+    if (!o->truth.empty()) {
+      const auto truth = slam::readPoseList(o->truth);
+      if (truth.size() != g.poses.size()) {
+        throw core::ConfigError(fmt::format("{}: {} poses, the graph has {}", o->truth, truth.size(), g.poses.size()));
+      }
+      fmt::print("ATE against {}: {:.4f} m (RMS after SE(2) alignment)\n", o->truth, slam::ateRmse(g.poses, truth));
+    }
+    if (!o->out.empty()) {
+      slam::writeG2o(g, o->out);
+      fmt::print("written: {}\n", o->out);
+    }
+    return s.converged ? 0 : 1;
+  }});
+}
+
+struct SlamCliOptions {
+  std::string log;
+  std::string out = "results/slam";
+  std::string params;
+  std::vector<std::string> sets;
+  int max_lines = 0;
+};
+
+void addSlamCommand(CLI::App& app) {
+  auto o = std::make_shared<SlamCliOptions>();
+  auto* cmd = app.add_subcommand("slam", "Run lidar odometry + loop closure + pose graph on a laser log (CARMEN .clf / .clf.xz)");
+  cmd->add_option("log", o->log, "the log")->required();
+  cmd->add_option("--out", o->out, "output folder: trajectory.tum, map.yaml + map.pgm, map.png, graph.g2o, result.json")
+      ->capture_default_str();
+  cmd->add_option("--params", o->params, "a JSON file with SLAM parameters (see carbench params / docs/parameters.md, localization.*)");
+  cmd->add_option("--set", o->sets, "override a parameter, e.g. --set icp.max_iterations=10 (repeatable)");
+  cmd->add_option("--max-lines", o->max_lines, "read only the first N lines of the log (0: all)");
+  cmd->footer(
+      "Odometry is the log's raw odometry (FLASER odom_x odom_y odom_theta) refined by scan-to-submap ICP; NaN\n"
+      "ranges are dropped and counted. The trajectory has one TUM line per scan (map frame).\n"
+      "Examples:\n"
+      "  carbench slam ../shared/data/slam/laser_logs/intel.clf.xz --out results/slam/intel\n"
+      "  carbench eval-relations results/slam/intel/trajectory.tum intel.relations\n"
+      "Exit codes: 0 done, 2 bad input (malformed log line, unknown parameter).");
+  commands().push_back({cmd, [o] {
+    core::Json cfg = core::Json::object();
+    std::string source = "--set";
+    if (!o->params.empty()) {
+      cfg = core::loadJsonFile(o->params);
+      source = o->params;
+    }
+    for (const auto& s : o->sets) core::applyOverride(cfg, s);
+    const auto params = core::readParams<slam::SlamParams>(&cfg, source);
+    std::filesystem::create_directories(o->out);
+    const auto t0 = std::chrono::steady_clock::now();
+    const slam::CarmenLog log = slam::readCarmen(o->log, o->max_lines);
+    const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (log.scans.empty()) throw core::ConfigError(fmt::format("{}: no FLASER messages", o->log));
+    const auto t1 = std::chrono::steady_clock::now();
+    slam::LidarSlam slam(params);
+    for (const auto& s : log.scans) slam.addScan(s.scan, s.odom);
+    slam.finish();
+    const double slam_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
+    const auto t2 = std::chrono::steady_clock::now();
+    const auto grid = slam.buildMap();
+    const double map_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
+    const auto traj = slam.trajectory();
+    core::writeFileAtomic(o->out + "/trajectory.tum", slam::formatTum(traj));
+    core::writeMapYaml(grid, o->out + "/map");
+    core::writeGridPng(grid, o->out + "/map.png");
+    slam::writeG2o(slam.graph(), o->out + "/graph.g2o");
+    const auto& st = slam.stats();
+    const double duration = log.scans.back().scan.stamp - log.scans.front().scan.stamp;
+    int sc_loops = 0;
+    for (const auto& l : slam.loops()) sc_loops += l.scan_context ? 1 : 0;
+    core::Json r;
+    r["log"] = o->log;
+    r["lines"] = log.lines;
+    r["scans"] = st.scans;
+    r["odom_messages"] = log.odom.size();
+    r["skipped_lines"] = log.skipped_lines;
+    r["log_duration_s"] = duration;
+    r["keyframes"] = slam.keyframes().size();
+    r["loop_closures"] = slam.loops().size();
+    r["loop_closures_scan_context"] = sc_loops;
+    r["loop_candidates"] = st.loop_candidates;
+    r["loop_rejected"] = st.loop_rejected;
+    r["icp_failures"] = st.icp_failures;
+    r["non_finite_ranges"] = st.non_finite_ranges;
+    r["optimizations"] = st.optimizations;
+    r["final_cost"] = st.last_optimization.final_cost;
+    r["final_iterations"] = st.last_optimization.iterations;
+    r["timing"] = {{"read_s", read_s}, {"slam_s", slam_s}, {"map_s", map_s}, {"icp_ms_per_scan", st.icp_ms / std::max(1, st.scans)},
+                   {"loop_search_ms", st.loop_ms}, {"optimize_ms", st.optimize_ms},
+                   {"speedup_vs_log", duration / std::max(1e-9, slam_s + map_s)}};
+    r["params"] = core::toJson(params);
+    core::writeFileAtomic(o->out + "/result.json", r.dump(2) + "\n");
+    if (st.non_finite_ranges > 0) fmt::print(stderr, "carbench slam: warning: {} NaN ranges dropped\n", st.non_finite_ranges);
+    fmt::print("{}: {} scans over {:.1f} s, {} keyframes, {} loop closures ({} via Scan Context), {} ICP fallbacks\n", o->log,
+               st.scans, duration, slam.keyframes().size(), slam.loops().size(), sc_loops, st.icp_failures);
+    fmt::print("time: read {:.2f} s, slam {:.2f} s (ICP {:.3f} ms/scan, loops {:.0f} ms, pose graph {:.0f} ms), map {:.2f} s: {:.1f}x faster than the log\n",
+               read_s, slam_s, st.icp_ms / std::max(1, st.scans), st.loop_ms, st.optimize_ms, map_s, duration / std::max(1e-9, slam_s + map_s));
+    fmt::print("written: {}/{{trajectory.tum, map.yaml, map.pgm, map.png, graph.g2o, result.json}}\n", o->out);
+    return 0;
+  }});
+}
+
+struct RelationsCliOptions {
+  std::string traj;
+  std::string relations;
+  double max_gap_s = 1.0;
+};
+
+void addEvalRelationsCommand(CLI::App& app) {
+  auto o = std::make_shared<RelationsCliOptions>();
+  auto* cmd = app.add_subcommand("eval-relations", "Relation-based error of a trajectory (Kuemmerle et al. 2009)");
+  cmd->add_option("trajectory", o->traj, "TUM trajectory: t x y z qx qy qz qw")->required();
+  cmd->add_option("relations", o->relations, "relations: t1 t2 x y z roll pitch yaw (true motion from t1 to t2)")->required();
+  cmd->add_option("--max-gap", o->max_gap_s, "a relation time farther than this from trajectory poses is skipped (s)")
+      ->capture_default_str();
+  cmd->footer(
+      "Prints the mean and std of the translational (m) and rotational (rad) error over the relations, and the\n"
+      "mean squared errors. Poses at the relation times are interpolated.\n"
+      "Exit codes: 0 evaluated, 2 bad input (malformed line, no relation inside the trajectory).");
+  commands().push_back({cmd, [o] {
+    const auto traj = slam::readTum(o->traj);
+    const auto rel = slam::readRelations(o->relations);
+    const auto e = slam::evaluateRelations(traj, rel, o->max_gap_s);
+    if (e.used == 0) throw core::ConfigError(fmt::format("{}: no relation falls inside {}", o->relations, o->traj));
+    fmt::print("relations: {} used, {} skipped\n", e.used, e.skipped);
+    fmt::print("translation: mean {:.4f} m  std {:.4f} m  (mean squared {:.6f} m^2)\n", e.trans_mean_m, e.trans_std_m, e.trans_sq_mean_m2);
+    fmt::print("rotation:    mean {:.4f} rad  std {:.4f} rad  (mean squared {:.6f} rad^2)\n", e.rot_mean_rad, e.rot_std_rad, e.rot_sq_mean_rad2);
+    return 0;
+  }});
+}
+
+}  // namespace
+
+void addSlamCommands(CLI::App& app) {
+  addPoseGraphCommand(app);
+  addSlamCommand(app);
+  addEvalRelationsCommand(app);
+}
+
+}  // namespace carbench::app
+#endif  // CARBENCH_WITH_SLAM

@@ -1,0 +1,137 @@
+// Online 2D lidar SLAM: scan-to-submap ICP odometry (wheel odometry / EKF as the initial guess,
+// falling back to it when a match fails), keyframes by distance / angle, Scan Context and
+// proximity loop-closure candidates each verified by ICP, and a Ceres pose graph optimized on
+// every accepted loop closure and at the end. MuJoCo-free: fed with core messages, the same
+// from the simulator, a CARMEN log or a unit test.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "core/messages.h"
+#include "slam/grid_mapper.h"
+#include "slam/icp.h"
+#include "slam/pose_graph.h"
+#include "slam/scan_context.h"
+#include "slam/trajectory_metrics.h"
+
+namespace carbench::slam {
+
+struct SlamParams {
+  ScanFilterParams filter;
+  IcpParams icp;
+  ScanContextParams scan_context;
+  GridMapParams map;
+  double keyframe_distance_m = 0.3;
+  double keyframe_angle_rad = 0.2;
+  int submap_keyframes = 8;
+  double loop_search_radius_m = 2.0;  // proximity candidates around the current estimate (0: off)
+  int loop_check_every = 1;           // keyframes between loop-closure searches
+  double loop_max_rmse_m = 0.05;
+  double loop_min_inlier_fraction = 0.6;
+  double loop_max_correspondence_m = 0.3;
+  double odom_sigma_m = 0.02;
+  double odom_sigma_rad = 0.01;
+  double loop_sigma_m = 0.05;
+  double loop_sigma_rad = 0.02;
+  double loop_huber = 1.0;
+  template <class V>
+  void visit(V& v) {
+    v.section("filter", filter);
+    v.section("icp", icp);
+    v.section("scan_context", scan_context);
+    v.section("map", map);
+    v.num("keyframe_distance_m", keyframe_distance_m, {.unit = "m", .min = 0.0, .max = 100.0, .doc = "travel that makes a new keyframe"});
+    v.num("keyframe_angle_rad", keyframe_angle_rad, {.unit = "rad", .min = 0.0, .max = 6.3, .doc = "turn that makes a new keyframe"});
+    v.integer("submap_keyframes", submap_keyframes, {.unit = "", .min = 1, .max = 1000, .doc = "recent keyframes in the ICP target"});
+    v.num("loop_search_radius_m", loop_search_radius_m, {.unit = "m", .min = 0.0, .max = 100.0, .doc = "keyframes this close to the estimate are loop candidates too (0: Scan Context only)"});
+    v.integer("loop_check_every", loop_check_every, {.unit = "", .min = 1, .max = 1000, .doc = "keyframes between loop searches"});
+    v.num("loop_max_rmse_m", loop_max_rmse_m, {.unit = "m", .min = 0.0, .max = 1.0, .doc = "ICP verification: max RMS residual"});
+    v.num("loop_min_inlier_fraction", loop_min_inlier_fraction, {.unit = "", .min = 0.0, .max = 1.0, .doc = "ICP verification: min matched share"});
+    v.num("loop_max_correspondence_m", loop_max_correspondence_m, {.unit = "m", .min = 0.01, .max = 5.0, .doc = "ICP verification: correspondence gate of the final pass"});
+    v.num("odom_sigma_m", odom_sigma_m, {.unit = "m", .min = 1e-6, .max = 10.0, .doc = "std dev of an odometry edge, translation"});
+    v.num("odom_sigma_rad", odom_sigma_rad, {.unit = "rad", .min = 1e-6, .max = 10.0, .doc = "std dev of an odometry edge, yaw"});
+    v.num("loop_sigma_m", loop_sigma_m, {.unit = "m", .min = 1e-6, .max = 10.0, .doc = "std dev of a loop edge, translation"});
+    v.num("loop_sigma_rad", loop_sigma_rad, {.unit = "rad", .min = 1e-6, .max = 10.0, .doc = "std dev of a loop edge, yaw"});
+    v.num("loop_huber", loop_huber, {.unit = "", .min = 0.0, .max = 100.0, .doc = "Huber scale on loop edges (whitened; 0: none)"});
+  }
+};
+
+struct Keyframe {
+  int index = 0;
+  double stamp = 0.0;
+  core::Pose2 pose;  // map frame (optimized)
+  Points2 points;    // sensor frame
+};
+
+struct LoopClosure {
+  int from = 0;  // older keyframe
+  int to = 0;    // newer keyframe
+  double stamp = 0.0;
+  core::Pose2 measurement;
+  double rmse_m = 0.0;
+  bool scan_context = false;  // found by Scan Context (else by proximity)
+};
+
+struct SlamStats {
+  int scans = 0;
+  int icp_failures = 0;      // scans that fell back to odometry
+  int non_finite_ranges = 0; // NaN ranges sanitized away
+  int loop_candidates = 0;
+  int loop_rejected = 0;
+  int optimizations = 0;
+  double icp_ms = 0.0;       // wall clock, timing only
+  double loop_ms = 0.0;
+  double optimize_ms = 0.0;
+  PoseGraphSummary last_optimization;
+};
+
+class LidarSlam {
+ public:
+  explicit LidarSlam(SlamParams params);
+  ~LidarSlam();
+
+  // One scan with the odometry pose at its stamp and the odometry twist (for deskewing).
+  void addScan(const core::LaserScan& scan, const core::Pose2& odom, double v_mps = 0.0, double w_radps = 0.0);
+  // Final pose-graph optimization (call once at the end).
+  void finish();
+
+  core::Pose2 pose() const { return pose_; }  // latest map-frame pose
+  core::Pose2 mapToOdom() const { return pose_.compose(last_odom_.inverse()); }
+  bool initialized() const { return !keyframes_.empty(); }
+  // Map-frame pose of every scan, after the latest optimization.
+  std::vector<StampedPose> trajectory() const;
+  const std::vector<Keyframe>& keyframes() const { return keyframes_; }
+  const std::vector<LoopClosure>& loops() const { return loops_; }
+  const SlamStats& stats() const { return stats_; }
+  PoseGraph graph() const { return graph_; }
+  core::OccupancyGrid buildMap() const;
+  core::OccupancyGrid buildMap(const core::OccupancyGrid& geometry) const;
+
+ private:
+  void addKeyframe(double stamp, const Points2& points);
+  void rebuildSubmap();
+  void searchLoop(int kf);
+  void optimize(bool final);
+
+  SlamParams params_;
+  std::vector<Keyframe> keyframes_;
+  std::vector<ScanContext> contexts_;
+  std::unique_ptr<ScanContextDatabase> db_;
+  std::unique_ptr<IcpTarget> submap_;
+  PoseGraph graph_;
+  std::vector<LoopClosure> loops_;
+  struct ScanRecord {
+    double stamp;
+    int keyframe;         // keyframe the pose is expressed against
+    core::Pose2 relative;
+  };
+  std::vector<ScanRecord> scans_;
+  core::Pose2 pose_;
+  core::Pose2 last_odom_;
+  SlamStats stats_;
+  int since_loop_check_ = 0;
+};
+
+}  // namespace carbench::slam

@@ -1,0 +1,67 @@
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include <gtest/gtest.h>
+
+#include "core/error.h"
+#include "slam/carmen.h"
+
+namespace carbench::slam {
+namespace {
+
+std::string logPath(const std::string& name) { return std::string(CARBENCH_SLAM_DATA_DIR) + "/laser_logs/" + name; }
+
+TEST(Carmen, FirstLinesOfEachShippedLog) {
+  struct Case {
+    const char* file;
+    int beams;
+    bool has_odom;
+  };
+  for (const Case c : {Case{"intel.clf.xz", 180, true}, Case{"fr079.clf.xz", 360, true}, Case{"mit-csail.clf.xz", 361, false}}) {
+    const std::string f = logPath(c.file);
+    if (!std::filesystem::exists(f)) GTEST_SKIP() << f << " not present";
+    const CarmenLog log = readCarmen(f, 400);
+    ASSERT_FALSE(log.scans.empty()) << c.file;
+    EXPECT_EQ(log.lines, 400);
+    EXPECT_EQ(static_cast<int>(log.scans[0].scan.ranges.size()), c.beams) << c.file;
+    EXPECT_EQ(!log.odom.empty(), c.has_odom) << c.file;
+    EXPECT_NEAR(log.scans[0].scan.angle_min, -M_PI / 2, 1e-12);
+    EXPECT_NEAR(log.scans[0].scan.angle_max, M_PI / 2, M_PI / 180 + 1e-9);
+    for (std::size_t i = 1; i < log.scans.size(); ++i) EXPECT_GE(log.scans[i].scan.stamp, log.scans[i - 1].scan.stamp);
+  }
+}
+
+TEST(Carmen, ToleratesCommentsAndUnknownMessages) {
+  const CarmenLog log = parseCarmen(
+      "# comment\n\nPARAM robot_frontlaser_offset 0.0 host 0\nSYNC x\n"
+      "ODOM 1 2 0.5 0.1 0.0 0 10.5 host 10.5\n"
+      "FLASER 3 1.0 2.0 nan 0 0 0 1 2 0.5 10.6 host 10.6\n",
+      "mem.clf");
+  ASSERT_EQ(log.odom.size(), 1u);
+  ASSERT_EQ(log.scans.size(), 1u);
+  EXPECT_EQ(log.skipped_lines, 4);
+  EXPECT_DOUBLE_EQ(log.scans[0].odom.yaw, 0.5);
+  EXPECT_DOUBLE_EQ(log.scans[0].scan.stamp, 10.6);
+  EXPECT_TRUE(std::isnan(log.scans[0].scan.ranges[2]));  // kept: the scan filter counts and drops it
+}
+
+TEST(Carmen, MalformedLinesNameTheLine) {
+  const auto expectError = [](const std::string& text, const std::string& needle) {
+    try {
+      parseCarmen(text, "bad.clf");
+      FAIL() << "no error for: " << text;
+    } catch (const core::ConfigError& e) {
+      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
+    }
+  };
+  expectError("# ok\nODOM 1 2\n", "bad.clf:2");
+  expectError("FLASER 3 1.0 2.0\n", "bad.clf:1");
+  expectError("ODOM 0 0 0 0 0 0 1 h 1\nFLASER 2 1.0 abc 0 0 0 0 0 0 1 h 1\n", "bad.clf:2: range 2");
+  expectError("FLASER -4 1 2 3\n", "positive beam count");
+  expectError("FLASER 2 1 1 0 0 0 0 0\n", "bad.clf:1");
+  EXPECT_THROW(readCarmen("/nonexistent.clf"), core::ConfigError);
+}
+
+}  // namespace
+}  // namespace carbench::slam
