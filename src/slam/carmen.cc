@@ -1,5 +1,6 @@
 #include "slam/carmen.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
@@ -79,6 +80,11 @@ CarmenLog parseCarmen(const std::string& text, const std::string& source, int ma
       ++log.skipped_lines;
     }
   }
+  // Some logs (Intel: 631 times) step back in time by a few ms; order by stamp, counted.
+  for (std::size_t i = 1; i < log.scans.size(); ++i) log.reordered += log.scans[i].scan.stamp < log.scans[i - 1].scan.stamp ? 1 : 0;
+  std::stable_sort(log.scans.begin(), log.scans.end(),
+                   [](const CarmenScan& a, const CarmenScan& b) { return a.scan.stamp < b.scan.stamp; });
+  std::stable_sort(log.odom.begin(), log.odom.end(), [](const CarmenOdom& a, const CarmenOdom& b) { return a.stamp < b.stamp; });
   log.lines = std::min(n_line, max_lines > 0 ? max_lines : n_line);
   return log;
 }

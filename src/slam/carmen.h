@@ -1,7 +1,7 @@
 // CARMEN log reader (.clf): ODOM and FLASER messages turned into the stack's own messages.
 // One message a line; `#` comments, blank lines and other message types (PARAM, SYNC, RLASER,
 // TRUEPOS ...) are skipped and counted. A malformed ODOM / FLASER line throws
-// core::ConfigError naming the file and the line number.
+// core::ConfigError naming the file and the line number. Scans are returned in stamp order.
 //   ODOM x y theta tv rv accel ipc_timestamp host logger_timestamp
 //   FLASER n r_1 ... r_n x y theta odom_x odom_y odom_theta ipc_timestamp host logger_timestamp
 #pragma once
@@ -31,6 +31,7 @@ struct CarmenLog {
   std::vector<CarmenScan> scans;
   int skipped_lines = 0;  // comments, blank lines and unknown messages
   int lines = 0;
+  int reordered = 0;  // scans whose stamp was earlier than the previous one's (sorted by stamp)
 };
 
 // `max_lines` > 0 reads only that many lines (tests use the start of a log).

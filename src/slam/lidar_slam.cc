@@ -149,7 +149,11 @@ void LidarSlam::searchLoop(int kf) {
     fine.translation_eps_m = 1e-4;
     fine.rotation_eps_rad = 1e-4;
     r = target.align(cur.points, r.pose, fine);
-    const bool accept = r.ok && r.rmse_m <= params_.loop_max_rmse_m && r.inlier_fraction >= params_.loop_min_inlier_fraction;
+    const core::Pose2 implied = keyframes_[c.id].pose.compose(r.pose);
+    const bool plausible = std::hypot(implied.x - cur.pose.x, implied.y - cur.pose.y) <= params_.loop_max_correction_m;
+    const bool close = std::hypot(r.pose.x, r.pose.y) <= params_.loop_max_offset_m;
+    const bool accept = plausible && close && r.ok && r.rmse_m <= params_.loop_max_rmse_m &&
+                        r.inlier_fraction >= params_.loop_min_inlier_fraction;
     if (!accept) {
       ++stats_.loop_rejected;
       continue;

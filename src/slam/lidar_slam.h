@@ -36,6 +36,8 @@ struct SlamParams {
   double loop_sigma_m = 0.05;
   double loop_sigma_rad = 0.02;
   double loop_huber = 1.0;
+  double loop_max_correction_m = 3.0;
+  double loop_max_offset_m = 0.4;  // the two keyframes of a closure must be at most this far apart (as measured)  // a verified closure that would move the robot farther is rejected
   template <class V>
   void visit(V& v) {
     v.section("filter", filter);
@@ -54,6 +56,8 @@ struct SlamParams {
     v.num("odom_sigma_rad", odom_sigma_rad, {.unit = "rad", .min = 1e-6, .max = 10.0, .doc = "std dev of an odometry edge, yaw"});
     v.num("loop_sigma_m", loop_sigma_m, {.unit = "m", .min = 1e-6, .max = 10.0, .doc = "std dev of a loop edge, translation"});
     v.num("loop_sigma_rad", loop_sigma_rad, {.unit = "rad", .min = 1e-6, .max = 10.0, .doc = "std dev of a loop edge, yaw"});
+    v.num("loop_max_correction_m", loop_max_correction_m, {.unit = "m", .min = 0.0, .max = 1e6, .doc = "reject closures implying a larger jump of the current pose (repeated structure)"});
+    v.num("loop_max_offset_m", loop_max_offset_m, {.unit = "m", .min = 0.0, .max = 100.0, .doc = "max measured distance between the two keyframes of a closure"});
     v.num("loop_huber", loop_huber, {.unit = "", .min = 0.0, .max = 100.0, .doc = "Huber scale on loop edges (whitened; 0: none)"});
   }
 };

@@ -14,13 +14,13 @@ TEST(Relations, HandMadeErrors) {
   std::vector<Relation> rel = {
       {0.0, 1.0, {1.0, 0.0, 0.0}},    // exact: error 0
       {2.0, 4.0, {2.0, 0.3, 0.0}},    // 0.3 m lateral
-      {5.0, 6.0, {1.0, 0.0, 0.1}},    // 0.1 rad; translation error of (1,0) seen from (1,0,0.1)
+      {5.0, 6.0, {1.0, 0.0, 0.1}},    // 0.1 rad
       {9.5, 20.0, {1.0, 0.0, 0.0}},   // outside the trajectory: skipped
   };
   const RelationError e = evaluateRelations(traj, rel);
   EXPECT_EQ(e.used, 3);
   EXPECT_EQ(e.skipped, 1);
-  const double t3 = std::hypot(std::cos(0.1) - 1.0, std::sin(0.1));  // |inv(1,0,0.1) * (1,0,0)| translation
+  const double t3 = 0.0;  // same translation, only the yaw differs
   EXPECT_NEAR(e.trans_mean_m, (0.0 + 0.3 + t3) / 3.0, 1e-9);
   EXPECT_NEAR(e.rot_mean_rad, 0.1 / 3.0, 1e-9);
   const double m = (0.0 + 0.3 + t3) / 3.0;
