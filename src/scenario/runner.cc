@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <memory>
 
 #include <fmt/format.h>
 
@@ -12,6 +13,8 @@
 #include "estimation/estimator.h"
 #include "planning/trajectory.h"
 #include "sim/simulator.h"
+#include "sim/world_map.h"
+#include "slam/localization.h"
 
 namespace carbench::scenario {
 namespace {
@@ -49,6 +52,9 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const RunOptions& o
   std::vector<Sample> samples;
   std::vector<CommandSample> commands;
   core::Nanos t_now = 0;
+  std::unique_ptr<core::OccupancyGrid> truth_map;
+  std::unique_ptr<slam::LocalizationStage> localization;
+  std::vector<slam::LocalizationSample> loc_samples;
   double dropped_fraction = 0.0, command_age = 0.0;
   try {
     result.path = planning::generatePath(sc.path);
@@ -64,6 +70,16 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const RunOptions& o
     for (auto& p : path.points) p.t += sc.controller_timing.start_delay_s;
     controller->setPath(path);
     for (auto* o : observers) o->onStart(sc, sim, path);
+
+    // Localization stage (SLAM or AMCL): fed with delivered scans and the estimator's output,
+    // publishes map -> odom; the controller may run on the map-frame pose.
+    if (sc.localization.type != "none") {
+      truth_map = std::make_unique<core::OccupancyGrid>(sim::worldOccupancyGrid(sim.model()));
+      const auto& mount = sc.sim.lidar.mount;
+      localization = std::make_unique<slam::LocalizationStage>(sc.localization, truth_map.get(),
+                                                               static_cast<std::uint64_t>(seed), start,
+                                                               core::Pose2{mount.x_m, mount.y_m, mount.yaw_rad});
+    }
 
     core::PeriodicSchedule est_tick(sc.estimator_timing.rate_hz, sc.estimator_timing.phase_s);
     core::PeriodicSchedule ctl_tick(sc.controller_timing.rate_hz, sc.controller_timing.phase_s);
@@ -97,6 +113,9 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const RunOptions& o
             have_scan = true;
           }
         }
+        if (localization) {
+          if (const auto* scan = std::get_if<core::LaserScan>(&m)) localization->onScan(*scan);
+        }
         inbox.push_back(std::move(m));
       }
 
@@ -113,6 +132,7 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const RunOptions& o
       while (!published.empty() && published.front().first <= t_now) {
         latest = published.front().second;
         published.pop_front();
+        if (localization) localization->onOdometry(latest);
         for (auto* o : observers) o->onEstimate(t, latest);
       }
 
@@ -120,7 +140,10 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const RunOptions& o
         while (ctl_tick.due(t_now)) ctl_tick.advance();
         core::Twist cmd{t + sc.controller_timing.compute_latency_s, 0.0, 0.0};
         if (t_now >= start_delay) {
-          control::ControllerInput in{t, latest.pose, latest.linear_x, latest.angular_z, last_cmd.linear_x,
+          const core::Pose2 control_pose = (localization && sc.localization.use_for_control)
+                                               ? localization->mapToOdom().compose(latest.pose)
+                                               : latest.pose;
+          control::ControllerInput in{t, control_pose, latest.linear_x, latest.angular_z, last_cmd.linear_x,
                                       last_cmd.angular_z};
           const core::Twist c = controller->compute(in, ctl_dt);
           if (!std::isfinite(c.linear_x) || !std::isfinite(c.angular_z)) {
@@ -149,6 +172,10 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const RunOptions& o
           s.truth = gt.pose;
           s.truth_q = gt.orientation;
           s.estimate = estimator->estimate(t).pose;
+          if (localization) {
+            s.estimate = localization->mapToOdom().compose(s.estimate);
+            loc_samples.push_back({t, s.truth, s.estimate});
+          }
           s.cmd_v = last_cmd.linear_x;
           s.cmd_omega = last_cmd.angular_z;
           const mjData* d = sim.data();
@@ -172,6 +199,7 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const RunOptions& o
         next_progress += 1.0;
       }
     }
+    if (localization) localization->finish();
     const auto& driver = sim.driver();
     dropped_fraction = driver.published() > 0 ? static_cast<double>(driver.dropped()) / driver.published() : 0.0;
     command_age = driver.meanCommandAge();
@@ -194,6 +222,9 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const RunOptions& o
   result.metrics = computeMetrics(result.path, samples, commands, sc.scoring, &errors);
   result.metrics["cmd_dropped_fraction"] = dropped_fraction;
   result.metrics["cmd_age_mean_s"] = command_age;
+  if (localization) {
+    for (const auto& [k, v] : slam::localizationMetrics(*localization, loc_samples, truth_map.get())) result.metrics[k] = v;
+  }
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const auto& s = samples[i];
     const auto& e = errors[i];

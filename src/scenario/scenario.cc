@@ -83,7 +83,7 @@ Scenario parseScenario(const Json& j, const std::string& source) {
   {
     TopLevel top{&s};
     core::JsonReader reader(&j, source, "");
-    for (const char* k : {"estimator", "controller", "planner", "path", "criteria"}) reader.ignore(k);
+    for (const char* k : {"estimator", "controller", "planner", "path", "criteria", "localization"}) reader.ignore(k);
     top.visit(reader);
     reader.finish();
   }
@@ -113,6 +113,7 @@ Scenario parseScenario(const Json& j, const std::string& source) {
   }
   s.path = planning::readPathSpec(path_json, source, "path.");
   s.criteria = readCriteria(member(j, "criteria"), source);
+  s.localization = slam::readLocalizationSpec(member(j, "localization"), source);
 
   // The effective configuration: defaults filled in for everything carbench owns.
   Json resolved = Json::object();
@@ -127,6 +128,8 @@ Scenario parseScenario(const Json& j, const std::string& source) {
   for (const auto& [k, v] : controller_timing.items()) resolved["controller"][k] = v;
   resolved["planner"] = s.planner;
   resolved["path"] = path_json;
+  // Only when used: scenarios without localization keep their configuration (and its hash).
+  if (s.localization.type != "none") resolved["localization"] = core::toJson(s.localization);
   resolved["criteria"] = member(j, "criteria") != nullptr ? *member(j, "criteria") : Json::object();
   s.resolved = resolved;
   return s;
@@ -144,6 +147,7 @@ std::vector<core::ParamDoc> describeScenarioKeys() {
   append(control::describeControllers());
   append(core::describeParams<EstimatorTiming>("estimator."));
   append(estimation::describeEstimators());
+  append(core::describeParams<slam::LocalizationSpec>("localization."));
   return rows;
 }
 

@@ -11,6 +11,7 @@
 #include "planning/trajectory.h"
 #include "scenario/metrics.h"
 #include "sim/simulator.h"
+#include "slam/localization.h"
 
 namespace carbench::scenario {
 
@@ -65,6 +66,7 @@ struct Scenario {
   double duration_s = 60.0;
   std::int64_t seed = 1;
   std::vector<Criterion> criteria;
+  slam::LocalizationSpec localization;  // "localization": {"type": "none" | "slam" | "amcl", ...}
   core::Json resolved;  // the effective configuration, written as config.json
 };
 

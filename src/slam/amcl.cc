@@ -103,7 +103,9 @@ void Amcl::sense(const core::LaserScan& scan) {
     const double r = scan.ranges[static_cast<std::size_t>(i)];
     if (!std::isfinite(r) || r <= scan.range_min || r >= std::min(params_.max_range_m, scan.range_max)) continue;
     const double a = scan.angle_min + i * scan.angle_increment;
-    beams.push_back({r * std::cos(a), r * std::sin(a)});
+    const double lx = r * std::cos(a), ly = r * std::sin(a);
+    const double mc = std::cos(mount_.yaw), ms = std::sin(mount_.yaw);
+    beams.push_back({mount_.x + mc * lx - ms * ly, mount_.y + ms * lx + mc * ly});
   }
   if (beams.empty()) return;
   const double inv2s2 = 1.0 / (2.0 * params_.sigma_hit_m * params_.sigma_hit_m);

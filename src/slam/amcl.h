@@ -76,6 +76,8 @@ class Amcl {
   // filter ran a sensor update.
   bool update(const core::Pose2& odom, const core::LaserScan& scan);
 
+  // Pose of the laser in base_link.
+  void setLaserMount(const core::Pose2& mount) { mount_ = mount; }
   core::Pose2 estimate() const { return mean_; }
   Eigen::Matrix3d covariance() const { return cov_; }
   int particleCount() const { return static_cast<int>(particles_.size()); }
@@ -106,6 +108,7 @@ class Amcl {
   core::Pose2 last_update_odom_;
   bool have_odom_ = false;
   int updates_ = 0;
+  core::Pose2 mount_;
 };
 
 }  // namespace carbench::slam

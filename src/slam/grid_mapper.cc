@@ -88,6 +88,8 @@ double mapIou(const core::OccupancyGrid& estimate, const core::OccupancyGrid& tr
       truth.cellToWorld(cx, cy, &x, &y);
       int ex, ey;
       estimate.worldToCell(x, y, &ex, &ey);
+      // Only where the estimate has seen: walls' hidden interiors are not a mapping error.
+      if (!estimate.inside(ex, ey) || estimate.at(ex, ey) == core::OccupancyGrid::kUnknown) continue;
       const bool a = estimate.occupied(ex, ey, threshold);
       const bool b = truth.at(cx, cy) >= threshold;
       inter += (a && b) ? 1 : 0;

@@ -47,8 +47,9 @@ class GridMapper {
   GridMapParams params_;
 };
 
-// Intersection over union of occupied cells (value >= threshold): `estimate` is sampled at the
-// centres of `truth`'s cells. 0 when neither has an occupied cell.
+// Intersection over union of occupied cells (value >= threshold) over the cells the estimate has
+// observed (known, free or occupied): `estimate` is sampled at the centres of `truth`'s cells,
+// so a wall's unseen interior does not count. 0 when neither has an occupied cell.
 double mapIou(const core::OccupancyGrid& estimate, const core::OccupancyGrid& truth, int threshold = 65);
 
 }  // namespace carbench::slam

@@ -21,7 +21,8 @@ LidarSlam::~LidarSlam() = default;
 
 void LidarSlam::addScan(const core::LaserScan& scan, const core::Pose2& odom, double v_mps, double w_radps) {
   ScanStats st;
-  const Points2 points = scanToPoints(scan, params_.filter, v_mps, w_radps, &st);
+  Points2 points = scanToPoints(scan, params_.filter, v_mps, w_radps, &st);
+  if (mount_.x != 0.0 || mount_.y != 0.0 || mount_.yaw != 0.0) points = transformPoints(points, mount_);
   stats_.non_finite_ranges += st.non_finite;
   ++stats_.scans;
   if (keyframes_.empty()) {
@@ -150,7 +151,8 @@ void LidarSlam::searchLoop(int kf) {
     fine.rotation_eps_rad = 1e-4;
     r = target.align(cur.points, r.pose, fine);
     const core::Pose2 implied = keyframes_[c.id].pose.compose(r.pose);
-    const bool plausible = std::hypot(implied.x - cur.pose.x, implied.y - cur.pose.y) <= params_.loop_max_correction_m;
+    const bool plausible = std::hypot(implied.x - cur.pose.x, implied.y - cur.pose.y) <= params_.loop_max_correction_m &&
+                           std::abs(core::angleDiff(implied.yaw, cur.pose.yaw)) <= params_.loop_max_correction_rad;
     const bool close = std::hypot(r.pose.x, r.pose.y) <= params_.loop_max_offset_m;
     const bool accept = plausible && close && r.ok && r.rmse_m <= params_.loop_max_rmse_m &&
                         r.inlier_fraction >= params_.loop_min_inlier_fraction;

@@ -37,6 +37,7 @@ struct SlamParams {
   double loop_sigma_rad = 0.02;
   double loop_huber = 1.0;
   double loop_max_correction_m = 3.0;
+  double loop_max_correction_rad = 0.5;  // ... or turn it by more
   double loop_max_offset_m = 0.4;  // the two keyframes of a closure must be at most this far apart (as measured)  // a verified closure that would move the robot farther is rejected
   template <class V>
   void visit(V& v) {
@@ -57,6 +58,7 @@ struct SlamParams {
     v.num("loop_sigma_m", loop_sigma_m, {.unit = "m", .min = 1e-6, .max = 10.0, .doc = "std dev of a loop edge, translation"});
     v.num("loop_sigma_rad", loop_sigma_rad, {.unit = "rad", .min = 1e-6, .max = 10.0, .doc = "std dev of a loop edge, yaw"});
     v.num("loop_max_correction_m", loop_max_correction_m, {.unit = "m", .min = 0.0, .max = 1e6, .doc = "reject closures implying a larger jump of the current pose (repeated structure)"});
+    v.num("loop_max_correction_rad", loop_max_correction_rad, {.unit = "rad", .min = 0.0, .max = 3.2, .doc = "reject closures implying a larger turn of the current pose (symmetric places)"});
     v.num("loop_max_offset_m", loop_max_offset_m, {.unit = "m", .min = 0.0, .max = 100.0, .doc = "max measured distance between the two keyframes of a closure"});
     v.num("loop_huber", loop_huber, {.unit = "", .min = 0.0, .max = 100.0, .doc = "Huber scale on loop edges (whitened; 0: none)"});
   }
@@ -98,6 +100,8 @@ class LidarSlam {
 
   // One scan with the odometry pose at its stamp and the odometry twist (for deskewing).
   void addScan(const core::LaserScan& scan, const core::Pose2& odom, double v_mps = 0.0, double w_radps = 0.0);
+  // Pose of the laser in base_link (scans are moved into base_link before matching).
+  void setLaserMount(const core::Pose2& mount) { mount_ = mount; }
   // Final pose-graph optimization (call once at the end).
   void finish();
 
@@ -136,6 +140,7 @@ class LidarSlam {
   core::Pose2 last_odom_;
   SlamStats stats_;
   int since_loop_check_ = 0;
+  core::Pose2 mount_;
 };
 
 }  // namespace carbench::slam
