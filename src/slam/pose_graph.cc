@@ -350,6 +350,8 @@ PoseGraphSummary optimizePoseGraph(PoseGraph& graph, const PoseGraphOptions& opt
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   so.minimizer_type = ceres::TRUST_REGION;
   so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  // From a LAGO start the problem is nearly linear: begin with (almost) Gauss-Newton steps.
+  so.initial_trust_region_radius = 1e8;
   so.max_num_iterations = options.max_iterations;
   so.function_tolerance = options.function_tolerance;
   so.gradient_tolerance = options.gradient_tolerance;
