@@ -49,7 +49,8 @@ std::vector<Criterion> readCriteria(const Json* object, const std::string& sourc
   std::vector<Criterion> out;
   if (object == nullptr) return out;
   if (!object->is_object()) throw core::ConfigError(fmt::format("{}: criteria must be an object like {{\"lateral_rms_m\": {{\"max\": 0.03}}}}", source));
-  const auto& names = metricNames();
+  std::vector<std::string> names = metricNames();
+  for (const auto& n : slam::localizationMetricNames()) names.push_back(n);  // SLAM / AMCL runs
   for (const auto& [metric, bounds] : object->items()) {
     if (std::find(names.begin(), names.end(), metric) == names.end()) {
       throw core::ConfigError(fmt::format("{}: criteria.{} is not a metric; metrics: {}", source, metric, fmt::join(names, ", ")));

@@ -99,8 +99,15 @@ CarmenLog readCarmen(const std::string& file, int max_lines) {
     if (!pipe) throw core::ConfigError(fmt::format("{}: cannot run xz to decompress it", file));
     char buf[1 << 16];
     std::size_t got;
-    while ((got = std::fread(buf, 1, sizeof buf, pipe)) > 0) text.append(buf, got);
-    if (pclose(pipe) != 0 && (max_lines == 0)) throw core::ConfigError(fmt::format("{}: xz failed to decompress it", file));
+    long newlines = 0;
+    bool enough = false;
+    while (!enough && (got = std::fread(buf, 1, sizeof buf, pipe)) > 0) {
+      text.append(buf, got);
+      newlines += std::count(buf, buf + got, '\n');
+      enough = max_lines > 0 && newlines > max_lines;  // the start of a log is all a test needs
+    }
+    const int status = pclose(pipe);
+    if (status != 0 && !enough) throw core::ConfigError(fmt::format("{}: xz failed to decompress it", file));
   } else {
     std::ifstream in(file);
     if (!in) throw core::ConfigError(fmt::format("{}: cannot open the log", file));

@@ -1,8 +1,6 @@
 #include "slam/localization.h"
 
 #include <cmath>
-#include <cstdio>
-#include <cstdlib>
 
 #include <fmt/format.h>
 
@@ -86,6 +84,13 @@ void LocalizationStage::finish() {
   }
 }
 
+const std::vector<std::string>& localizationMetricNames() {
+  static const std::vector<std::string> names = {"ate_rmse_m",          "rpe_trans_rmse_m",       "rpe_rot_rmse_rad",
+                                                 "loop_closures",       "loop_closure_precision", "map_iou",
+                                                 "amcl_position_rms_m", "amcl_yaw_rms_rad",       "amcl_converged_s"};
+  return names;
+}
+
 std::map<std::string, double> localizationMetrics(const LocalizationStage& stage, const std::vector<LocalizationSample>& samples,
                                                   const core::OccupancyGrid* truth_map) {
   std::map<std::string, double> m;
@@ -118,7 +123,6 @@ std::map<std::string, double> localizationMetrics(const LocalizationStage& stage
       }
       ++total;
       good += std::hypot(a.x - b.x, a.y - b.y) <= stage.spec().loop_true_distance_m ? 1 : 0;
-      if (std::getenv("CARBENCH_DEBUG_LOOPS")) std::fprintf(stderr, "loop %d(%.2f) %d(%.2f) truth %.3f meas %.3f %.3f %.3f sc %d\n", l.from, slam->keyframes()[l.from].stamp, l.to, l.stamp, std::hypot(a.x - b.x, a.y - b.y), l.measurement.x, l.measurement.y, l.measurement.yaw, l.scan_context ? 1 : 0);
     }
     m["loop_closures"] = static_cast<double>(slam->loops().size());
     m["loop_closure_precision"] = total == 0 ? 1.0 : static_cast<double>(good) / total;

@@ -79,6 +79,9 @@ struct LocalizationSample {
 // loop_closure_precision (1 when there is none), map_iou (when `truth_map`), for AMCL
 // amcl_position_rms_m, amcl_yaw_rms_rad (after convergence) and amcl_converged_s (the run's
 // duration + 1 when it never converged).
+// The names localizationMetrics() can produce (scenario criteria may name them).
+const std::vector<std::string>& localizationMetricNames();
+
 std::map<std::string, double> localizationMetrics(const LocalizationStage& stage, const std::vector<LocalizationSample>& samples,
                                                   const core::OccupancyGrid* truth_map);
 

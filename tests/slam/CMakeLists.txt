@@ -5,3 +5,8 @@ carbench_add_test(test_slam
 # The public SLAM data sets (README there); tests that need them skip when the folder is absent.
 set(CARBENCH_SLAM_DATA_DIR "/work/shared/data/slam" CACHE PATH "Folder with laser_logs/ and posegraph/")
 target_compile_definitions(test_slam PRIVATE CARBENCH_SLAM_DATA_DIR="${CARBENCH_SLAM_DATA_DIR}")
+
+# End to end through the runner: short versions of the SLAM and AMCL scenarios pass their criteria.
+if(TARGET carbench_scenario)
+  carbench_add_test(test_slam_scenarios SOURCES test_slam_scenarios.cc DEPS carbench::scenario)
+endif()
