@@ -51,10 +51,7 @@ const std::vector<std::string>& metricNames() {
       "yaw_max_rad",         "cmd_jitter_std_rad_s",   "cmd_jitter_excess_rad_s", "cmd_rate_rms_rad_s2",
       "est_position_rms_m",  "est_yaw_rms_rad",        "completed",             "duration_s",
       "collisions",          "saturation_fraction",    "progress_m",            "est_yaw_final_rad",
-      "cmd_dropped_fraction", "cmd_age_mean_s",
-      // localization (SLAM / AMCL) runs only
-      "ate_rmse_m", "rpe_trans_rmse_m", "rpe_rot_rmse_rad", "loop_closures", "loop_closure_precision", "map_iou",
-      "amcl_position_rms_m", "amcl_yaw_rms_rad", "amcl_converged_s"};
+      "cmd_dropped_fraction", "cmd_age_mean_s"};
   return names;
 }
 
