@@ -25,5 +25,6 @@ void addSweepCommands(CLI::App& app);     // sweep, merge              (app/swee
 void addGateCommands(CLI::App& app);      // gate, baseline, bench     (app/gate_commands.cc)
 void addReportCommands(CLI::App& app);    // report                    (app/report_commands.cc)
 void addTuneCommands(CLI::App& app);      // tune                      (app/tune_commands.cc)
+void addSlamCommands(CLI::App& app);      // posegraph, slam, eval-relations (app/slam_commands.cc)
 
 }  // namespace carbench::app

@@ -35,6 +35,9 @@ void registerCommands(CLI::App& app) {
 #endif
   addTuneCommands(app);
   addSimCommands(app);
+#ifdef CARBENCH_WITH_SLAM
+  addSlamCommands(app);
+#endif
 }
 
 int runSelected(CLI::App& app) {

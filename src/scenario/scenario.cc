@@ -49,7 +49,8 @@ std::vector<Criterion> readCriteria(const Json* object, const std::string& sourc
   std::vector<Criterion> out;
   if (object == nullptr) return out;
   if (!object->is_object()) throw core::ConfigError(fmt::format("{}: criteria must be an object like {{\"lateral_rms_m\": {{\"max\": 0.03}}}}", source));
-  const auto& names = metricNames();
+  std::vector<std::string> names = metricNames();
+  for (const auto& n : slam::localizationMetricNames()) names.push_back(n);  // SLAM / AMCL runs
   for (const auto& [metric, bounds] : object->items()) {
     if (std::find(names.begin(), names.end(), metric) == names.end()) {
       throw core::ConfigError(fmt::format("{}: criteria.{} is not a metric; metrics: {}", source, metric, fmt::join(names, ", ")));
@@ -83,7 +84,7 @@ Scenario parseScenario(const Json& j, const std::string& source) {
   {
     TopLevel top{&s};
     core::JsonReader reader(&j, source, "");
-    for (const char* k : {"estimator", "controller", "planner", "path", "criteria"}) reader.ignore(k);
+    for (const char* k : {"estimator", "controller", "planner", "path", "criteria", "localization"}) reader.ignore(k);
     top.visit(reader);
     reader.finish();
   }
@@ -113,6 +114,7 @@ Scenario parseScenario(const Json& j, const std::string& source) {
   }
   s.path = planning::readPathSpec(path_json, source, "path.");
   s.criteria = readCriteria(member(j, "criteria"), source);
+  s.localization = slam::readLocalizationSpec(member(j, "localization"), source);
 
   // The effective configuration: defaults filled in for everything carbench owns.
   Json resolved = Json::object();
@@ -127,6 +129,8 @@ Scenario parseScenario(const Json& j, const std::string& source) {
   for (const auto& [k, v] : controller_timing.items()) resolved["controller"][k] = v;
   resolved["planner"] = s.planner;
   resolved["path"] = path_json;
+  // Only when used: scenarios without localization keep their configuration (and its hash).
+  if (s.localization.type != "none") resolved["localization"] = core::toJson(s.localization);
   resolved["criteria"] = member(j, "criteria") != nullptr ? *member(j, "criteria") : Json::object();
   s.resolved = resolved;
   return s;
@@ -144,6 +148,7 @@ std::vector<core::ParamDoc> describeScenarioKeys() {
   append(control::describeControllers());
   append(core::describeParams<EstimatorTiming>("estimator."));
   append(estimation::describeEstimators());
+  append(core::describeParams<slam::LocalizationSpec>("localization."));
   return rows;
 }
 
