@@ -15,6 +15,9 @@
 #include "scenario/runner.h"
 #include "scenario/scenario.h"
 #include "sim/world.h"
+#ifdef CARBENCH_WITH_IO
+#include "io/bag_recorder.h"
+#endif
 
 namespace carbench::app {
 namespace {
@@ -27,6 +30,7 @@ struct RunOptions {
   std::int64_t seed = -1;
   std::vector<std::string> sets;
   bool quiet = false;
+  std::string bag;  // --bag FILE.bag (ROS 1 bag of the run; needs src/io)
 };
 
 // A live line on a terminal; nothing when stderr is a file or --quiet.
@@ -64,7 +68,16 @@ int runOne(const RunOptions& o) {
   const scenario::Scenario sc = scenario::loadScenario(o.file, o.sets);
   const std::int64_t seed = o.seed >= 0 ? o.seed : sc.seed;
   const std::string dir = o.out.empty() ? fmt::format("results/{}/seed_{}", sc.name, seed) : o.out;
-  const auto result = scenario::runScenario(sc, seed, progressLine(sc.name, o.quiet));
+  scenario::RunOptions run_options{progressLine(sc.name, o.quiet), {}};
+#ifdef CARBENCH_WITH_IO
+  std::unique_ptr<io::BagRecorder> recorder;
+  if (!o.bag.empty()) {
+    checkWritable(o.bag);
+    recorder = std::make_unique<io::BagRecorder>(o.bag);
+    run_options.observers.push_back(recorder.get());
+  }
+#endif
+  const auto result = scenario::runScenario(sc, seed, run_options);
   clearProgress(o.quiet);
   scenario::writeRunFolder(dir, sc, result);
   if (!o.quiet) printResult(result, dir);
@@ -72,6 +85,7 @@ int runOne(const RunOptions& o) {
 }
 
 int runSuite(const RunOptions& o) {
+  if (!o.bag.empty()) throw core::ConfigError(fmt::format("{}: --bag records one scenario, not a suite", o.file));
   const scenario::Suite suite = scenario::loadSuite(o.file);
   // Validate every scenario before running any, so bad input fails fast and writes nothing.
   std::vector<scenario::Scenario> scenarios;
@@ -118,6 +132,9 @@ void addRun(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "seed of every noise stream (default: the scenario's)")->check(CLI::Range(INT64_C(0), INT64_MAX));
   cmd->add_option("--set", o->sets, "override a scenario key, e.g. --set controller.lookahead_gain=0.5 (repeatable)");
   cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code tells pass (0) / fail (1) / bad input (2)");
+#ifdef CARBENCH_WITH_IO
+  cmd->add_option("--bag", o->bag, "also record the run as a ROS 1 bag (topics: see README, ROS interoperability)");
+#endif
   cmd->footer(
       "Writes DIR/result.json, DIR/trajectory.csv and DIR/config.json (the resolved configuration).\n"
       "Examples:\n"

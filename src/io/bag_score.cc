@@ -1,0 +1,249 @@
+#include "io/bag_score.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "core/angles.h"
+#include "core/error.h"
+#include "io/bag_recorder.h"
+#include "io/ros_bag.h"
+#include "planning/trajectory.h"
+
+namespace carbench::io {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Stamped3 {
+  double t;  // bag time, s
+  core::Pose2 pose;
+  Eigen::Quaterniond q;
+};
+
+double bagSeconds(const BagMessage& m) { return static_cast<double>(m.time_ns) * 1e-9; }
+
+// Index of the last element with time <= t (+ a nanosecond for rounding), or -1.
+template <class V, class F>
+long lastAtOrBefore(const V& v, double t, F time_of) {
+  auto it = std::upper_bound(v.begin(), v.end(), t + 1e-9, [&](double x, const auto& e) { return x < time_of(e); });
+  return static_cast<long>(it - v.begin()) - 1;
+}
+
+}  // namespace
+
+core::Path pathFromPoints(const std::vector<std::array<double, 4>>& p) {
+  core::Path path;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    core::PathPoint q;
+    q.x = p[i][0];
+    q.y = p[i][1];
+    q.yaw = p[i][2];
+    q.t = p[i][3];
+    if (i > 0) q.s = path.points.back().s + std::hypot(q.x - p[i - 1][0], q.y - p[i - 1][1]);
+    path.points.push_back(q);
+  }
+  const std::size_t n = path.points.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t a = i == 0 ? 0 : i - 1, b = std::min(n - 1, i + 1);
+    const double ds = path.points[b].s - path.points[a].s;
+    const double dt = path.points[b].t - path.points[a].t;
+    if (ds > 1e-9) path.points[i].kappa = core::angleDiff(path.points[b].yaw, path.points[a].yaw) / ds;
+    if (dt > 1e-9) path.points[i].v = ds / dt;
+  }
+  return path;
+}
+
+core::Path readPathCsv(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw core::ConfigError(fmt::format("{}: cannot read the path file", file));
+  std::vector<std::array<double, 4>> pts;
+  std::string line;
+  int line_no = 0;
+  bool has_yaw = false;
+  while (std::getline(in, line)) {
+    ++line_no;
+    if (line.empty() || line[0] == '#') continue;
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream ss(line);
+    std::vector<double> v;
+    double x;
+    while (ss >> x) v.push_back(x);
+    if (!ss.eof()) {
+      if (pts.empty() && line_no == 1) continue;  // a header row
+      throw core::ConfigError(fmt::format("{}: line {}: expected numbers x,y[,yaw]", file, line_no));
+    }
+    if (v.size() < 2) throw core::ConfigError(fmt::format("{}: line {}: expected at least x,y", file, line_no));
+    has_yaw = v.size() >= 3;
+    pts.push_back({v[0], v[1], has_yaw ? v[2] : 0.0, 0.0});
+  }
+  if (pts.size() < 2) throw core::ConfigError(fmt::format("{}: a path needs at least two points", file));
+  if (!has_yaw) {
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      const std::size_t a = i + 1 < pts.size() ? i : i - 1;
+      pts[i][2] = std::atan2(pts[a + 1][1] - pts[a][1], pts[a + 1][0] - pts[a][0]);
+    }
+  }
+  return pathFromPoints(pts);
+}
+
+BagScore scoreBag(const BagScoreOptions& o) {
+  const auto info = bagTopics(o.bag);
+  auto need = [&](const std::string& topic, const char* type, const char* option) {
+    auto it = info.find(topic);
+    if (it == info.end()) throw core::ConfigError(fmt::format("{}: {} {}: topic not in the bag", o.bag, option, topic));
+    if (it->second.type != type) {
+      throw core::ConfigError(fmt::format("{}: {} {}: has type {}, expected {}", o.bag, option, topic, it->second.type, type));
+    }
+  };
+  need(o.odom_topic, "nav_msgs/Odometry", "--odom-topic");
+  need(o.cmd_topic, "geometry_msgs/Twist", "--cmd-topic");
+  const bool have_truth = info.count(o.truth_topic) > 0 && o.truth_topic != o.odom_topic;
+  if (have_truth) need(o.truth_topic, "nav_msgs/Odometry", "--truth-topic");
+
+  BagScore out;
+  out.truth_from_odometry = !have_truth;
+  scenario::Scenario& sc = out.scenario;
+  sc.name = fs::path(o.bag).stem().string();
+  sc.source = o.bag;
+
+  // Reference path.
+  core::Path path;
+  std::string path_source;
+  if (o.path.empty()) {
+    need(o.path_topic, "nav_msgs/Path", "--path-topic");
+    const auto msgs = readBag(o.bag, {o.path_topic});
+    const auto& rec = std::get<PathRecord>(msgs.back().payload);
+    std::vector<std::array<double, 4>> pts;
+    for (const auto& p : rec.poses) pts.push_back({p.position.x(), p.position.y(), yawOf(p.orientation), p.stamp});
+    if (pts.size() < 2) throw core::ConfigError(fmt::format("{}: {}: the path has fewer than two poses", o.bag, o.path_topic));
+    path = pathFromPoints(pts);
+    path_source = o.bag + ":" + o.path_topic;
+  } else if (fs::path(o.path).extension() == ".json") {
+    const scenario::Scenario ref = scenario::loadScenario(o.path);
+    path = planning::generatePath(ref.path);
+    for (auto& p : path.points) p.t += ref.controller_timing.start_delay_s;
+    sc.scoring = ref.scoring;
+    sc.criteria = ref.criteria;
+    path_source = o.path;
+  } else {
+    path = readPathCsv(o.path);
+    path_source = o.path;
+  }
+
+  // Window and command latency.
+  double start = o.start_s, end = o.end_s, latency = o.cmd_latency_s;
+  std::int64_t seed = 0;
+  if (info.count(topics::kRunInfo) > 0) {
+    const auto msgs = readBag(o.bag, {topics::kRunInfo});
+    const auto* rec = std::get_if<StringRecord>(&msgs.back().payload);
+    if (rec != nullptr) {
+      const core::Json j = core::Json::parse(rec->data, nullptr, false);
+      if (j.is_object()) {
+        if (std::isnan(start) && j.contains("track_start_s")) start = j["track_start_s"].get<double>();
+        if (std::isnan(end) && j.contains("track_end_s")) end = j["track_end_s"].get<double>();
+        if (std::isnan(latency) && j.contains("cmd_latency_s")) latency = j["cmd_latency_s"].get<double>();
+        if (j.contains("seed")) seed = j["seed"].get<std::int64_t>();
+      }
+    }
+  }
+  if (std::isnan(latency)) latency = 0.0;
+
+  std::vector<std::pair<double, TwistRecord>> cmds;  // control-tick time
+  for (const auto& m : readBag(o.bag, {o.cmd_topic})) cmds.emplace_back(bagSeconds(m) - latency, std::get<TwistRecord>(m.payload));
+  std::sort(cmds.begin(), cmds.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  auto readPoses = [&](const std::string& topic) {
+    std::vector<Stamped3> v;
+    for (const auto& m : readBag(o.bag, {topic})) {
+      const auto& r = std::get<OdometryRecord>(m.payload);
+      v.push_back({bagSeconds(m), {r.position.x(), r.position.y(), yawOf(r.orientation)}, r.orientation});
+    }
+    return v;
+  };
+  const std::vector<Stamped3> odom = readPoses(o.odom_topic);
+  const std::vector<Stamped3> truth = have_truth ? readPoses(o.truth_topic) : std::vector<Stamped3>{};
+  if (odom.empty()) throw core::ConfigError(fmt::format("{}: --odom-topic {}: no messages", o.bag, o.odom_topic));
+
+  if (std::isnan(start)) start = !path.points.empty() && path.points.front().t > 0 ? path.points.front().t : odom.front().t;
+  if (std::isnan(end)) {
+    end = std::max(odom.back().t, truth.empty() ? 0.0 : truth.back().t);
+    bool moving = false;
+    for (const auto& [t, c] : cmds) {
+      if (t < start - 1e-9) continue;
+      const bool zero = c.linear.x() == 0.0 && c.angular.z() == 0.0;
+      if (!zero) moving = true;
+      if (moving && zero) {
+        end = t - 1e-6;  // the stop command itself is not part of the tracked run
+        break;
+      }
+    }
+  }
+  if (!(end > start)) throw core::ConfigError(fmt::format("{}: empty scoring window [{:.3f}, {:.3f}] s", o.bag, start, end));
+
+  // Sample times: the truth messages in the window, else a grid at the scoring rate.
+  std::vector<double> times;
+  if (have_truth) {
+    for (const auto& s : truth) {
+      if (s.t >= start - 1e-9 && s.t <= end + 1e-9) times.push_back(s.t);
+    }
+  } else {
+    const double dt = 1.0 / sc.scoring.sample_rate_hz;
+    for (std::int64_t k = 0; start + k * dt <= end + 1e-9; ++k) times.push_back(start + k * dt);
+  }
+  const double sample_period = 1.0 / sc.scoring.sample_rate_hz;
+  std::vector<scenario::Sample> samples;
+  for (double t : times) {
+    const long ie = lastAtOrBefore(odom, t, [](const Stamped3& s) { return s.t; });
+    const std::vector<Stamped3>& ref = have_truth ? truth : odom;
+    const long it = lastAtOrBefore(ref, t, [](const Stamped3& s) { return s.t; });
+    if (ie < 0 || it < 0) continue;
+    scenario::Sample s;
+    s.t = t;
+    s.truth = ref[static_cast<std::size_t>(it)].pose;
+    s.truth_q = ref[static_cast<std::size_t>(it)].q;
+    s.estimate = odom[static_cast<std::size_t>(ie)].pose;
+    const long ic = lastAtOrBefore(cmds, t, [](const auto& c) { return c.first; });
+    if (ic >= 0) {
+      s.cmd_v = cmds[static_cast<std::size_t>(ic)].second.linear.x();
+      s.cmd_omega = cmds[static_cast<std::size_t>(ic)].second.angular.z();
+    }
+    samples.push_back(s);
+  }
+  std::vector<scenario::CommandSample> commands;
+  for (const auto& [t, c] : cmds) {
+    if (t >= start - 1e-9 && t < end + sample_period - 1e-9) commands.push_back({t, c.linear.x(), c.angular.z()});
+  }
+
+  scenario::RunResult& r = out.result;
+  r.scenario = sc.name;
+  r.seed = seed;
+  r.path = path;
+  r.sim_time_s = std::max(odom.back().t, cmds.empty() ? 0.0 : cmds.back().first);
+  std::vector<scenario::SampleErrors> errors;
+  r.metrics = scenario::computeMetrics(path, samples, commands, sc.scoring, &errors);
+  for (const char* unobservable : {"collisions", "saturation_fraction"}) r.metrics.erase(unobservable);
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    const auto& s = samples[i];
+    const auto& e = errors[i];
+    r.trajectory.push_back({s.t, s.truth, s.estimate, e.reference, s.cmd_v, s.cmd_omega, e.lateral, e.yaw});
+  }
+  r.criteria = scenario::evaluateCriteria(sc.criteria, r.metrics, true);
+  r.pass = true;
+  for (const auto& c : r.criteria) r.pass = r.pass && c.pass;
+
+  sc.resolved = core::Json{{"bag", o.bag},
+                           {"path", path_source},
+                           {"odom_topic", o.odom_topic},
+                           {"cmd_topic", o.cmd_topic},
+                           {"truth_topic", have_truth ? o.truth_topic : o.odom_topic},
+                           {"window_s", {start, end}},
+                           {"cmd_latency_s", latency},
+                           {"scoring", core::toJson(sc.scoring)}};
+  return out;
+}
+
+}  // namespace carbench::io

@@ -1,0 +1,3 @@
+carbench_add_test(test_io
+  SOURCES test_ros_bag.cc test_recorder_score.cc test_calibration_sim.cc
+  DEPS carbench::io carbench::scenario)

@@ -1,0 +1,200 @@
+// The bag recorder on a real closed-loop run: the run's metrics are the same with and without
+// it; Debian's rosbag Python tool reads the bag back with the right topics, types and counts;
+// `score` of the bag equals the in-process score; TUM export.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "core/error.h"
+#include "io/bag_recorder.h"
+#include "io/bag_score.h"
+#include "io/ros_bag.h"
+#include "io/tum.h"
+#include "scenario/runner.h"
+#include "scenario/scenario.h"
+#include "support/config_error.h"
+
+namespace carbench::io {
+namespace {
+
+namespace fs = std::filesystem;
+using test_support::errorOf;
+
+std::string dataPath(const std::string& rel) { return (fs::path(CARBENCH_TEST_DATA_DIR) / rel).string(); }
+
+// A short standard track (1 m line, a 90-degree arc of 1 m radius): about 9 s simulated.
+class RecordedRun : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    dir_ = new fs::path(fs::temp_directory_path() / "carbench_test_io_recorded");
+    fs::remove_all(*dir_);
+    fs::create_directories(*dir_);
+    core::Json j = core::loadJsonFile(dataPath("scenarios/standard_track.json"));
+    j["path"]["segments"] = core::Json::parse(R"([{"type": "line", "length_m": 1.0},
+                                                  {"type": "arc", "radius_m": 1.0, "angle_rad": 1.5707963267948966}])");
+    j["duration_s"] = 12;
+    scenario_file_ = new std::string((*dir_ / "short_track.json").string());
+    std::ofstream(*scenario_file_) << j.dump(2);
+    const scenario::Scenario sc = scenario::loadScenario(*scenario_file_);
+    plain_ = new scenario::RunResult(scenario::runScenario(sc, 1));
+    bag_ = new std::string((*dir_ / "run.bag").string());
+    BagRecorder recorder(*bag_);
+    recorded_ = new scenario::RunResult(scenario::runScenario(sc, 1, scenario::RunOptions{{}, {&recorder}}));
+    counts_ = new std::map<std::string, std::size_t>(recorder.counts());
+  }
+  static void TearDownTestSuite() {
+    delete plain_;
+    delete recorded_;
+    delete counts_;
+    delete bag_;
+    delete scenario_file_;
+    delete dir_;
+  }
+  static fs::path* dir_;
+  static std::string* scenario_file_;
+  static std::string* bag_;
+  static scenario::RunResult* plain_;
+  static scenario::RunResult* recorded_;
+  static std::map<std::string, std::size_t>* counts_;
+};
+fs::path* RecordedRun::dir_ = nullptr;
+std::string* RecordedRun::scenario_file_ = nullptr;
+std::string* RecordedRun::bag_ = nullptr;
+scenario::RunResult* RecordedRun::plain_ = nullptr;
+scenario::RunResult* RecordedRun::recorded_ = nullptr;
+std::map<std::string, std::size_t>* RecordedRun::counts_ = nullptr;
+
+TEST_F(RecordedRun, RecordingDoesNotChangeTheRun) {
+  ASSERT_EQ(plain_->status, "ok") << plain_->reason;
+  EXPECT_EQ(plain_->metrics, recorded_->metrics);  // bit-identical
+  EXPECT_EQ(plain_->trajectory.size(), recorded_->trajectory.size());
+  EXPECT_EQ(plain_->metrics.at("completed"), 1.0);
+}
+
+TEST_F(RecordedRun, BagHasTheFieldsTopicsAndCounts) {
+  const auto topics = bagTopics(*bag_);
+  const std::map<std::string, std::string> expected = {
+      {"/cmd_vel", "geometry_msgs/Twist"},       {"/scan", "sensor_msgs/LaserScan"},
+      {"/imu/data", "sensor_msgs/Imu"},          {"/jp61/imu", "sensor_msgs/Imu"},
+      {"/joint_states", "sensor_msgs/JointState"}, {"/wheel_odom", "nav_msgs/Odometry"},
+      {"/odometry/filtered", "nav_msgs/Odometry"}, {"/ground_truth/odom", "nav_msgs/Odometry"},
+      {"/tf", "tf2_msgs/TFMessage"},             {"/tf_static", "tf2_msgs/TFMessage"},
+      {"/path", "nav_msgs/Path"},                {"/carbench/run_info", "std_msgs/String"}};
+  ASSERT_EQ(topics.size(), expected.size());
+  for (const auto& [topic, type] : expected) {
+    SCOPED_TRACE(topic);
+    ASSERT_EQ(topics.count(topic), 1u);
+    EXPECT_EQ(topics.at(topic).type, type);
+    EXPECT_EQ(topics.at(topic).count, counts_->at(topic));
+  }
+  // Rates over the ~8.7 s run: scan 10 Hz, IMU 200 Hz, encoders 100 Hz, estimator 100 Hz,
+  // commands 50 Hz, truth and tf 50 Hz.
+  const double t = recorded_->sim_time_s;
+  EXPECT_NEAR(static_cast<double>(topics.at("/scan").count), 10 * t, 2);
+  EXPECT_NEAR(static_cast<double>(topics.at("/imu/data").count), 200 * t, 3);
+  EXPECT_NEAR(static_cast<double>(topics.at("/joint_states").count), 100 * t, 2);
+  EXPECT_NEAR(static_cast<double>(topics.at("/wheel_odom").count), 100 * t, 2);
+  EXPECT_NEAR(static_cast<double>(topics.at("/odometry/filtered").count), 100 * t, 2);
+  EXPECT_NEAR(static_cast<double>(topics.at("/cmd_vel").count), 50 * t, 2);
+  EXPECT_NEAR(static_cast<double>(topics.at("/ground_truth/odom").count), 50 * t, 2);
+  EXPECT_EQ(topics.at("/tf_static").count, 1u);
+  EXPECT_EQ(topics.at("/path").count, 1u);
+}
+
+TEST_F(RecordedRun, DebianRosbagPythonToolReadsTheBag) {
+  const std::string out = (*dir_ / "python.json").string();
+  const std::string cmd = "/usr/bin/python3 " + dataPath("tests/io/read_bag.py") + " " + *bag_ + " > " + out;
+  ASSERT_EQ(std::system(cmd.c_str()), 0) << cmd;
+  const core::Json j = core::loadJsonFile(out);
+  const auto topics = bagTopics(*bag_);
+  ASSERT_EQ(j["topics"].size(), topics.size());
+  for (const auto& [topic, info] : topics) {
+    SCOPED_TRACE(topic);
+    ASSERT_TRUE(j["topics"].contains(topic));
+    EXPECT_EQ(j["topics"][topic]["type"], info.type);
+    EXPECT_EQ(j["topics"][topic]["count"].get<std::size_t>(), info.count);
+  }
+  EXPECT_EQ(j["last_odom"][3], "odom");
+  EXPECT_EQ(j["last_odom"][4], "base_link");
+  EXPECT_EQ(j["tf_static"], core::Json::parse(R"(["imu_link", "jp61_link", "laser"])"));
+}
+
+TEST_F(RecordedRun, ScoreOfTheBagEqualsTheInProcessScore) {
+  // With the scenario's own path: every metric a bag can show is equal.
+  BagScoreOptions o;
+  o.bag = *bag_;
+  o.path = *scenario_file_;
+  const BagScore s = scoreBag(o);
+  EXPECT_FALSE(s.truth_from_odometry);
+  EXPECT_EQ(s.result.trajectory.size(), recorded_->trajectory.size());
+  EXPECT_EQ(s.result.metrics.count("collisions"), 0u);
+  EXPECT_EQ(s.result.metrics.count("saturation_fraction"), 0u);
+  int compared = 0;
+  for (const auto& [k, v] : s.result.metrics) {
+    SCOPED_TRACE(k);
+    ASSERT_EQ(recorded_->metrics.count(k), 1u);
+    EXPECT_NEAR(v, recorded_->metrics.at(k), 1e-9 * std::max(1.0, std::abs(v)));
+    ++compared;
+  }
+  EXPECT_GE(compared, 12);
+  EXPECT_EQ(s.result.criteria.size(), recorded_->criteria.size());
+
+  // With the path recorded in the bag (nav_msgs/Path: curvature recomputed from the poses):
+  // the same tracking numbers within a fraction of a millimetre.
+  BagScoreOptions from_topic;
+  from_topic.bag = *bag_;
+  const BagScore t = scoreBag(from_topic);
+  EXPECT_NEAR(t.result.metrics.at("lateral_rms_m"), recorded_->metrics.at("lateral_rms_m"), 1e-4);
+  EXPECT_NEAR(t.result.metrics.at("yaw_rms_rad"), recorded_->metrics.at("yaw_rms_rad"), 1e-3);
+  EXPECT_NEAR(t.result.metrics.at("cmd_jitter_std_rad_s"), recorded_->metrics.at("cmd_jitter_std_rad_s"), 1e-12);
+  EXPECT_NEAR(t.result.metrics.at("cmd_jitter_excess_rad_s"), recorded_->metrics.at("cmd_jitter_excess_rad_s"), 1e-2);
+  EXPECT_EQ(t.result.metrics.at("completed"), recorded_->metrics.at("completed"));
+}
+
+TEST_F(RecordedRun, ScoreWithoutGroundTruthUsesTheOdometry) {
+  BagScoreOptions o;
+  o.bag = *bag_;
+  o.path = *scenario_file_;
+  o.truth_topic = "/not_there";
+  const BagScore s = scoreBag(o);
+  EXPECT_TRUE(s.truth_from_odometry);
+  EXPECT_EQ(s.result.metrics.at("est_position_rms_m"), 0.0);
+  EXPECT_NEAR(s.result.metrics.at("lateral_rms_m"), recorded_->metrics.at("lateral_rms_est_m"), 1e-9);
+}
+
+TEST_F(RecordedRun, ScoreBadInputNamesTheTopic) {
+  BagScoreOptions o;
+  o.bag = *bag_;
+  o.odom_topic = "/odom";
+  EXPECT_NE(errorOf([&] { scoreBag(o); }).find("--odom-topic /odom: topic not in the bag"), std::string::npos);
+  o.odom_topic = "/cmd_vel";
+  EXPECT_NE(errorOf([&] { scoreBag(o); }).find("has type geometry_msgs/Twist, expected nav_msgs/Odometry"), std::string::npos);
+}
+
+TEST_F(RecordedRun, TumExport) {
+  const auto poses = tumFromBag(*bag_, topics::kGroundTruth);
+  ASSERT_EQ(poses.size(), counts_->at(topics::kGroundTruth));
+  const std::string text = tumText(poses);
+  std::istringstream in(text);
+  std::string line;
+  std::getline(in, line);
+  std::istringstream first(line);
+  std::vector<double> v;
+  double x;
+  while (first >> x) v.push_back(x);
+  ASSERT_EQ(v.size(), 8u);  // timestamp tx ty tz qx qy qz qw
+  EXPECT_NEAR(v[4] * v[4] + v[5] * v[5] + v[6] * v[6] + v[7] * v[7], 1.0, 1e-6);
+  const std::string file = (*dir_ / "truth.tum").string();
+  writeTum(file, tumFromTrajectory(recorded_->trajectory, false));
+  std::ifstream f(file);
+  std::size_t lines = 0;
+  while (std::getline(f, line)) ++lines;
+  EXPECT_EQ(lines, recorded_->trajectory.size());
+  EXPECT_NE(errorOf([&] { tumFromBag(*bag_, "/scan"); }).find("expected nav_msgs/Odometry"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace carbench::io
