@@ -1,0 +1,212 @@
+// ROS interoperability: score, tum, calibrate (ROS 1 bags; need src/io).
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include <fmt/format.h>
+
+#include "app/cli.h"
+#include "core/error.h"
+#include "core/files.h"
+#include "scenario/results.h"
+#include "scenario/scenario.h"
+#ifdef CARBENCH_WITH_IO
+#include "io/bag_calibration.h"
+#include "io/bag_recorder.h"
+#include "io/bag_score.h"
+#include "io/ros_bag.h"
+#include "io/tum.h"
+#endif
+
+namespace carbench::app {
+namespace {
+
+namespace fs = std::filesystem;
+
+#ifdef CARBENCH_WITH_IO
+
+void addScore(CLI::App& app) {
+  auto o = std::make_shared<io::BagScoreOptions>();
+  auto out = std::make_shared<std::string>();
+  auto* cmd = app.add_subcommand("score", "Score a recorded ROS 1 bag (a real car or a simulated run) with the run metrics");
+  cmd->add_option("--bag", o->bag, "the bag")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--path", o->path,
+                  "reference path: a topic in the bag (default /path), a CSV (x,y[,yaw]) or a scenario JSON (its path, "
+                  "scoring and criteria)");
+  cmd->add_option("--out", *out, "output folder (default results/score/<bag name>)");
+  cmd->add_option("--odom-topic", o->odom_topic, "nav_msgs/Odometry: the estimate")->capture_default_str();
+  cmd->add_option("--cmd-topic", o->cmd_topic, "geometry_msgs/Twist: the commands")->capture_default_str();
+  cmd->add_option("--truth-topic", o->truth_topic, "nav_msgs/Odometry: the truth (when absent: the odometry topic)")->capture_default_str();
+  cmd->add_option("--start", o->start_s, "start of the scored window, bag time in s (default: run_info, else the path's first stamp)");
+  cmd->add_option("--end", o->end_s, "end of the scored window (default: run_info, else the first stop command)");
+  cmd->add_option("--cmd-latency", o->cmd_latency_s, "commands were published this long after their control tick, s (default: run_info, else 0)");
+  cmd->footer(
+      "Writes DIR/result.json (the format of carbench run; metrics a bag cannot show are left out),\n"
+      "DIR/trajectory.csv and DIR/config.json (what was scored: bag, topics, window).\n"
+      "Examples:\n"
+      "  carbench run scenarios/standard_track.json --bag run.bag && carbench score --bag run.bag\n"
+      "  carbench score --bag car.bag --path scenarios/standard_track.json --odom-topic /odom");
+  commands().push_back({cmd, [o, out] {
+    io::BagScoreOptions opts = *o;
+    if (!opts.path.empty() && opts.path.front() == '/' && !fs::exists(opts.path)) {
+      opts.path_topic = opts.path;  // a topic name
+      opts.path.clear();
+    }
+    const std::string dir = out->empty() ? fmt::format("results/score/{}", fs::path(opts.bag).stem().string()) : *out;
+    const io::BagScore s = io::scoreBag(opts);
+    scenario::writeRunFolder(dir, s.scenario, s.result);
+    fmt::print("{}: {} samples scored{}\n", opts.bag, s.result.trajectory.size(),
+               s.truth_from_odometry ? " (no ground truth in the bag: the odometry topic is the truth)" : "");
+    for (const auto& [k, v] : s.result.metrics) fmt::print("  {:<26} {:.4f}\n", k, v);
+    for (const auto& c : s.result.criteria) {
+      fmt::print("  criterion {} {} {:g}: actual {:.4f} -> {}\n", c.criterion.metric, c.criterion.op == "max" ? "<=" : ">=",
+                 c.criterion.expected, c.actual, c.pass ? "pass" : "FAIL");
+    }
+    fmt::print("  files in {}\n", dir);
+    return s.result.pass ? 0 : 1;
+  }});
+}
+
+// trajectory.csv of a run folder -> truth and estimate rows.
+std::vector<scenario::TrajectoryRow> readTrajectoryCsv(const std::string& file) {
+  std::ifstream in(file);
+  if (!in) throw core::ConfigError(fmt::format("{}: cannot read", file));
+  std::string line;
+  std::getline(in, line);
+  if (line.rfind("t,truth_x,truth_y,truth_yaw,est_x,est_y,est_yaw", 0) != 0) {
+    throw core::ConfigError(fmt::format("{}: line 1: not a carbench trajectory.csv header", file));
+  }
+  std::vector<scenario::TrajectoryRow> rows;
+  int n = 1;
+  while (std::getline(in, line)) {
+    ++n;
+    std::replace(line.begin(), line.end(), ',', ' ');
+    std::istringstream ss(line);
+    scenario::TrajectoryRow r;
+    if (!(ss >> r.t >> r.truth.x >> r.truth.y >> r.truth.yaw >> r.estimate.x >> r.estimate.y >> r.estimate.yaw)) {
+      throw core::ConfigError(fmt::format("{}: line {}: expected numbers", file, n));
+    }
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+std::string topicFileName(const std::string& topic) {
+  std::string s = topic;
+  while (!s.empty() && s.front() == '/') s.erase(0, 1);
+  std::replace(s.begin(), s.end(), '/', '_');
+  return s + ".tum";
+}
+
+void addTum(CLI::App& app) {
+  auto input = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto topic_list = std::make_shared<std::vector<std::string>>();
+  auto* cmd = app.add_subcommand("tum", "Export trajectories in TUM format (timestamp tx ty tz qx qy qz qw) for evo");
+  cmd->add_option("input", *input, "a bag, or a run folder (its trajectory.csv)")->required()->check(CLI::ExistingPath);
+  cmd->add_option("--out", *out, "output folder (created)")->required();
+  cmd->add_option("--topic", *topic_list,
+                  "bag: nav_msgs/Odometry topics (default: /ground_truth/odom, /odometry/filtered, /wheel_odom where present)");
+  cmd->footer(
+      "A bag gives one TOPIC.tum per topic (slashes become underscores: ground_truth_odom.tum ...);\n"
+      "a run folder gives truth.tum and estimate.tum. Then e.g.: evo_ape tum ground_truth_odom.tum odometry_filtered.tum");
+  commands().push_back({cmd, [input, out, topic_list] {
+    std::error_code ec;
+    fs::create_directories(*out, ec);
+    if (!fs::is_directory(*out)) throw core::ConfigError(fmt::format("--out {}: cannot create the folder", *out));
+    if (fs::is_directory(*input)) {
+      const auto rows = readTrajectoryCsv((fs::path(*input) / "trajectory.csv").string());
+      io::writeTum((fs::path(*out) / "truth.tum").string(), io::tumFromTrajectory(rows, false));
+      io::writeTum((fs::path(*out) / "estimate.tum").string(), io::tumFromTrajectory(rows, true));
+      fmt::print("{} poses -> {}/truth.tum, {}/estimate.tum\n", rows.size(), *out, *out);
+      return 0;
+    }
+    std::vector<std::string> wanted = *topic_list;
+    if (wanted.empty()) {
+      const auto info = io::bagTopics(*input);
+      for (const char* t : {io::topics::kGroundTruth, io::topics::kFiltered, io::topics::kWheelOdom}) {
+        if (info.count(t) > 0) wanted.push_back(t);
+      }
+      if (wanted.empty()) throw core::ConfigError(fmt::format("{}: none of the default odometry topics is in the bag; name one with --topic", *input));
+    }
+    // Read everything first so that a bad topic leaves no partial export.
+    std::vector<std::vector<io::TumPose>> all;
+    for (const auto& t : wanted) all.push_back(io::tumFromBag(*input, t));
+    for (std::size_t i = 0; i < wanted.size(); ++i) {
+      const std::string file = (fs::path(*out) / topicFileName(wanted[i])).string();
+      io::writeTum(file, all[i]);
+      fmt::print("{}: {} poses -> {}\n", wanted[i], all[i].size(), file);
+    }
+    return 0;
+  }});
+}
+
+void addCalibrate(CLI::App& app) {
+  auto o = std::make_shared<io::BagCalibrationOptions>();
+  auto scenario_file = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto* cmd = app.add_subcommand("calibrate", "Estimate wheel radii and track width from encoders against a reference motion (Ceres)");
+  cmd->add_option("bag", o->bag, "a bag with wheel joint states and a reference odometry (carbench run --bag, or a real car)")
+      ->required()
+      ->check(CLI::ExistingFile);
+  cmd->add_option("--reference-topic", o->reference_topic, "nav_msgs/Odometry: the reference motion")->capture_default_str();
+  cmd->add_option("--joint-topic", o->joint_topic, "sensor_msgs/JointState with the wheel angles")->capture_default_str();
+  cmd->add_option("--left-joint", o->left_joint, "left drive joint name")->capture_default_str();
+  cmd->add_option("--right-joint", o->right_joint, "right drive joint name")->capture_default_str();
+  cmd->add_option("--scenario", *scenario_file, "take the nominal geometry from this scenario (car.geometry)");
+  cmd->add_option("--radius", o->nominal_radius_m, "nominal wheel radius, m (start of the fit)")->capture_default_str();
+  cmd->add_option("--track", o->nominal_track_m, "nominal track width, m")->capture_default_str();
+  cmd->add_option("--window", o->fit.window_s, "length of one motion window, s")->capture_default_str()->check(CLI::Range(0.05, 100.0));
+  cmd->add_option("--out", *out, "write the result as JSON here");
+  cmd->footer(
+      "Example (simulation with +1.5 mm on the left wheel and +3 mm track):\n"
+      "  carbench run scenarios/figure_eight.json --set car.calibration.left_radius_error_m=0.0015 \\\n"
+      "      --set car.calibration.track_error_m=0.003 --bag fig8.bag\n"
+      "  carbench calibrate fig8.bag --scenario scenarios/figure_eight.json");
+  commands().push_back({cmd, [o, scenario_file, out] {
+    io::BagCalibrationOptions opts = *o;
+    if (!scenario_file->empty()) {
+      const auto sc = scenario::loadScenario(*scenario_file);
+      opts.nominal_radius_m = sc.sim.car.geometry.wheel_radius_m;
+      opts.nominal_track_m = sc.sim.car.geometry.track_m;
+    }
+    if (!out->empty()) checkWritable(*out);
+    const auto r = io::calibrateFromBag(opts);
+    fmt::print("{}: {} windows, residual rms {:.2f} mm / {:.3f} deg, {}\n", opts.bag, r.windows, r.rms_xy_m * 1e3,
+               r.rms_yaw_rad * 180.0 / M_PI, r.converged ? "converged" : "NOT converged");
+    fmt::print("  {:<18} {:>12} {:>12} {:>12}\n", "parameter", "estimate mm", "- nominal mm", "std mm");
+    const double nominal[3] = {opts.nominal_radius_m, opts.nominal_radius_m, opts.nominal_track_m};
+    const double value[3] = {r.left_radius_m, r.right_radius_m, r.track_m};
+    const char* names[3] = {"left_radius_m", "right_radius_m", "track_m"};
+    core::Json j{{"bag", opts.bag}, {"reference_topic", opts.reference_topic}, {"windows", r.windows},
+                 {"converged", r.converged}, {"rms_xy_m", r.rms_xy_m}, {"rms_yaw_rad", r.rms_yaw_rad}};
+    for (int i = 0; i < 3; ++i) {
+      fmt::print("  {:<18} {:>12.3f} {:>+12.3f} {:>12.3f}\n", names[i], value[i] * 1e3, (value[i] - nominal[i]) * 1e3, r.stddev(i) * 1e3);
+      j[names[i]] = {{"estimate", value[i]}, {"nominal", nominal[i]}, {"error", value[i] - nominal[i]}, {"stddev", r.stddev(i)}};
+    }
+    core::Json cov = core::Json::array();
+    for (int a = 0; a < 3; ++a) cov.push_back({r.covariance(a, 0), r.covariance(a, 1), r.covariance(a, 2)});
+    j["covariance"] = cov;
+    j["covariance_order"] = {"left_radius_m", "right_radius_m", "track_m"};
+    if (!out->empty()) core::writeFileAtomic(*out, j.dump(2) + "\n");
+    return r.converged ? 0 : 1;
+  }});
+}
+
+#endif  // CARBENCH_WITH_IO
+
+}  // namespace
+
+void addRosCommands(CLI::App& app) {
+#ifdef CARBENCH_WITH_IO
+  addScore(app);
+  addTum(app);
+  addCalibrate(app);
+#else
+  (void)app;
+#endif
+}
+
+}  // namespace carbench::app
