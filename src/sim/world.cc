@@ -7,7 +7,9 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/map_io.h"
 #include "core/random.h"
+#include "sim/map_world.h"
 
 #ifndef CARBENCH_DEFAULT_DATA_DIR
 #define CARBENCH_DEFAULT_DATA_DIR "."
@@ -24,8 +26,11 @@ std::string dataDir() {
 
 std::string resolveWorldFile(const std::string& name_or_path) {
   fs::path p(name_or_path);
-  if (name_or_path.find('/') == std::string::npos && p.extension() != ".xml") {
+  if (name_or_path.find('/') == std::string::npos && p.extension() != ".xml" && p.extension() != ".yaml") {
     p = fs::path(dataDir()) / "worlds" / (name_or_path + ".xml");
+    // A ROS map_server map shipped as worlds/NAME.yaml (see sim/map_world.h).
+    const fs::path map = fs::path(dataDir()) / "worlds" / (name_or_path + ".yaml");
+    if (!fs::is_regular_file(p) && fs::is_regular_file(map)) p = map;
   }
   if (!fs::is_regular_file(p)) {
     std::string known;
@@ -95,6 +100,9 @@ ModelPtr composeModel(const PhysicsParams& physics, const WorldParams& world, co
                       const SensorMounts& mounts, const std::string& source) {
   car.validate(source);
   const std::string world_file = resolveWorldFile(world.file);
+  // A map_server map (.yaml + image) becomes a generated MJCF world beside it.
+  const bool is_map = fs::path(world_file).extension() == ".yaml";
+  const std::string included = is_map ? "carbench_map_world.xml" : fs::path(world_file).filename().string();
   // The composed document sits (virtually) beside the world so that the world's relative
   // asset paths resolve; the car is a second virtual file.
   const std::string top = fmt::format(R"(<mujoco model="carbench">
@@ -104,8 +112,7 @@ ModelPtr composeModel(const PhysicsParams& physics, const WorldParams& world, co
   <include file="carbench_car.xml"/>
 </mujoco>
 )",
-                                      physics.timestep_s, physics.integrator,
-                                      fs::path(world_file).filename().string());
+                                      physics.timestep_s, physics.integrator, included);
   installMujocoWarningHandler();
   auto vfs = std::make_unique<mjVFS>();
   mj_defaultVFS(vfs.get());
@@ -115,6 +122,7 @@ ModelPtr composeModel(const PhysicsParams& physics, const WorldParams& world, co
   };
   add("carbench_composed.xml", top);
   add("carbench_car.xml", generateCarMjcf(car, mounts));
+  if (is_map) add(included, mapWorldMjcf(core::readMapYaml(world_file), fs::path(world_file).stem().string()));
   const std::string virtual_path = (fs::path(world_file).parent_path() / "carbench_composed.xml").string();
   char error[1024] = "";
   mjModel* raw = mj_loadXML(virtual_path.c_str(), vfs.get(), error, sizeof(error));

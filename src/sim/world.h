@@ -33,7 +33,7 @@ struct WorldParams {
 
   template <class V>
   void visit(V& v) {
-    v.text("file", file, "world name in worlds/ (flat, track_hall, office, loop_corridor, rough, ...) or a path to an MJCF file");
+    v.text("file", file, "world name in worlds/ (flat, track_hall, office, loop_corridor, rough, ...), a path to an MJCF file, or a ROS map_server map (.yaml): occupied cells become 0.5 m walls");
     v.num("floor_mu", floor_mu, {.unit = "", .min = -1.0, .max = 5.0, .doc = "if >= 0: friction of geoms named floor*, overriding the tyre's mu (a slippery floor); -1 keeps the world as it is"});
     v.num("start_x_m", start_x_m, {.unit = "m", .min = -1000, .max = 1000, .doc = "initial x of base_link in the world"});
     v.num("start_y_m", start_y_m, {.unit = "m", .min = -1000, .max = 1000, .doc = "initial y of base_link"});
