@@ -1,4 +1,4 @@
-// ROS interoperability: score, tum, calibrate (ROS 1 bags; need src/io).
+// ROS interoperability: map export / mjcf; score, tum, calibrate (ROS 1 bags; need src/io).
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -11,7 +11,11 @@
 #include "core/error.h"
 #include "core/files.h"
 #include "scenario/results.h"
+#include "core/map_io.h"
 #include "scenario/scenario.h"
+#include "sim/map_world.h"
+#include "sim/world.h"
+#include "sim/world_map.h"
 #ifdef CARBENCH_WITH_IO
 #include "io/bag_calibration.h"
 #include "io/bag_recorder.h"
@@ -197,15 +201,57 @@ void addCalibrate(CLI::App& app) {
 
 #endif  // CARBENCH_WITH_IO
 
+struct MapOptions {
+  std::string world;
+  std::string out;
+  sim::WorldMapParams params;
+};
+
+void addMap(CLI::App& app) {
+  auto* map = app.add_subcommand("map", "ROS map_server maps: export a world's ground-truth map, or a map as MJCF");
+  map->require_subcommand(1);
+  auto o = std::make_shared<MapOptions>();
+  auto* exp = map->add_subcommand("export", "Write a world's ground-truth occupancy map as BASE.yaml + BASE.pgm (map_server)");
+  exp->add_option("world", o->world, "world name (worlds/), MJCF file or map .yaml")->required();
+  exp->add_option("--out", o->out, "output base name, without extension")->required();
+  exp->add_option("--resolution", o->params.resolution_m, "cell size, m")->capture_default_str()->check(CLI::Range(0.005, 1.0));
+  exp->add_option("--z-min", o->params.z_min_m, "ignore obstacles below this height, m")->capture_default_str();
+  exp->add_option("--z-max", o->params.z_max_m, "and above this height, m")->capture_default_str();
+  exp->footer("Example: carbench map export office --out maps/office   # maps/office.yaml + maps/office.pgm");
+  commands().push_back({exp, [o] {
+    sim::WorldParams world;
+    world.file = o->world;
+    checkWritable(o->out + ".yaml");
+    const auto model = sim::composeModel(sim::PhysicsParams{}, world, sim::CarParams{}, sim::SensorMounts{}, o->world);
+    const core::OccupancyGrid grid = sim::worldOccupancyGrid(model.get(), o->params);
+    core::writeMapYaml(grid, o->out);
+    int occupied = 0;
+    for (auto v : grid.data) occupied += v >= 65 ? 1 : 0;
+    fmt::print("{}: {} x {} cells at {} m ({} occupied) -> {}.yaml, {}.pgm\n", o->world, grid.width, grid.height,
+               grid.resolution, occupied, o->out, o->out);
+    return 0;
+  }});
+  auto m = std::make_shared<MapOptions>();
+  auto* mjcf = map->add_subcommand("mjcf", "Write the MJCF world carbench generates from a map_server map");
+  mjcf->add_option("map", m->world, "the map .yaml")->required()->check(CLI::ExistingFile);
+  mjcf->add_option("--out", m->out, "the MJCF file")->required();
+  commands().push_back({mjcf, [m] {
+    checkWritable(m->out);
+    const core::OccupancyGrid grid = core::readMapYaml(m->world);
+    core::writeFileAtomic(m->out, sim::mapWorldMjcf(grid, fs::path(m->world).stem().string()));
+    fmt::print("{}: {} wall boxes -> {}\n", m->world, sim::mergeOccupiedCells(grid).size(), m->out);
+    return 0;
+  }});
+}
+
 }  // namespace
 
 void addRosCommands(CLI::App& app) {
+  addMap(app);
 #ifdef CARBENCH_WITH_IO
   addScore(app);
   addTum(app);
   addCalibrate(app);
-#else
-  (void)app;
 #endif
 }
 
