@@ -3,3 +3,11 @@ carbench_add_library(sim
   PUBLIC_DEPS carbench::core mujoco::mujoco
   PRIVATE_DEPS spdlog::spdlog fmt::fmt)
 target_compile_definitions(carbench_sim PRIVATE CARBENCH_DEFAULT_DATA_DIR="${CARBENCH_SOURCE_DIR}")
+# URDF cars: urdfdom parses, tinyxml2 reads the <gazebo> tags, assimp converts meshes.
+find_package(assimp REQUIRED)
+find_package(tinyxml2 REQUIRED)
+find_path(URDFDOM_INCLUDE_DIR urdf_parser/urdf_parser.h)
+find_library(URDFDOM_MODEL_LIBRARY urdfdom_model REQUIRED)
+target_sources(carbench_sim PRIVATE urdf_import.cc)
+target_include_directories(carbench_sim SYSTEM PRIVATE ${URDFDOM_INCLUDE_DIR})
+target_link_libraries(carbench_sim PRIVATE ${URDFDOM_MODEL_LIBRARY} tinyxml2::tinyxml2 assimp::assimp)

@@ -114,6 +114,9 @@ struct CalibrationParams {
 };
 
 struct CarParams {
+  std::string urdf;
+  std::string urdf_left_joint = "wheel_left_joint";
+  std::string urdf_right_joint = "wheel_right_joint";
   GeometryParams geometry;
   MassParams mass;
   TyreParams tyre;
@@ -122,6 +125,9 @@ struct CarParams {
 
   template <class V>
   void visit(V& v) {
+    v.text("urdf", urdf, "if set: the car comes from this URDF (sim/urdf_import.h; relative paths also from the data folder); geometry, mass and tyre then come from the file, motor from here; set geometry.wheel_radius_m / track_m to what `carbench import-urdf` prints so the stack is told the right nominal geometry");
+    v.text("urdf_left_joint", urdf_left_joint, "URDF joint of the left drive wheel");
+    v.text("urdf_right_joint", urdf_right_joint, "URDF joint of the right drive wheel");
     v.section("geometry", geometry);
     v.section("mass", mass);
     v.section("tyre", tyre);

@@ -10,6 +10,7 @@
 #include "core/map_io.h"
 #include "core/random.h"
 #include "sim/map_world.h"
+#include "sim/urdf_import.h"
 
 #ifndef CARBENCH_DEFAULT_DATA_DIR
 #define CARBENCH_DEFAULT_DATA_DIR "."
@@ -121,7 +122,18 @@ ModelPtr composeModel(const PhysicsParams& physics, const WorldParams& world, co
     std::memcpy(vfs->filedata[mj_findFileVFS(vfs.get(), name.c_str())], text.data(), text.size());
   };
   add("carbench_composed.xml", top);
-  add("carbench_car.xml", generateCarMjcf(car, mounts));
+  if (car.urdf.empty()) {
+    add("carbench_car.xml", generateCarMjcf(car, mounts));
+  } else {
+    // A URDF car; its converted meshes go to a scratch folder (absolute paths in the MJCF).
+    fs::path urdf(car.urdf);
+    if (!fs::exists(urdf) && urdf.is_relative() && fs::exists(fs::path(dataDir()) / urdf)) urdf = fs::path(dataDir()) / urdf;
+    UrdfImportOptions options;
+    options.left_wheel_joint = car.urdf_left_joint;
+    options.right_wheel_joint = car.urdf_right_joint;
+    options.mesh_dir = (fs::temp_directory_path() / "carbench_urdf_meshes").string();
+    add("carbench_car.xml", importUrdf(urdf.string(), car, options).mjcf);
+  }
   if (is_map) add(included, mapWorldMjcf(core::readMapYaml(world_file), fs::path(world_file).stem().string()));
   const std::string virtual_path = (fs::path(world_file).parent_path() / "carbench_composed.xml").string();
   char error[1024] = "";
