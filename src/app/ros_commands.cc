@@ -1,4 +1,4 @@
-// ROS interoperability: map export / mjcf; score, tum, calibrate (ROS 1 bags; need src/io).
+// ROS interoperability: import-urdf, map export / mjcf; score, tum, calibrate (ROS 1 bags; need src/io).
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -14,6 +14,7 @@
 #include "core/map_io.h"
 #include "scenario/scenario.h"
 #include "sim/map_world.h"
+#include "sim/urdf_import.h"
 #include "sim/world.h"
 #include "sim/world_map.h"
 #ifdef CARBENCH_WITH_IO
@@ -244,10 +245,49 @@ void addMap(CLI::App& app) {
   }});
 }
 
+void addImportUrdf(CLI::App& app) {
+  auto file = std::make_shared<std::string>();
+  auto out = std::make_shared<std::string>();
+  auto o = std::make_shared<sim::UrdfImportOptions>();
+  auto* cmd = app.add_subcommand("import-urdf", "Convert a URDF car (Gazebo tags, DAE/STL/OBJ meshes) into a carbench car MJCF");
+  cmd->add_option("urdf", *file, "the URDF (xacro-expanded)")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--out", *out, "the MJCF file (default models/<robot name>.xml); converted meshes go to <out>_meshes/");
+  cmd->add_option("--left-joint", o->left_wheel_joint, "left drive wheel joint")->capture_default_str();
+  cmd->add_option("--right-joint", o->right_wheel_joint, "right drive wheel joint")->capture_default_str();
+  cmd->footer(
+      "A scenario can also name the URDF directly: --set car.urdf=models/turtlebot3_burger_like.urdf (then set\n"
+      "car.geometry.wheel_radius_m and track_m to the values printed here, which the stack is told).\n"
+      "Example: carbench import-urdf models/turtlebot3_burger_like.urdf --out /tmp/burger.xml");
+  commands().push_back({cmd, [file, out, o] {
+    sim::UrdfImportOptions opts = *o;
+    // A first pass names the robot (and validates everything) before anything is written.
+    const sim::UrdfCar probe_names = [&] {
+      sim::UrdfImportOptions probe = opts;
+      probe.mesh_dir = (fs::temp_directory_path() / "carbench_urdf_meshes").string();
+      return sim::importUrdf(*file, sim::CarParams{}, probe);
+    }();
+    const std::string target = out->empty() ? fmt::format("models/{}.xml", probe_names.name) : *out;
+    checkWritable(target);
+    const fs::path base = fs::path(target).replace_extension();
+    opts.mesh_dir = base.string() + "_meshes";
+    opts.model_dir = fs::path(target).has_parent_path() ? fs::path(target).parent_path().string() : ".";
+    const sim::UrdfCar car = sim::importUrdf(*file, sim::CarParams{}, opts);
+    core::writeFileAtomic(target, car.mjcf);
+    fmt::print("{}: robot {} -> {} ({} mesh file(s) in {})\n", *file, car.name, target, car.meshes.size(), opts.mesh_dir);
+    fmt::print("  wheel radius {:.4f} m, track {:.4f} m, mass {:.3f} kg, tyre mu {:.3g}, solref ({:.4g}, {:.4g})\n", car.wheel_radius_m,
+               car.track_m, car.mass_kg, car.tyre_mu, -car.tyre_stiffness, -car.tyre_damping);
+    for (const auto& n : car.notes) fmt::print("  note: {}\n", n);
+    fmt::print("  in a scenario: --set car.urdf={} --set car.geometry.wheel_radius_m={:.4f} --set car.geometry.track_m={:.4f}\n",
+               *file, car.wheel_radius_m, car.track_m);
+    return 0;
+  }});
+}
+
 }  // namespace
 
 void addRosCommands(CLI::App& app) {
   addMap(app);
+  addImportUrdf(app);
 #ifdef CARBENCH_WITH_IO
   addScore(app);
   addTum(app);
