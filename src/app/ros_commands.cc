@@ -20,6 +20,7 @@
 #ifdef CARBENCH_WITH_IO
 #include "io/bag_calibration.h"
 #include "io/bag_recorder.h"
+#include "io/bag_replay.h"
 #include "io/bag_score.h"
 #include "io/ros_bag.h"
 #include "io/tum.h"
@@ -200,6 +201,56 @@ void addCalibrate(CLI::App& app) {
   }});
 }
 
+void addReplay(CLI::App& app) {
+  auto o = std::make_shared<io::ReplayOptions>();
+  auto scenario_file = std::make_shared<std::string>();
+  auto sets = std::make_shared<std::vector<std::string>>();
+  auto out = std::make_shared<std::string>();
+  auto* cmd = app.add_subcommand("replay", "Feed a bag's recorded sensor topics to an estimator offline");
+  cmd->add_option("--bag", o->bag, "the bag")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--scenario", *scenario_file, "estimator (type, parameters, timing), nominal geometry and start pose")->required()->check(CLI::ExistingFile);
+  cmd->add_option("--set", *sets, "override a scenario key, e.g. --set estimator.type=wheel_odometry (repeatable)");
+  cmd->add_option("--out", *out, "folder for estimate.tum (the replayed estimates)");
+  cmd->footer(
+      "Topics: /joint_states, /imu/data, /jp61/imu, /scan and /cmd_vel (see docs/ros.md). With /ground_truth/odom in the bag\n"
+      "the position error of the replayed estimate is printed.\n"
+      "Example: carbench replay --bag run.bag --scenario scenarios/standard_track.json --set estimator.type=ekf_jp61");
+  commands().push_back({cmd, [o, scenario_file, sets, out] {
+    const auto sc = scenario::loadScenario(*scenario_file, *sets);
+    if (!out->empty()) {
+      std::error_code ec;
+      fs::create_directories(*out, ec);
+      if (!fs::is_directory(*out)) throw core::ConfigError(fmt::format("--out {}: cannot create the folder", *out));
+    }
+    const io::ReplayResult r = io::replayBag(sc, *o);
+    if (r.estimates.empty()) throw core::ConfigError(fmt::format("{}: no estimate was produced", o->bag));
+    const auto& last = r.estimates.back();
+    fmt::print("{}: {} messages replayed, {} estimates; last at {:.2f} s: x {:.4f} y {:.4f} yaw {:.4f}\n", o->bag, r.messages,
+               r.estimates.size(), last.stamp, last.pose.x, last.pose.y, last.pose.yaw);
+    const auto info = io::bagTopics(o->bag);
+    if (info.count(io::topics::kGroundTruth) > 0) {
+      std::vector<io::OdometryRecord> truth;
+      for (const auto& m : io::readBag(o->bag, {io::topics::kGroundTruth})) truth.push_back(std::get<io::OdometryRecord>(m.payload));
+      double ss = 0.0;
+      std::size_t n = 0, k = 0;
+      for (const auto& e : r.estimates) {
+        while (k + 1 < truth.size() && truth[k + 1].stamp <= e.stamp + 1e-9) ++k;
+        if (std::abs(truth[k].stamp - e.stamp) > 0.011) continue;
+        ss += std::pow(e.pose.x - truth[k].position.x(), 2) + std::pow(e.pose.y - truth[k].position.y(), 2);
+        ++n;
+      }
+      if (n > 0) fmt::print("  position error against {}: rms {:.4f} m over {} estimates\n", io::topics::kGroundTruth, std::sqrt(ss / n), n);
+    }
+    if (!out->empty()) {
+      std::vector<io::TumPose> poses;
+      for (const auto& e : r.estimates) poses.push_back({e.stamp, Eigen::Vector3d(e.pose.x, e.pose.y, 0.0), io::yawQuaternion(e.pose.yaw)});
+      io::writeTum((fs::path(*out) / "estimate.tum").string(), poses);
+      fmt::print("  -> {}/estimate.tum\n", *out);
+    }
+    return 0;
+  }});
+}
+
 #endif  // CARBENCH_WITH_IO
 
 struct MapOptions {
@@ -292,6 +343,7 @@ void addRosCommands(CLI::App& app) {
   addScore(app);
   addTum(app);
   addCalibrate(app);
+  addReplay(app);
 #endif
 }
 

@@ -3,6 +3,8 @@
 // `score` of the bag equals the in-process score; TUM export.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +12,7 @@
 
 #include "core/error.h"
 #include "io/bag_recorder.h"
+#include "io/bag_replay.h"
 #include "io/bag_score.h"
 #include "io/ros_bag.h"
 #include "io/tum.h"
@@ -29,7 +32,8 @@ std::string dataPath(const std::string& rel) { return (fs::path(CARBENCH_TEST_DA
 class RecordedRun : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
-    dir_ = new fs::path(fs::temp_directory_path() / "carbench_test_io_recorded");
+    // Per process: ctest runs each test of this suite in its own process, in parallel.
+    dir_ = new fs::path(fs::temp_directory_path() / ("carbench_test_io_recorded_" + std::to_string(getpid())));
     fs::remove_all(*dir_);
     fs::create_directories(*dir_);
     core::Json j = core::loadJsonFile(dataPath("scenarios/standard_track.json"));
@@ -46,6 +50,8 @@ class RecordedRun : public ::testing::Test {
     counts_ = new std::map<std::string, std::size_t>(recorder.counts());
   }
   static void TearDownTestSuite() {
+    std::error_code ec;
+    fs::remove_all(*dir_, ec);
     delete plain_;
     delete recorded_;
     delete counts_;
@@ -194,6 +200,25 @@ TEST_F(RecordedRun, TumExport) {
   while (std::getline(f, line)) ++lines;
   EXPECT_EQ(lines, recorded_->trajectory.size());
   EXPECT_NE(errorOf([&] { tumFromBag(*bag_, "/scan"); }).find("expected nav_msgs/Odometry"), std::string::npos);
+}
+
+TEST_F(RecordedRun, ReplayReproducesTheRecordedEstimates) {
+  const scenario::Scenario sc = scenario::loadScenario(*scenario_file_);
+  ReplayOptions o;
+  o.bag = *bag_;
+  const ReplayResult r = replayBag(sc, o);
+  std::vector<OdometryRecord> recorded;
+  for (const auto& m : readBag(*bag_, {topics::kFiltered})) recorded.push_back(std::get<OdometryRecord>(m.payload));
+  ASSERT_GE(r.estimates.size(), recorded.size());
+  double worst = 0.0;
+  for (std::size_t i = 0; i < recorded.size(); ++i) {
+    const auto& e = r.estimates[i];
+    ASSERT_NEAR(e.stamp, recorded[i].stamp, 1e-9) << i;
+    worst = std::max(worst, std::hypot(e.pose.x - recorded[i].position.x(), e.pose.y - recorded[i].position.y()));
+  }
+  std::printf("replay: %zu estimates, largest position difference to the recorded ones %.3g m\n", recorded.size(), worst);
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_GT(r.messages, 1000u);
 }
 
 }  // namespace
