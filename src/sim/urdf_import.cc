@@ -4,6 +4,7 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 #include <tinyxml2.h>
+#include <unistd.h>
 #include <urdf_parser/urdf_parser.h>
 
 #include <algorithm>
@@ -13,6 +14,7 @@
 #include <fstream>
 #include <map>
 #include <set>
+#include <thread>
 
 #include <Eigen/Geometry>
 #include <fmt/format.h>
@@ -159,7 +161,8 @@ void convertToStl(const fs::path& in, const fs::path& out, const std::string& wh
     const std::uint16_t attr = 0;
     put(&attr, 2);
   }
-  const fs::path tmp = out.string() + ".tmp";
+  // Unique per process and thread: parallel runs may convert the same mesh into the same cache.
+  const fs::path tmp = fmt::format("{}.{}.{}.tmp", out.string(), ::getpid(), std::hash<std::thread::id>{}(std::this_thread::get_id()));
   {
     std::ofstream f(tmp, std::ios::binary);
     f.write(data.data(), static_cast<std::streamsize>(data.size()));

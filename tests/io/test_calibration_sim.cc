@@ -4,6 +4,8 @@
 // covariance.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 
 #include "core/error.h"
@@ -43,7 +45,7 @@ estimation::CalibrationResult calibratedRun(const fs::path& dir, double left_err
 }
 
 TEST(CalibrationFromSimulatedBag, RecoversKnownErrors) {
-  const fs::path dir = fs::temp_directory_path() / "carbench_test_io_calibration";
+  const fs::path dir = fs::temp_directory_path() / ("carbench_test_io_calibration_" + std::to_string(getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   BagCalibrationOptions o;

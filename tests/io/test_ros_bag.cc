@@ -2,6 +2,8 @@
 // is a ConfigError naming the file, and an unfinished bag never appears under its name.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 
 #include "core/error.h"
@@ -15,7 +17,7 @@ namespace fs = std::filesystem;
 using test_support::errorOf;
 
 fs::path tempDir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("carbench_test_io_" + name);
+  const fs::path d = fs::temp_directory_path() / ("carbench_test_io_" + name + "_" + std::to_string(getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

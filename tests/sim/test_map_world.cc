@@ -1,6 +1,8 @@
 // ROS maps as worlds (sim/map_world.h): a small hand-made PGM with known walls becomes merged
 // wall boxes at the right places, a scenario world can name the .yaml, the shipped map loads,
 // and the ground-truth map of the generated world reproduces the input map.
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 
@@ -39,7 +41,7 @@ std::string writeHandMadeMap(const fs::path& dir) {
 class MapWorldTest : public MujocoTest {};
 
 TEST_F(MapWorldTest, RunsOfCellsMergeIntoBoxes) {
-  const std::string yaml = writeHandMadeMap(fs::temp_directory_path() / "carbench_test_map_world");
+  const std::string yaml = writeHandMadeMap(fs::temp_directory_path() / ("carbench_test_map_world_" + std::to_string(getpid())));
   const core::OccupancyGrid grid = core::readMapYaml(yaml);
   const auto boxes = mergeOccupiedCells(grid);
   // South wall, north wall, west and east walls (rows 1..6, stacked) and the pillar.
@@ -59,7 +61,7 @@ TEST_F(MapWorldTest, RunsOfCellsMergeIntoBoxes) {
 }
 
 TEST_F(MapWorldTest, ScenarioWorldNamesTheYamlAndWallsAreWhereTheMapSays) {
-  const std::string yaml = writeHandMadeMap(fs::temp_directory_path() / "carbench_test_map_world");
+  const std::string yaml = writeHandMadeMap(fs::temp_directory_path() / ("carbench_test_map_world_" + std::to_string(getpid())));
   SimParams p = testing::quietParams(yaml);
   Simulator s(p, 1);
   const mjModel* m = s.model();
@@ -87,7 +89,7 @@ TEST_F(MapWorldTest, ScenarioWorldNamesTheYamlAndWallsAreWhereTheMapSays) {
 }
 
 TEST_F(MapWorldTest, GroundTruthMapOfTheWorldReproducesTheInput) {
-  const std::string yaml = writeHandMadeMap(fs::temp_directory_path() / "carbench_test_map_world");
+  const std::string yaml = writeHandMadeMap(fs::temp_directory_path() / ("carbench_test_map_world_" + std::to_string(getpid())));
   const core::OccupancyGrid in = core::readMapYaml(yaml);
   SimParams p = testing::quietParams(yaml);
   Simulator s(p, 1);
@@ -120,7 +122,7 @@ TEST_F(MapWorldTest, ShippedMapLoadsAndDrives) {
 }
 
 TEST_F(MapWorldTest, BadMapNamesTheFile) {
-  const fs::path dir = fs::temp_directory_path() / "carbench_test_map_world_bad";
+  const fs::path dir = fs::temp_directory_path() / ("carbench_test_map_world_bad_" + std::to_string(getpid()));
   fs::create_directories(dir);
   std::ofstream(dir / "broken.yaml") << "image: nothere.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n";
   SimParams p = testing::quietParams((dir / "broken.yaml").string());

@@ -1,6 +1,8 @@
 // URDF cars (sim/urdf_import.h): the shipped TurtleBot3-Burger-like model imports (DAE mesh
 // converted, Gazebo tags mapped), drives straight and in a circle as the kinematics says, and
 // malformed URDFs (missing wheel joint, bad mesh path) fail with errors naming file and element.
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 
@@ -28,7 +30,7 @@ class UrdfTest : public MujocoTest {};
 
 TEST_F(UrdfTest, ShippedModelImports) {
   UrdfImportOptions o;
-  o.mesh_dir = (fs::temp_directory_path() / "carbench_test_urdf").string();
+  o.mesh_dir = (fs::temp_directory_path() / ("carbench_test_urdf_" + std::to_string(getpid()))).string();
   const UrdfCar car = importUrdf(shippedUrdf(), CarParams{}, o);
   EXPECT_EQ(car.name, "turtlebot3_burger_like");
   EXPECT_NEAR(car.wheel_radius_m, 0.033, 1e-12);  // plugin wheelDiameter 0.066
@@ -107,7 +109,7 @@ TEST_F(UrdfTest, DrivesACircleAsTheKinematicsSays) {
 }
 
 TEST_F(UrdfTest, MissingWheelJointNamesFileAndJoint) {
-  const fs::path dir = fs::temp_directory_path() / "carbench_test_urdf_bad";
+  const fs::path dir = fs::temp_directory_path() / ("carbench_test_urdf_bad_" + std::to_string(getpid()));
   fs::create_directories(dir);
   std::string text = readText(shippedUrdf());
   const std::string from = "wheel_left_joint\" type", to = "left_motor_joint\" type";
@@ -121,7 +123,7 @@ TEST_F(UrdfTest, MissingWheelJointNamesFileAndJoint) {
 }
 
 TEST_F(UrdfTest, BadMeshPathNamesFileLinkAndMesh) {
-  const fs::path dir = fs::temp_directory_path() / "carbench_test_urdf_bad";
+  const fs::path dir = fs::temp_directory_path() / ("carbench_test_urdf_bad_" + std::to_string(getpid()));
   fs::create_directories(dir);
   std::string text = readText(shippedUrdf());
   const std::string from = "meshes/burger_like_base.dae\" scale=\"1 1 1\"/></geometry>\n    </collision>";
