@@ -187,7 +187,7 @@ void addList(CLI::App& app) {
       std::vector<fs::path> files;
       if (fs::is_directory(dir)) {
         for (const auto& e : fs::directory_iterator(dir)) {
-          if (e.path().extension() == ".json" || e.path().extension() == ".xml") files.push_back(e.path());
+          if (e.path().extension() == ".json" || e.path().extension() == ".xml" || e.path().extension() == ".yaml") files.push_back(e.path());  // .yaml: map_server maps
         }
       }
       std::sort(files.begin(), files.end());
