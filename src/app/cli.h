@@ -26,5 +26,6 @@ void addGateCommands(CLI::App& app);      // gate, baseline, bench     (app/gate
 void addReportCommands(CLI::App& app);    // report                    (app/report_commands.cc)
 void addTuneCommands(CLI::App& app);      // tune                      (app/tune_commands.cc)
 void addSlamCommands(CLI::App& app);      // posegraph, slam, eval-relations (app/slam_commands.cc)
+void addRosCommands(CLI::App& app);       // score, tum, calibrate, ... (app/ros_commands.cc)
 
 }  // namespace carbench::app

@@ -38,6 +38,7 @@ void registerCommands(CLI::App& app) {
 #ifdef CARBENCH_WITH_SLAM
   addSlamCommands(app);
 #endif
+  addRosCommands(app);
 }
 
 int runSelected(CLI::App& app) {

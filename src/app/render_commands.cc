@@ -204,10 +204,10 @@ void checkVideoRequest(const VideoRequest& r) {
 }
 
 scenario::RunResult runWithVideo(const VideoRequest& r, const scenario::Scenario& sc, std::int64_t seed,
-                                 const scenario::ProgressFn& progress) {
+                                 const scenario::RunOptions& run) {
   const render::RenderOptions o = r.resolved();
   checkWritable(r.target);
-  auto rendered = render::renderScenario(sc, seed, r.target, o, progress);
+  auto rendered = render::renderScenario(sc, seed, r.target, o, run);
   return std::move(rendered.result);
 }
 

@@ -16,6 +16,9 @@
 #include "scenario/runner.h"
 #include "scenario/scenario.h"
 #include "sim/world.h"
+#ifdef CARBENCH_WITH_IO
+#include "io/bag_recorder.h"
+#endif
 
 namespace carbench::app {
 namespace {
@@ -31,6 +34,7 @@ struct RunOptions {
 #ifdef CARBENCH_WITH_RENDER
   std::shared_ptr<VideoRequest> video;
 #endif
+  std::string bag;  // --bag FILE.bag (ROS 1 bag of the run; needs src/io)
 };
 
 // A live line on a terminal; nothing when stderr is a file or --quiet.
@@ -68,11 +72,20 @@ int runOne(const RunOptions& o) {
   const scenario::Scenario sc = scenario::loadScenario(o.file, o.sets);
   const std::int64_t seed = o.seed >= 0 ? o.seed : sc.seed;
   const std::string dir = o.out.empty() ? fmt::format("results/{}/seed_{}", sc.name, seed) : o.out;
+  scenario::RunOptions run_options{progressLine(sc.name, o.quiet), {}};
+#ifdef CARBENCH_WITH_IO
+  std::unique_ptr<io::BagRecorder> recorder;
+  if (!o.bag.empty()) {
+    checkWritable(o.bag);
+    recorder = std::make_unique<io::BagRecorder>(o.bag);
+    run_options.observers.push_back(recorder.get());
+  }
+#endif
 #ifdef CARBENCH_WITH_RENDER
-  const auto result = wantsVideo(*o.video) ? runWithVideo(*o.video, sc, seed, progressLine(sc.name, o.quiet))
-                                           : scenario::runScenario(sc, seed, progressLine(sc.name, o.quiet));
+  const auto result = wantsVideo(*o.video) ? runWithVideo(*o.video, sc, seed, run_options)
+                                           : scenario::runScenario(sc, seed, run_options);
 #else
-  const auto result = scenario::runScenario(sc, seed, progressLine(sc.name, o.quiet));
+  const auto result = scenario::runScenario(sc, seed, run_options);
 #endif
   clearProgress(o.quiet);
   scenario::writeRunFolder(dir, sc, result);
@@ -84,6 +97,7 @@ int runSuite(const RunOptions& o) {
 #ifdef CARBENCH_WITH_RENDER
   if (wantsVideo(*o.video)) throw core::ConfigError("--video: renders one scenario; use it with a scenario file, not a suite");
 #endif
+  if (!o.bag.empty()) throw core::ConfigError(fmt::format("{}: --bag records one scenario, not a suite", o.file));
   const scenario::Suite suite = scenario::loadSuite(o.file);
   if (suite.isLeague()) {
     throw core::ConfigError(fmt::format("{}: this suite has a grid or seeds (a league): run it with `carbench sweep {}`", o.file, o.file));
@@ -135,6 +149,9 @@ void addRun(CLI::App& app) {
   cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code tells pass (0) / fail (1) / bad input (2)");
 #ifdef CARBENCH_WITH_RENDER
   o->video = addVideoOptions(cmd, false);
+#endif
+#ifdef CARBENCH_WITH_IO
+  cmd->add_option("--bag", o->bag, "also record the run as a ROS 1 bag (topics: see README, ROS interoperability)");
 #endif
   cmd->footer(
       "Writes DIR/result.json, DIR/trajectory.csv and DIR/config.json (the resolved configuration).\n"
@@ -188,7 +205,7 @@ void addList(CLI::App& app) {
       std::vector<fs::path> files;
       if (fs::is_directory(dir)) {
         for (const auto& e : fs::directory_iterator(dir)) {
-          if (e.path().extension() == ".json" || e.path().extension() == ".xml") files.push_back(e.path());
+          if (e.path().extension() == ".json" || e.path().extension() == ".xml" || e.path().extension() == ".yaml") files.push_back(e.path());  // .yaml: map_server maps
         }
       }
       std::sort(files.begin(), files.end());

@@ -27,9 +27,10 @@ std::shared_ptr<VideoRequest> addVideoOptions(CLI::App* cmd, bool sweep);
 bool wantsVideo(const VideoRequest& request);
 // Throws core::ConfigError naming the option (before anything runs).
 void checkVideoRequest(const VideoRequest& request);
-// runScenario with the video recorder attached; the same result as without it.
+// runScenario with the video recorder attached after `run`'s observers; the same result as
+// without it.
 scenario::RunResult runWithVideo(const VideoRequest& request, const scenario::Scenario& scenario, std::int64_t seed,
-                                 const scenario::ProgressFn& progress);
+                                 const scenario::RunOptions& run);
 // Renders the chosen cases of a finished sweep to REPORT.out/videos/<id>.mp4.
 void renderSweepVideos(const VideoRequest& request, const batch::Sweep& sweep, const batch::SweepRunReport& report,
                        bool quiet);

@@ -5,15 +5,13 @@
 namespace carbench::render {
 
 RenderedRun renderScenario(const scenario::Scenario& sc, std::int64_t seed, const std::string& out,
-                           const RenderOptions& options, const scenario::ProgressFn& run_progress,
+                           const RenderOptions& options, scenario::RunOptions run,
                            const RenderProgressFn& frame_progress) {
   const auto t0 = std::chrono::steady_clock::now();
   VideoRecorder recorder(out, options, frame_progress);
-  scenario::RunOptions ro;
-  ro.progress = run_progress;
-  ro.observers.push_back(&recorder);
+  run.observers.push_back(&recorder);
   RenderedRun r;
-  r.result = scenario::runScenario(sc, seed, ro);
+  r.result = scenario::runScenario(sc, seed, run);
   r.stats = recorder.stats();
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return r;

@@ -16,10 +16,12 @@ struct RenderedRun {
   double wall_s = 0.0;  // whole call, wall clock (report only)
 };
 
-// Runs `scenario` with `seed`, rendering to `out` (see VideoRecorder). Throws core::ConfigError
-// on bad options or when the file cannot be written; no file is left under `out` then.
+// Runs `scenario` with `seed`, rendering to `out` (see VideoRecorder). `run` carries the progress
+// callback and any other observers (a bag recorder, say); the video recorder is added last.
+// Throws core::ConfigError on bad options or when the file cannot be written; no file is left
+// under `out` then.
 RenderedRun renderScenario(const scenario::Scenario& scenario, std::int64_t seed, const std::string& out,
-                           const RenderOptions& options, const scenario::ProgressFn& run_progress = {},
+                           const RenderOptions& options, scenario::RunOptions run = {},
                            const RenderProgressFn& frame_progress = {});
 
 }  // namespace carbench::render
