@@ -64,7 +64,7 @@ void addDetailOptions(CLI::App* cmd, VideoRequest& r) {
   cmd->add_flag("--shadows", o.shadows, "draw shadows (slow in a software renderer); default off");
   cmd->add_option("--shadow-size", o.shadow_size, "shadow map size in pixels, 128..8192; default 1024");
   cmd->add_flag("--reflections", o.reflections, "reflective floor (draws the scene twice); default off");
-  cmd->add_option("--texture-filter", r.texture_filter, "nearest, bilinear or trilinear (MuJoCo's; about a third more CPU); default nearest");
+  cmd->add_option("--texture-filter", r.texture_filter, "nearest, bilinear or trilinear (MuJoCo's; about 1.5x the CPU per frame); default nearest");
   cmd->add_option("--samples", o.samples, "multisampling (anti-aliasing) samples, 0..16; default 0");
   cmd->add_option("--follow-distance", o.follow_distance_m, "follow camera distance to the car, m, 0.2..50; default 2.5");
   cmd->add_option("--follow-elevation", o.follow_elevation_deg, "follow camera pitch, degrees, -89..-1; default -35");

@@ -55,6 +55,18 @@ if(NOT plain_metrics STREQUAL video_metrics)
   message(FATAL_ERROR "metrics differ with --video:\n${plain_metrics}\n${video_metrics}")
 endif()
 
+# sweep --video worst renders the case with the largest lateral RMS.
+file(WRITE ${tmp}/tiny_sweep.json "{\"name\": \"tiny\", \"description\": \"two cases\", \"base\": \"${sc}\",
+  \"set\": {\"duration_s\": 4, \"path.segments\": [{\"type\": \"line\", \"length_m\": 0.4}]},
+  \"grid\": {\"car.motor.tau_s\": [0.05, 0.2]}}")
+run(0 ${CARBENCH} sweep ${tmp}/tiny_sweep.json --out ${tmp}/sweep -j 1 --video worst --video-size 160x120 --video-fps 5)
+expect_in("video c")
+file(GLOB videos ${tmp}/sweep/videos/*.mp4)
+list(LENGTH videos n_videos)
+if(NOT n_videos EQUAL 1)
+  message(FATAL_ERROR "sweep --video worst wrote ${n_videos} videos")
+endif()
+
 # Bad input: exit 2, the option named, nothing left under the final name.
 run(2 ${CARBENCH} render ${sc} ${short} --size 0x0 --out ${tmp}/bad.mp4)
 expect_in("--size 0x0")
