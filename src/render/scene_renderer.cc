@@ -95,6 +95,23 @@ struct SceneRenderer::Gl {
   mjvOption option;
   mjvCamera camera;
   mjrContext con;
+  Gl() {
+    mjv_defaultScene(&scene);
+    mjv_defaultOption(&option);
+    mjv_defaultCamera(&camera);
+    mjr_defaultContext(&con);
+  }
+  ~Gl() {
+    try {
+      context.makeCurrent();
+    } catch (const core::ConfigError&) {
+      return;  // the context is gone with OSMesa; nothing left to free through GL
+    }
+    mjr_freeContext(&con);  // safe on a default (never made) context
+    mjv_freeScene(&scene);
+  }
+  Gl(const Gl&) = delete;
+  Gl& operator=(const Gl&) = delete;
 };
 
 SceneRenderer::SceneRenderer(const mjModel* sim_model, const RenderOptions& o, int extra_geoms)
@@ -108,19 +125,20 @@ SceneRenderer::SceneRenderer(const mjModel* sim_model, const RenderOptions& o, i
     throw core::ConfigError(fmt::format("--size {}x{}: larger than the renderer's largest buffer ({} px a side)",
                                         width_, height_, max_side));
   }
-  model_ = mj_copyModel(nullptr, sim_model);
-  data_ = mj_makeData(model_);
-  if (model_ == nullptr || data_ == nullptr) throw core::ConfigError("render: cannot copy the MuJoCo model");
+  model_.reset(mj_copyModel(nullptr, sim_model));
+  if (model_ == nullptr) throw core::ConfigError("render: cannot copy the MuJoCo model");
+  data_.reset(mj_makeData(model_.get()));
+  if (data_ == nullptr) throw core::ConfigError("render: cannot make MuJoCo data for rendering");
   model_->vis.global.offwidth = width_;
   model_->vis.global.offheight = height_;
   model_->vis.quality.offsamples = samples_;
   model_->vis.quality.shadowsize = o.shadow_size;
   if (o.camera.mode == CameraMode::kFixed) {
-    fixed_camera_ = mj_name2id(model_, mjOBJ_CAMERA, o.camera.name.c_str());
+    fixed_camera_ = mj_name2id(model_.get(), mjOBJ_CAMERA, o.camera.name.c_str());
     if (fixed_camera_ < 0) {
       std::string names;
       for (int i = 0; i < model_->ncam; ++i) {
-        const char* n = mj_id2name(model_, mjOBJ_CAMERA, i);
+        const char* n = mj_id2name(model_.get(), mjOBJ_CAMERA, i);
         names += fmt::format("{}{}", names.empty() ? "" : ", ", n != nullptr ? n : "(unnamed)");
       }
       throw core::ConfigError(fmt::format("--camera fixed:{}: no camera of that name in the world or car model ({})",
@@ -128,11 +146,7 @@ SceneRenderer::SceneRenderer(const mjModel* sim_model, const RenderOptions& o, i
     }
   }
 
-  mjv_defaultScene(&gl_->scene);
-  mjv_defaultOption(&gl_->option);
-  mjv_defaultCamera(&gl_->camera);
-  mjr_defaultContext(&gl_->con);
-  mjv_makeScene(model_, &gl_->scene, model_->ngeom + extra_geoms + 100);
+  mjv_makeScene(model_.get(), &gl_->scene, model_->ngeom + extra_geoms + 100);
   gl_->scene.flags[mjRND_SHADOW] = o.shadows ? 1 : 0;
   gl_->scene.flags[mjRND_REFLECTION] = o.reflections ? 1 : 0;
   gl_->scene.flags[mjRND_SKYBOX] = 0;
@@ -140,7 +154,7 @@ SceneRenderer::SceneRenderer(const mjModel* sim_model, const RenderOptions& o, i
   const int font_scale = height_ <= 300 ? mjFONTSCALE_50 : height_ <= 800 ? mjFONTSCALE_100 : mjFONTSCALE_150;
   std::string errors;
   t_capture = &errors;
-  mjr_makeContext(model_, &gl_->con, font_scale);
+  mjr_makeContext(model_.get(), &gl_->con, font_scale);
   mjr_setBuffer(mjFB_OFFSCREEN, &gl_->con);
   t_capture = nullptr;
   if (!errors.empty()) {
@@ -160,15 +174,7 @@ SceneRenderer::SceneRenderer(const mjModel* sim_model, const RenderOptions& o, i
   }
 }
 
-SceneRenderer::~SceneRenderer() {
-  if (gl_) {
-    gl_->context.makeCurrent();
-    mjr_freeContext(&gl_->con);
-    mjv_freeScene(&gl_->scene);
-  }
-  if (data_ != nullptr) mj_deleteData(data_);
-  if (model_ != nullptr) mj_deleteModel(model_);
-}
+SceneRenderer::~SceneRenderer() = default;
 
 std::string SceneRenderer::glRenderer() const { return gl_->context.renderer(); }
 
@@ -179,9 +185,9 @@ void SceneRenderer::setState(const mjData* sim_data) {
     std::memcpy(data_->mocap_pos, sim_data->mocap_pos, sizeof(mjtNum) * 3 * model_->nmocap);
     std::memcpy(data_->mocap_quat, sim_data->mocap_quat, sizeof(mjtNum) * 4 * model_->nmocap);
   }
-  mj_kinematics(model_, data_);
-  mj_comPos(model_, data_);
-  mj_camlight(model_, data_);
+  mj_kinematics(model_.get(), data_.get());
+  mj_comPos(model_.get(), data_.get());
+  mj_camlight(model_.get(), data_.get());
 }
 
 mjvScene& SceneRenderer::updateScene(const FreeCamera& c, bool use_fixed) {
@@ -197,7 +203,7 @@ mjvScene& SceneRenderer::updateScene(const FreeCamera& c, bool use_fixed) {
     cam.elevation = c.elevation_deg;
     model_->vis.global.fovy = static_cast<float>(c.fovy_deg);
   }
-  mjv_updateScene(model_, data_, &gl_->option, nullptr, &cam, mjCAT_ALL, &gl_->scene);
+  mjv_updateScene(model_.get(), data_.get(), &gl_->option, nullptr, &cam, mjCAT_ALL, &gl_->scene);
   return gl_->scene;
 }
 

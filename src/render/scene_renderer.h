@@ -13,6 +13,7 @@
 #include <mujoco/mujoco.h>
 
 #include "render/render_options.h"
+#include "sim/mujoco_util.h"
 
 namespace carbench::render {
 
@@ -47,8 +48,8 @@ class SceneRenderer {
 
   int width() const { return width_; }
   int height() const { return height_; }
-  const mjModel* model() const { return model_; }
-  const mjData* data() const { return data_; }
+  const mjModel* model() const { return model_.get(); }
+  const mjData* data() const { return data_.get(); }
   std::string glRenderer() const;
 
   // Copies the pose of everything from `sim_data` (a data of the model passed in) and computes
@@ -66,8 +67,10 @@ class SceneRenderer {
  private:
   struct Gl;
   std::unique_ptr<Gl> gl_;
-  mjModel* model_ = nullptr;
-  mjData* data_ = nullptr;
+  // Owned through RAII so that a constructor that throws (an unknown camera, a buffer that
+  // cannot be made) frees everything it had built.
+  sim::ModelPtr model_;
+  sim::DataPtr data_;
   int width_, height_, samples_;
   int fixed_camera_ = -1;
 };
