@@ -57,7 +57,10 @@ OsMesaContext::OsMesaContext() : impl_(std::make_unique<Impl>()) {
 }
 
 OsMesaContext::~OsMesaContext() {
-  if (impl_ && impl_->ctx != nullptr) OSMesaDestroyContext(impl_->ctx);
+  if (!impl_ || impl_->ctx == nullptr) return;
+  // Unbind first: a context destroyed while current keeps its framebuffer referenced.
+  if (OSMesaGetCurrentContext() == impl_->ctx) OSMesaMakeCurrent(nullptr, nullptr, 0, 0, 0);
+  OSMesaDestroyContext(impl_->ctx);
 }
 
 void OsMesaContext::makeCurrent() {
