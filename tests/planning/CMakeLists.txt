@@ -1,1 +1,1 @@
-carbench_add_test(test_planning SOURCES test_trajectory.cc DEPS carbench::planning)
+carbench_add_test(test_planning SOURCES test_trajectory.cc test_navigation.cc DEPS carbench::planning)

@@ -1,0 +1,192 @@
+#include "planning/dwa.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "core/angles.h"
+
+namespace carbench::planning {
+namespace {
+
+void linspace(double lo, double hi, int n, std::vector<double>* out) {
+  out->clear();
+  if (n <= 1 || hi - lo < 1e-9) {
+    out->push_back(n <= 1 ? hi : 0.5 * (lo + hi));
+    return;
+  }
+  for (int i = 0; i < n; ++i) out->push_back(lo + (hi - lo) * i / (n - 1));
+}
+
+double approach(double x, double target, double step) {
+  return x < target ? std::min(target, x + step) : std::max(target, x - step);
+}
+
+}  // namespace
+
+std::size_t nearestPathIndex(const core::Path& path, double x, double y, std::size_t hint) {
+  const std::size_t n = path.points.size();
+  if (n == 0) return 0;
+  hint = std::min(hint, n - 1);
+  const std::size_t lo = hint > 20 ? hint - 20 : 0, hi = std::min(n - 1, hint + 200);
+  std::size_t best = hint;
+  double best_d = 1e300;
+  for (std::size_t i = lo; i <= hi; ++i) {
+    const double d = std::hypot(path.points[i].x - x, path.points[i].y - y);
+    if (d < best_d) {
+      best_d = d;
+      best = i;
+    }
+  }
+  return best;
+}
+
+void DwaPlanner::sampleVelocities(double cmd_v, double cmd_omega, double kappa, double max_v,
+                                  std::vector<std::pair<double, double>>* out) const {
+  const auto& p = params_;
+  const double vmax = std::min(p.max_v_mps, max_v);
+  const double dw_v = p.acc_v_mps2 * p.window_s, dw_w = p.acc_omega_radps2 * p.window_s;
+  double vlo = std::max(p.min_v_mps, cmd_v - dw_v), vhi = std::min(vmax, cmd_v + dw_v);
+  double wc = cmd_omega, half = dw_w;
+  if (p.sampling == "fan") {
+    vlo = std::max(vlo, cmd_v - p.fan_dv_mps);
+    vhi = std::min(vhi, cmd_v + p.fan_dv_mps);
+    half = std::min(dw_w, std::min(p.max_omega_radps, p.fan_omega_min_radps + p.fan_omega_gain * std::abs(kappa)));
+  }
+  if (vlo > vhi) vlo = vhi = std::clamp(cmd_v - dw_v, std::min(p.min_v_mps, vmax), vmax);
+  const double wlo = std::max(-p.max_omega_radps, wc - half), whi = std::min(p.max_omega_radps, wc + half);
+  std::vector<double> vs, ws;
+  linspace(vlo, vhi, p.v_samples, &vs);
+  linspace(std::min(wlo, whi), std::max(wlo, whi), p.omega_samples, &ws);
+  out->clear();
+  for (double v : vs) {
+    for (double w : ws) out->emplace_back(v, w);
+  }
+}
+
+bool DwaPlanner::rollout(const Costmap& cm, const core::Pose2& pose, double v0, double w0, double v, double w,
+                         double* min_clearance, core::Pose2* end) const {
+  const auto& p = params_;
+  const double margin = footprint_.safety_margin_m;
+  FootprintParams bare = footprint_;
+  bare.safety_margin_m = 0;
+  // Covering circles for a cheap clearance score (exact checks decide admissibility).
+  const bool circle = footprint_.shape == "circle";
+  const double hl = footprint_.length_m / 2, hw = footprint_.width_m / 2;
+  const double rc = circle ? footprint_.radius_m : std::hypot(hw, hl / 3);
+  const double cover[3] = {-2 * hl / 3, 0.0, 2 * hl / 3};
+  const double outer = circle ? footprint_.radius_m : std::hypot(hl + std::abs(footprint_.offset_x_m), hw);
+  double x = pose.x, y = pose.y, th = pose.yaw, vc = v0, wc = w0;
+  double clear = 1e9;
+  const int steps = std::max(1, static_cast<int>(std::lround(p.horizon_s / p.sim_dt_s)));
+  const double dt = p.horizon_s / steps;
+  auto collides = [&](double px, double py, double pth, bool score) {
+    const double dc = cm.distanceAt(px + std::cos(pth) * (circle ? 0 : footprint_.offset_x_m),
+                                    py + std::sin(pth) * (circle ? 0 : footprint_.offset_x_m));
+    if (dc - outer - cm.resolution() < margin) {
+      if (footprintClearance(cm, bare, {px, py, pth}, margin + 1e-6) < margin) return true;
+    }
+    if (score) {
+      double c = circle ? dc - footprint_.radius_m : 1e9;
+      if (!circle) {
+        for (double o : cover) {
+          const double ox = o + footprint_.offset_x_m;
+          c = std::min(c, cm.distanceAt(px + std::cos(pth) * ox, py + std::sin(pth) * ox) - rc);
+        }
+      }
+      clear = std::min(clear, c);
+    }
+    return false;
+  };
+  for (int k = 0; k < steps; ++k) {
+    vc = approach(vc, v, p.acc_v_mps2 * dt);
+    wc = approach(wc, w, p.acc_omega_radps2 * dt);
+    const double thm = th + 0.5 * wc * dt;
+    x += vc * std::cos(thm) * dt;
+    y += vc * std::sin(thm) * dt;
+    th += wc * dt;
+    if (collides(x, y, th, true)) return false;
+  }
+  *end = {x, y, core::wrapAngle(th)};
+  *min_clearance = clear;
+  // Braking tail: the sample is admissible only if the car can also stop after it.
+  double tx = x, ty = y, tth = th, tv = vc, tw = wc;
+  for (int k = 0; k < 100 && (std::abs(tv) > 1e-3 || std::abs(tw) > 1e-3); ++k) {
+    tv = approach(tv, 0.0, p.acc_v_mps2 * dt);
+    tw = approach(tw, 0.0, p.acc_omega_radps2 * dt);
+    const double thm = tth + 0.5 * tw * dt;
+    tx += tv * std::cos(thm) * dt;
+    ty += tv * std::sin(thm) * dt;
+    tth += tw * dt;
+    if (collides(tx, ty, tth, false)) return false;
+  }
+  return true;
+}
+
+DwaResult DwaPlanner::compute(const Costmap& cm, const core::Path& path, std::size_t* path_hint, const core::Pose2& pose,
+                              double v, double omega, double cmd_v, double cmd_omega, double max_v,
+                              std::vector<DwaSample>* samples) const {
+  const auto& p = params_;
+  DwaResult result;
+  if (path.points.empty()) return result;
+  const std::size_t idx = nearestPathIndex(path, pose.x, pose.y, *path_hint);
+  *path_hint = idx;
+  const double s0 = path.points[idx].s;
+  result.path_progress_s = s0;
+  double kappa = 0;
+  for (std::size_t i = idx; i < path.points.size() && path.points[i].s - s0 <= p.fan_lookahead_m; ++i) {
+    kappa = std::max(kappa, std::abs(path.points[i].kappa));
+  }
+  const double reach = std::max(1e-3, std::min(p.max_v_mps, max_v) * p.horizon_s);
+  const auto& goal = path.points.back();
+  std::vector<std::pair<double, double>> grid;
+  sampleVelocities(cmd_v, cmd_omega, kappa, max_v, &grid);
+  for (int attempt = 0; attempt < 2 && !result.ok; ++attempt) {
+    if (attempt == 1) {
+      // Nothing admissible in the window: widen to everything the limits allow.
+      DwaParams wide = p;
+      wide.sampling = "rectangle";
+      wide.window_s = 1e3;
+      DwaPlanner(wide, footprint_).sampleVelocities(cmd_v, cmd_omega, kappa, max_v, &grid);
+    }
+    for (const auto& [sv, sw] : grid) {
+      DwaSample s;
+      s.v = sv;
+      s.omega = sw;
+      ++result.evaluated;
+      s.admissible = rollout(cm, pose, v, omega, sv, sw, &s.min_clearance, &s.end);
+      if (s.admissible) {
+        ++result.admissible;
+        const std::size_t e = nearestPathIndex(path, s.end.x, s.end.y, idx);
+        const auto& pe = path.points[e];
+        const double dist = std::hypot(s.end.x - pe.x, s.end.y - pe.y);
+        const double progress = std::clamp((pe.s - s0) / reach, -1.0, 1.0);
+        std::size_t la = e;
+        while (la + 1 < path.points.size() && path.points[la].s < pe.s + p.lookahead_m) ++la;
+        double heading = 0;
+        const double to_goal = std::hypot(goal.x - s.end.x, goal.y - s.end.y);
+        if (to_goal > 0.1) {
+          const auto& pl = path.points[la];
+          const double dir = std::hypot(pl.x - s.end.x, pl.y - s.end.y) > 1e-6 ? std::atan2(pl.y - s.end.y, pl.x - s.end.x) : pl.yaw;
+          heading = std::abs(core::angleDiff(dir, s.end.yaw)) / core::kPi;
+        }
+        const double obstacle = std::max(0.0, 1.0 - s.min_clearance / p.clearance_ref_m);
+        const double vel = (p.max_v_mps - sv) / p.max_v_mps;
+        const double smooth = std::abs(sv - cmd_v) / p.max_v_mps + std::abs(sw - cmd_omega) / p.max_omega_radps;
+        s.cost = p.w_obstacle * obstacle + p.w_path * dist + p.w_progress * (1.0 - progress) + p.w_heading * heading +
+                 p.w_velocity * vel + p.w_smoothness * smooth;
+        if (!result.ok || s.cost < result.best.cost) {
+          result.ok = true;
+          result.best = s;
+        }
+      }
+      if (samples != nullptr) samples->push_back(s);
+    }
+  }
+  if (result.ok) {
+    result.v = result.best.v;
+    result.omega = result.best.omega;
+  }
+  return result;
+}
+
+}  // namespace carbench::planning

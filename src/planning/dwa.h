@@ -1,0 +1,133 @@
+// DWA local planner. Each control cycle it samples velocity pairs (v, omega), simulates each
+// forward over the horizon with the acceleration limits (the car ramps from its current
+// velocity to the sample), rejects samples whose footprint comes closer than the safety margin
+// to an obstacle cell — over the horizon and over the braking distance after it, so an
+// admissible sample can always stop — and scores the rest:
+//   obstacle  * max(0, 1 - min clearance / clearance_ref_m)
+// + path      * distance of the end pose from the global path (m)
+// + progress  * (1 - progress along the path / (max_v * horizon))
+// + heading   * |heading error to the path point lookahead_m beyond the end| / pi
+// + velocity  * (max_v - v) / max_v
+// + smoothness * (|v - v_cmd| / max_v + |omega - omega_cmd| / max_omega)
+// and returns the cheapest. Sampling:
+//   "fan" (the field practice for narrow passages): v_samples linear speeds in
+//     [v_cmd - fan_dv_mps, v_cmd + fan_dv_mps] and omega_samples angular speeds centred on the
+//     current command, half-range min(max_omega, fan_omega_min + fan_omega_gain * |kappa|)
+//     with kappa the largest curvature of the global path over the next fan_lookahead_m;
+//   "rectangle" (classic): the same counts over the whole dynamic window
+//     [v_cmd -+ acc_v * window_s] x [omega_cmd -+ acc_omega * window_s].
+// Both are clipped to the velocity limits and the dynamic window. MuJoCo-free.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "core/params.h"
+#include "core/path.h"
+#include "core/se2.h"
+#include "planning/costmap.h"
+
+namespace carbench::planning {
+
+struct DwaParams {
+  std::string sampling = "fan";
+  int v_samples = 16;
+  int omega_samples = 8;
+  double max_v_mps = 0.5;
+  double min_v_mps = 0.0;
+  double max_omega_radps = 2.0;
+  double acc_v_mps2 = 1.5;
+  double acc_omega_radps2 = 4.0;
+  double window_s = 0.25;
+  double fan_dv_mps = 0.15;
+  double fan_omega_min_radps = 0.6;
+  double fan_omega_gain = 0.5;
+  double fan_lookahead_m = 1.5;
+  double horizon_s = 1.5;
+  double sim_dt_s = 0.1;
+  double clearance_ref_m = 0.3;
+  double lookahead_m = 1.0;
+  double w_obstacle = 1.0;
+  double w_path = 2.0;
+  double w_progress = 2.0;
+  double w_heading = 1.0;
+  double w_velocity = 0.5;
+  double w_smoothness = 0.2;
+
+  template <class V>
+  void visit(V& v) {
+    v.choice("sampling", sampling, {"fan", "rectangle"}, "velocity sampling: dynamic fan centred on the current command, or the classic rectangle over the dynamic window");
+    v.integer("v_samples", v_samples, {.unit = "", .min = 1, .max = 200, .doc = "linear speed samples"});
+    v.integer("omega_samples", omega_samples, {.unit = "", .min = 1, .max = 200, .doc = "angular speed samples"});
+    v.num("max_v_mps", max_v_mps, {.unit = "m/s", .min = 0.01, .max = 10, .doc = "largest forward speed"});
+    v.num("min_v_mps", min_v_mps, {.unit = "m/s", .min = -2, .max = 10, .doc = "smallest sampled speed (negative allows reversing)"});
+    v.num("max_omega_radps", max_omega_radps, {.unit = "rad/s", .min = 0.01, .max = 20, .doc = "largest yaw rate"});
+    v.num("acc_v_mps2", acc_v_mps2, {.unit = "m/s^2", .min = 0.01, .max = 50, .doc = "linear acceleration limit (forward simulation, braking, dynamic window)"});
+    v.num("acc_omega_radps2", acc_omega_radps2, {.unit = "rad/s^2", .min = 0.01, .max = 100, .doc = "angular acceleration limit"});
+    v.num("window_s", window_s, {.unit = "s", .min = 0.01, .max = 5, .doc = "dynamic window: the velocities reachable from the current command within this time"});
+    v.num("fan_dv_mps", fan_dv_mps, {.unit = "m/s", .min = 0.001, .max = 5, .doc = "fan: half-range of linear speeds about the current command"});
+    v.num("fan_omega_min_radps", fan_omega_min_radps, {.unit = "rad/s", .min = 0, .max = 20, .doc = "fan: smallest angular half-range (on a straight path)"});
+    v.num("fan_omega_gain", fan_omega_gain, {.unit = "m/s", .min = 0, .max = 20, .doc = "fan: angular half-range grows by this times the path curvature ahead (0.5/r of the field practice)"});
+    v.num("fan_lookahead_m", fan_lookahead_m, {.unit = "m", .min = 0.05, .max = 20, .doc = "fan: path length ahead whose largest curvature sets the angular range"});
+    v.num("horizon_s", horizon_s, {.unit = "s", .min = 0.1, .max = 10, .doc = "forward simulation time of each sample"});
+    v.num("sim_dt_s", sim_dt_s, {.unit = "s", .min = 0.005, .max = 1, .doc = "forward simulation step (collision checks at every step)"});
+    v.num("clearance_ref_m", clearance_ref_m, {.unit = "m", .min = 0.01, .max = 5, .doc = "clearance beyond which the obstacle score is 0"});
+    v.num("lookahead_m", lookahead_m, {.unit = "m", .min = 0, .max = 10, .doc = "heading score aims at the path point this far beyond the end pose's projection"});
+    v.num("w_obstacle", w_obstacle, {.unit = "", .min = 0, .max = 1000, .doc = "weight of the clearance score"});
+    v.num("w_path", w_path, {.unit = "1/m", .min = 0, .max = 1000, .doc = "weight of the end pose's distance from the global path"});
+    v.num("w_progress", w_progress, {.unit = "", .min = 0, .max = 1000, .doc = "weight of the progress along the global path"});
+    v.num("w_heading", w_heading, {.unit = "", .min = 0, .max = 1000, .doc = "weight of the heading error to the path ahead"});
+    v.num("w_velocity", w_velocity, {.unit = "", .min = 0, .max = 1000, .doc = "weight of driving slower than max_v_mps"});
+    v.num("w_smoothness", w_smoothness, {.unit = "", .min = 0, .max = 1000, .doc = "weight of changes in v and omega against the current command"});
+  }
+};
+
+struct DwaSample {
+  double v = 0.0, omega = 0.0;
+  bool admissible = false;
+  double min_clearance = 0.0;  // m, over the horizon
+  double cost = 0.0;
+  core::Pose2 end;
+};
+
+struct DwaResult {
+  bool ok = false;               // an admissible sample was found
+  double v = 0.0, omega = 0.0;   // the chosen command (0, 0 when !ok)
+  DwaSample best;
+  int evaluated = 0, admissible = 0;
+  double path_progress_s = 0.0;  // arc length of the robot's projection on the path
+};
+
+class DwaPlanner {
+ public:
+  DwaPlanner(const DwaParams& params, const FootprintParams& footprint) : params_(params), footprint_(footprint) {}
+
+  // One control cycle. `pose` and (v, omega) are the estimated state; (cmd_v, cmd_omega) the
+  // last command; `path` the global path; `path_hint` the last projection index (updated).
+  // `max_v` caps the speed (e.g. approaching the goal). Keeps every sample when `samples` is set.
+  DwaResult compute(const Costmap& costmap, const core::Path& path, std::size_t* path_hint, const core::Pose2& pose,
+                    double v, double omega, double cmd_v, double cmd_omega, double max_v,
+                    std::vector<DwaSample>* samples = nullptr) const;
+
+  // The velocity grid for this cycle (exposed for tests).
+  void sampleVelocities(double cmd_v, double cmd_omega, double path_kappa, double max_v,
+                        std::vector<std::pair<double, double>>* out) const;
+
+  // Simulates (v, omega) from the state; returns false when the footprint collides (also in
+  // the braking tail). Fills the minimum clearance over the horizon and the end pose.
+  bool rollout(const Costmap& costmap, const core::Pose2& pose, double v0, double w0, double v, double w,
+               double* min_clearance, core::Pose2* end) const;
+
+  const DwaParams& params() const { return params_; }
+  const FootprintParams& footprint() const { return footprint_; }
+
+ private:
+  DwaParams params_;
+  FootprintParams footprint_;
+};
+
+// Nearest point of `path` to (x, y), searching from `hint` back 20 and ahead 200 points.
+std::size_t nearestPathIndex(const core::Path& path, double x, double y, std::size_t hint);
+
+}  // namespace carbench::planning

@@ -1,0 +1,225 @@
+#include "planning/global_planner.h"
+
+#include <algorithm>
+#include <cmath>
+#include <queue>
+
+#include "core/angles.h"
+
+namespace carbench::planning {
+namespace {
+
+constexpr double kSqrt2 = 1.4142135623730951;
+
+struct Node {
+  float f;
+  int idx;
+  bool operator>(const Node& o) const { return f != o.f ? f > o.f : idx > o.idx; }
+};
+
+// Cells under the segment a-b (sampled every quarter cell), inclusive of both ends.
+template <class Fn>
+bool alongSegment(const Costmap& cm, double ax, double ay, double bx, double by, Fn&& fn) {
+  const double len = std::hypot(bx - ax, by - ay);
+  const int n = std::max(1, static_cast<int>(std::ceil(len / (0.25 * cm.resolution()))));
+  for (int k = 0; k <= n; ++k) {
+    const double t = static_cast<double>(k) / n;
+    int cx, cy;
+    cm.grid().worldToCell(ax + t * (bx - ax), ay + t * (by - ay), &cx, &cy);
+    if (!cm.inside(cx, cy) || !fn(cx, cy)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+const char* planStatusName(PlanStatus s) {
+  switch (s) {
+    case PlanStatus::kOk: return "ok";
+    case PlanStatus::kStartOutsideMap: return "start outside the map";
+    case PlanStatus::kGoalOutsideMap: return "goal outside the map";
+    case PlanStatus::kGoalInObstacle: return "goal inside an obstacle (closer than the robot's inscribed radius)";
+    case PlanStatus::kNoPath: return "no path to the goal";
+  }
+  return "unknown";
+}
+
+double polylineLength(const core::Path& path) {
+  double len = 0;
+  for (std::size_t i = 1; i < path.points.size(); ++i) {
+    len += std::hypot(path.points[i].x - path.points[i - 1].x, path.points[i].y - path.points[i - 1].y);
+  }
+  return len;
+}
+
+void fillPathGeometry(core::Path& path) {
+  auto& p = path.points;
+  const std::size_t n = p.size();
+  if (n == 0) return;
+  p[0].s = 0;
+  for (std::size_t i = 1; i < n; ++i) p[i].s = p[i - 1].s + std::hypot(p[i].x - p[i - 1].x, p[i].y - p[i - 1].y);
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t a = i == 0 ? 0 : i - 1, b = std::min(n - 1, i + 1);
+    if (a != b) p[i].yaw = std::atan2(p[b].y - p[a].y, p[b].x - p[a].x);
+    else if (n == 1) p[i].yaw = 0;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t a = i == 0 ? 0 : i - 1, b = std::min(n - 1, i + 1);
+    const double ds = p[b].s - p[a].s;
+    p[i].kappa = ds > 1e-9 ? core::angleDiff(p[b].yaw, p[a].yaw) / ds : 0.0;
+  }
+}
+
+bool pathBlocked(const Costmap& cm, const core::Path& path, std::size_t from, double horizon_m) {
+  if (from >= path.points.size()) return false;
+  const double s0 = path.points[from].s;
+  for (std::size_t i = from; i < path.points.size() && path.points[i].s - s0 <= horizon_m; ++i) {
+    int cx, cy;
+    cm.grid().worldToCell(path.points[i].x, path.points[i].y, &cx, &cy);
+    if (!cm.inside(cx, cy)) continue;
+    if (cm.cost(cx, cy) >= Costmap::kInscribed) return true;
+  }
+  return false;
+}
+
+PlanResult GlobalPlanner::plan(const Costmap& cm, const core::Pose2& start, const core::Pose2& goal) {
+  PlanResult out;
+  int sx, sy, gx, gy;
+  cm.grid().worldToCell(start.x, start.y, &sx, &sy);
+  cm.grid().worldToCell(goal.x, goal.y, &gx, &gy);
+  if (!cm.inside(sx, sy)) {
+    out.status = PlanStatus::kStartOutsideMap;
+    return out;
+  }
+  if (!cm.inside(gx, gy)) {
+    out.status = PlanStatus::kGoalOutsideMap;
+    return out;
+  }
+  if (cm.cost(gx, gy) >= Costmap::kInscribed) {
+    out.status = PlanStatus::kGoalInObstacle;
+    return out;
+  }
+  const int w = cm.width(), h = cm.height();
+  const std::size_t n = static_cast<std::size_t>(w) * h;
+  if (g_.size() != n) {
+    g_.assign(n, 0.0f);
+    parent_.assign(n, -1);
+    closed_stamp_.assign(n, 0);
+    open_stamp_.assign(n, 0);
+    stamp_ = 0;
+  }
+  ++stamp_;
+  const double res = cm.resolution();
+  const double escape2 = std::pow(params_.start_escape_m / res, 2);
+  auto traversable = [&](int x, int y) {
+    const std::uint8_t c = cm.cost(x, y);
+    if (c < Costmap::kInscribed) return true;
+    if (c == Costmap::kLethal) return false;
+    const double dx = x - sx, dy = y - sy;
+    return dx * dx + dy * dy <= escape2;
+  };
+  auto heuristic = [&](int x, int y) {
+    const double dx = std::abs(x - gx), dy = std::abs(y - gy);
+    return static_cast<float>((std::max(dx, dy) + (kSqrt2 - 1) * std::min(dx, dy)) * res);
+  };
+  std::priority_queue<Node, std::vector<Node>, std::greater<>> open;
+  const int start_idx = sy * w + sx, goal_idx = gy * w + gx;
+  g_[start_idx] = 0;
+  parent_[start_idx] = -1;
+  open_stamp_[start_idx] = stamp_;
+  open.push({heuristic(sx, sy), start_idx});
+  static const int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
+  static const int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
+  bool found = false;
+  while (!open.empty()) {
+    const Node node = open.top();
+    open.pop();
+    if (closed_stamp_[node.idx] == stamp_) continue;
+    closed_stamp_[node.idx] = stamp_;
+    if (++out.expansions > params_.max_expansions) break;
+    if (node.idx == goal_idx) {
+      found = true;
+      break;
+    }
+    const int x = node.idx % w, y = node.idx / w;
+    for (int k = 0; k < 8; ++k) {
+      const int nx = x + kDx[k], ny = y + kDy[k];
+      if (nx < 0 || ny < 0 || nx >= w || ny >= h) continue;
+      const int ni = ny * w + nx;
+      if (closed_stamp_[ni] == stamp_ || !traversable(nx, ny)) continue;
+      // No corner cutting between two blocked cells.
+      if (k >= 4 && !traversable(x + kDx[k], y) && !traversable(x, y + kDy[k])) continue;
+      const double step = (k < 4 ? 1.0 : kSqrt2) * res;
+      const double c = std::min<int>(cm.cost(nx, ny), 252);
+      const float g = static_cast<float>(g_[node.idx] + step * (1.0 + params_.cost_weight * c / 252.0));
+      if (open_stamp_[ni] == stamp_ && g >= g_[ni]) continue;
+      open_stamp_[ni] = stamp_;
+      g_[ni] = g;
+      parent_[ni] = node.idx;
+      open.push({g + heuristic(nx, ny), ni});
+    }
+  }
+  if (!found) {
+    out.status = PlanStatus::kNoPath;
+    return out;
+  }
+  for (int i = goal_idx; i >= 0; i = parent_[i]) out.cells.emplace_back(i % w, i / w);
+  std::reverse(out.cells.begin(), out.cells.end());
+
+  // Waypoints: the start, the cell centres, the goal; then shortcut.
+  std::vector<std::pair<double, double>> pts;
+  pts.emplace_back(start.x, start.y);
+  for (std::size_t i = 1; i + 1 < out.cells.size(); ++i) {
+    double x, y;
+    cm.grid().cellToWorld(out.cells[i].first, out.cells[i].second, &x, &y);
+    pts.emplace_back(x, y);
+  }
+  pts.emplace_back(goal.x, goal.y);
+  if (params_.smooth && pts.size() > 2) {
+    // Worst cost met on the raw path up to each point (the prefix maximum is not enough: use
+    // the maximum over the replaced stretch, computed incrementally).
+    std::vector<int> pc(pts.size());
+    for (std::size_t i = 0; i < pts.size(); ++i) {
+      int cx, cy;
+      cm.grid().worldToCell(pts[i].first, pts[i].second, &cx, &cy);
+      pc[i] = cm.cost(cx, cy);
+    }
+    std::vector<std::pair<double, double>> kept{pts[0]};
+    std::size_t i = 0;
+    while (i + 1 < pts.size()) {
+      std::size_t best = i + 1;
+      int stretch_max = std::max(pc[i], pc[i + 1]);
+      for (std::size_t j = i + 2; j < pts.size(); ++j) {
+        stretch_max = std::max(stretch_max, pc[j]);
+        const int limit = std::max(stretch_max, 1);
+        const bool ok = alongSegment(cm, pts[i].first, pts[i].second, pts[j].first, pts[j].second, [&](int x, int y) {
+          return traversable(x, y) && cm.cost(x, y) <= limit;
+        });
+        if (ok) best = j;
+        else if (j > best + 8) break;  // far past the last visible point: stop looking
+      }
+      kept.push_back(pts[best]);
+      i = best;
+    }
+    pts = kept;
+  }
+  // Resample every ds_m.
+  core::Path path;
+  path.points.push_back({pts[0].first, pts[0].second, 0, 0, 0, 0, 0});
+  for (std::size_t i = 1; i < pts.size(); ++i) {
+    const double dx = pts[i].first - pts[i - 1].first, dy = pts[i].second - pts[i - 1].second;
+    const double len = std::hypot(dx, dy);
+    const int k = std::max(1, static_cast<int>(std::ceil(len / params_.ds_m)));
+    for (int j = 1; j <= k; ++j) {
+      const double t = static_cast<double>(j) / k;
+      path.points.push_back({pts[i - 1].first + t * dx, pts[i - 1].second + t * dy, 0, 0, 0, 0, 0});
+    }
+  }
+  fillPathGeometry(path);
+  if (path.points.size() == 1) path.points[0].yaw = goal.yaw;
+  out.path = std::move(path);
+  out.status = PlanStatus::kOk;
+  return out;
+}
+
+}  // namespace carbench::planning

@@ -1,0 +1,186 @@
+#include "planning/navigator.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "core/angles.h"
+
+namespace carbench::planning {
+
+const char* navOutcomeName(NavOutcome o) {
+  switch (o) {
+    case NavOutcome::kNone: return "";
+    case NavOutcome::kSuccess: return "success";
+    case NavOutcome::kCollision: return "collision";
+    case NavOutcome::kTimeout: return "timeout";
+    case NavOutcome::kStuck: return "stuck";
+    case NavOutcome::kNoPath: return "no_path";
+  }
+  return "";
+}
+
+double barnScore(bool success, double time_s, double reference_length_m) {
+  if (!success) return 0.0;
+  const double ot = reference_length_m / 2.0;
+  if (ot <= 0.0) return 0.0;
+  return ot / std::clamp(time_s, 2.0 * ot, 8.0 * ot);
+}
+
+Navigator::Navigator(const NavigatorParams& params, const core::OccupancyGrid& static_map, const core::Pose2& start,
+                     const core::Pose2& goal, const core::Pose2& laser_mount)
+    : params_(params), goal_(goal), laser_mount_(laser_mount), global_(params.global), dwa_(params.dwa, params.footprint) {
+  const core::OccupancyGrid grid =
+      resampleAndExtend(static_map, params.costmap.resolution_m, {start, goal}, params.map_margin_m);
+  costmap_ = std::make_unique<Costmap>(grid, params.footprint.inscribedRadius(), params.costmap);
+  const PlanResult r = global_.plan(*costmap_, start, goal);
+  last_plan_t_ = -1e9;
+  if (!r.ok()) {
+    outcome_ = NavOutcome::kNoPath;
+    reason_ = fmt::format("no path from ({:.2f}, {:.2f}) to the goal ({:.2f}, {:.2f}): {}", start.x, start.y, goal.x,
+                          goal.y, planStatusName(r.status));
+    return;
+  }
+  path_ = r.path;
+  initial_path_ = r.path;
+}
+
+void Navigator::onScan(const core::LaserScan& scan) { pending_scan_ = scan; }
+
+core::Pose2 Navigator::poseAt(double t) const {
+  if (history_.empty()) return {};
+  if (t <= history_.front().first) return history_.front().second;
+  if (t >= history_.back().first) return history_.back().second;
+  auto it = std::lower_bound(history_.begin(), history_.end(), t, [](const auto& a, double v) { return a.first < v; });
+  const auto& b = *it;
+  const auto& a = *(it - 1);
+  const double u = (t - a.first) / std::max(1e-9, b.first - a.first);
+  return {a.second.x + u * (b.second.x - a.second.x), a.second.y + u * (b.second.y - a.second.y),
+          core::wrapAngle(a.second.yaw + u * core::angleDiff(b.second.yaw, a.second.yaw))};
+}
+
+void Navigator::integrateScan() {
+  if (!pending_scan_) return;
+  const core::LaserScan& scan = *pending_scan_;
+  std::vector<std::pair<double, double>> pts;
+  pts.reserve(scan.ranges.size());
+  for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+    const double r = scan.ranges[i];
+    if (!std::isfinite(r) || r < scan.range_min || r > params_.costmap.obstacle_range_m) continue;
+    const core::Pose2 laser = poseAt(scan.stamp + static_cast<double>(i) * scan.time_increment).compose(laser_mount_);
+    const double a = laser.yaw + scan.angle_min + static_cast<double>(i) * scan.angle_increment;
+    pts.emplace_back(laser.x + r * std::cos(a), laser.y + r * std::sin(a));
+  }
+  costmap_->updatePoints(pts);
+  pending_scan_.reset();
+}
+
+bool Navigator::replan(const core::Pose2& from, double t) {
+  last_plan_t_ = t;
+  ++debug_.replans;
+  const PlanResult r = global_.plan(*costmap_, from, goal_);
+  if (!r.ok()) {
+    ++debug_.failed_replans;
+    if (plan_fail_since_ < 0) plan_fail_since_ = t;
+    if (t - plan_fail_since_ >= params_.no_path_timeout_s) {
+      outcome_ = NavOutcome::kNoPath;
+      reason_ = fmt::format("replanning failed for {:.1f} s: {}", t - plan_fail_since_, planStatusName(r.status));
+    }
+    return false;
+  }
+  plan_fail_since_ = -1.0;
+  path_ = r.path;
+  hint_ = 0;
+  return true;
+}
+
+bool Navigator::footprintFree(const core::Pose2& pose) const {
+  FootprintParams bare = params_.footprint;
+  bare.safety_margin_m = 0;
+  return footprintClearance(*costmap_, bare, pose, params_.footprint.safety_margin_m + 1e-6) >=
+         params_.footprint.safety_margin_m * 0.5;
+}
+
+core::Twist Navigator::compute(double t, const core::Odometry& est, double cmd_v, double cmd_omega) {
+  core::Twist cmd{t, 0.0, 0.0};
+  history_.emplace_back(t, est.pose);
+  while (history_.size() > 2 && history_.front().first < t - 2.0) history_.pop_front();
+  integrateScan();
+  if (outcome_ != NavOutcome::kNone) {
+    debug_.mode = "done";
+    return cmd;
+  }
+  const core::Pose2& pose = est.pose;
+  const auto& gc = params_.goal_checker;
+  const double to_goal = std::hypot(goal_.x - pose.x, goal_.y - pose.y);
+  if (to_goal <= 0.5 * gc.xy_tolerance_m) {
+    const double yaw_err = core::angleDiff(goal_.yaw, pose.yaw);
+    if (gc.yaw_tolerance_rad >= core::kPi || std::abs(yaw_err) <= gc.yaw_tolerance_rad) {
+      outcome_ = NavOutcome::kSuccess;
+      debug_.mode = "done";
+      return cmd;
+    }
+    debug_.mode = "goal_yaw";
+    cmd.angular_z = std::clamp(2.0 * yaw_err, -params_.recovery.rotate_omega_radps, params_.recovery.rotate_omega_radps);
+    anchor_t_ = t;  // turning on the spot at the goal is progress
+    return cmd;
+  }
+  // Progress checker.
+  if (anchor_t_ < 0 || std::hypot(pose.x - anchor_.x, pose.y - anchor_.y) >= params_.progress_checker.required_movement_m) {
+    anchor_t_ = t;
+    anchor_ = pose;
+  } else if (t - anchor_t_ > params_.progress_checker.time_allowance_s) {
+    outcome_ = NavOutcome::kStuck;
+    reason_ = fmt::format("moved less than {:.2f} m in {:.1f} s at ({:.2f}, {:.2f})",
+                          params_.progress_checker.required_movement_m, params_.progress_checker.time_allowance_s,
+                          pose.x, pose.y);
+    return cmd;
+  }
+  // Replanning: periodically, and at once when the path ahead is blocked.
+  if (t - last_plan_t_ >= params_.replan_period_s ||
+      pathBlocked(*costmap_, path_, nearestPathIndex(path_, pose.x, pose.y, hint_), params_.blocked_horizon_m)) {
+    if (t - last_plan_t_ >= std::min(0.2, params_.replan_period_s)) replan(pose, t);
+    if (outcome_ != NavOutcome::kNone) return cmd;
+  }
+  // Slow down so the car can stop at the goal.
+  const double max_v = std::sqrt(2.0 * params_.dwa.acc_v_mps2 * std::max(0.0, to_goal - 0.25 * gc.xy_tolerance_m)) + 0.05;
+  debug_.dwa = dwa_.compute(*costmap_, path_, &hint_, pose, est.linear_x, est.angular_z, cmd_v, cmd_omega, max_v);
+  if (debug_.dwa.ok) {
+    debug_.mode = "dwa";
+    cmd.linear_x = debug_.dwa.v;
+    cmd.angular_z = debug_.dwa.omega;
+    return cmd;
+  }
+  // Recovery: rotate towards the path ahead if the footprint can turn, else back up, else stop.
+  ++debug_.recoveries;
+  std::size_t la = hint_;
+  while (la + 1 < path_.points.size() && path_.points[la].s < path_.points[hint_].s + 0.5) ++la;
+  const double dir = path_.points.empty() ? 0.0
+                                          : std::atan2(path_.points[la].y - pose.y, path_.points[la].x - pose.x);
+  const double err = core::angleDiff(dir, pose.yaw);
+  const double sign = err >= 0 ? 1.0 : -1.0;
+  bool can_turn = true;
+  for (int k = 1; k <= 4 && can_turn; ++k) can_turn = footprintFree({pose.x, pose.y, pose.yaw + sign * 0.1 * k});
+  if (can_turn && std::abs(err) > 0.1) {
+    debug_.mode = "rotate";
+    cmd.angular_z = sign * params_.recovery.rotate_omega_radps;
+    return cmd;
+  }
+  const double back = params_.recovery.backup_distance_m;
+  const core::Pose2 behind{pose.x - back * std::cos(pose.yaw), pose.y - back * std::sin(pose.yaw), pose.yaw};
+  if (footprintFree(behind)) {
+    debug_.mode = "backup";
+    cmd.linear_x = params_.recovery.backup_v_mps;
+    return cmd;
+  }
+  if (can_turn) {
+    debug_.mode = "rotate";
+    cmd.angular_z = sign * params_.recovery.rotate_omega_radps;
+    return cmd;
+  }
+  debug_.mode = "stop";
+  return cmd;
+}
+
+}  // namespace carbench::planning

@@ -1,0 +1,148 @@
+// The navigation stack of a goal scenario: costmap (static map + live scan), A* global planner
+// with replanning, DWA local planner with recovery (rotate in place, back up), a goal checker
+// and a progress checker. The runner calls compute() at the control rate with the latest
+// estimate; scans go in through onScan(). MuJoCo-free.
+//
+// Outcome codes (NavOutcome): success, collision, timeout, stuck, no_path. The navigator
+// itself decides success (goal checker on the estimate), stuck (progress checker) and no_path
+// (no plan at the start, or none for no_path_timeout_s); collision and timeout are decided by
+// whoever owns the truth and the clock (the runner).
+#pragma once
+
+#include <deque>
+#include <memory>
+#include <optional>
+#include <string>
+
+#include "core/messages.h"
+#include "core/occupancy_grid.h"
+#include "core/params.h"
+#include "planning/costmap.h"
+#include "planning/dwa.h"
+#include "planning/global_planner.h"
+
+namespace carbench::planning {
+
+enum class NavOutcome { kNone, kSuccess, kCollision, kTimeout, kStuck, kNoPath };
+const char* navOutcomeName(NavOutcome o);  // "", "success", "collision", "timeout", "stuck", "no_path"
+
+struct GoalCheckerParams {
+  double xy_tolerance_m = 0.25;
+  double yaw_tolerance_rad = 3.1416;
+
+  template <class V>
+  void visit(V& v) {
+    v.num("xy_tolerance_m", xy_tolerance_m, {.unit = "m", .min = 0.01, .max = 10, .doc = "a run succeeds when the car (truth) is this close to the goal; the navigator itself stops within half of it by its estimate"});
+    v.num("yaw_tolerance_rad", yaw_tolerance_rad, {.unit = "rad", .min = 0.001, .max = 3.1416, .doc = "and within this yaw of the goal's yaw (3.1416: any yaw)"});
+  }
+};
+
+struct ProgressCheckerParams {
+  double required_movement_m = 0.3;
+  double time_allowance_s = 10.0;
+
+  template <class V>
+  void visit(V& v) {
+    v.num("required_movement_m", required_movement_m, {.unit = "m", .min = 0.01, .max = 10, .doc = "the robot must move this far ..."});
+    v.num("time_allowance_s", time_allowance_s, {.unit = "s", .min = 0.5, .max = 3600, .doc = "... within this time, or it is stuck"});
+  }
+};
+
+struct RecoveryParams {
+  double rotate_omega_radps = 1.0;
+  double backup_v_mps = -0.15;
+  double backup_distance_m = 0.15;
+
+  template <class V>
+  void visit(V& v) {
+    v.num("rotate_omega_radps", rotate_omega_radps, {.unit = "rad/s", .min = 0.05, .max = 10, .doc = "yaw rate of the rotate-in-place recovery"});
+    v.num("backup_v_mps", backup_v_mps, {.unit = "m/s", .min = -2, .max = -0.01, .doc = "speed of the back-up recovery"});
+    v.num("backup_distance_m", backup_distance_m, {.unit = "m", .min = 0.01, .max = 2, .doc = "free space required behind the robot to back up"});
+  }
+};
+
+struct NavigatorParams {
+  FootprintParams footprint;
+  CostmapParams costmap;
+  GlobalPlannerParams global;
+  DwaParams dwa;
+  GoalCheckerParams goal_checker;
+  ProgressCheckerParams progress_checker;
+  RecoveryParams recovery;
+  double replan_period_s = 1.0;
+  double blocked_horizon_m = 3.0;
+  double no_path_timeout_s = 5.0;
+  double map_margin_m = 1.0;
+
+  template <class V>
+  void visit(V& v) {
+    v.section("footprint", footprint);
+    v.section("costmap", costmap);
+    v.section("global", global);
+    v.section("dwa", dwa);
+    v.section("goal_checker", goal_checker);
+    v.section("progress_checker", progress_checker);
+    v.section("recovery", recovery);
+    v.num("replan_period_s", replan_period_s, {.unit = "s", .min = 0.05, .max = 3600, .doc = "the global path is replanned this often (and at once when it becomes blocked)"});
+    v.num("blocked_horizon_m", blocked_horizon_m, {.unit = "m", .min = 0.1, .max = 100, .doc = "the path counts as blocked when an obstacle is on it within this length ahead"});
+    v.num("no_path_timeout_s", no_path_timeout_s, {.unit = "s", .min = 0, .max = 3600, .doc = "outcome no_path when replanning keeps failing this long"});
+    v.num("map_margin_m", map_margin_m, {.unit = "m", .min = 0, .max = 100, .doc = "the map is grown with free cells so start and goal lie at least this far inside"});
+  }
+};
+
+struct NavDebug {
+  DwaResult dwa;
+  int replans = 0;
+  int failed_replans = 0;
+  int recoveries = 0;
+  std::string mode;  // "dwa", "rotate", "backup", "stop", "goal_yaw", "done"
+};
+
+class Navigator {
+ public:
+  // `static_map`: the map frame equals the odom frame the estimates are in. `laser_mount` is
+  // the laser's pose on base_link.
+  Navigator(const NavigatorParams& params, const core::OccupancyGrid& static_map, const core::Pose2& start,
+            const core::Pose2& goal, const core::Pose2& laser_mount);
+
+  // The scan is used at the next compute(), each beam placed with the pose at its own time.
+  void onScan(const core::LaserScan& scan);
+  // One control cycle: returns (v, omega). `cmd_v`, `cmd_omega`: the last command published.
+  core::Twist compute(double t, const core::Odometry& estimate, double cmd_v, double cmd_omega);
+
+  NavOutcome outcome() const { return outcome_; }
+  const std::string& reason() const { return reason_; }
+  const core::Path& globalPath() const { return path_; }
+  const core::Path& initialPath() const { return initial_path_; }
+  const Costmap& costmap() const { return *costmap_; }
+  const NavDebug& debug() const { return debug_; }
+  const NavigatorParams& params() const { return params_; }
+
+ private:
+  bool replan(const core::Pose2& from, double t);
+  void integrateScan();
+  core::Pose2 poseAt(double t) const;
+  bool footprintFree(const core::Pose2& pose) const;
+
+  NavigatorParams params_;
+  core::Pose2 goal_, laser_mount_;
+  std::unique_ptr<Costmap> costmap_;
+  GlobalPlanner global_;
+  DwaPlanner dwa_;
+  core::Path path_, initial_path_;
+  std::size_t hint_ = 0;
+  double last_plan_t_ = -1e9, plan_fail_since_ = -1.0;
+  std::deque<std::pair<double, core::Pose2>> history_;
+  std::optional<core::LaserScan> pending_scan_;
+  double anchor_t_ = -1.0;
+  core::Pose2 anchor_;
+  NavOutcome outcome_ = NavOutcome::kNone;
+  std::string reason_;
+  NavDebug debug_;
+};
+
+// The BARN benchmark's score of one run: success * OT / clip(time, 2 OT, 8 OT), with
+// OT = reference_length_m / 2 (the optimal time at 2 m/s). 0 for a failed run.
+double barnScore(bool success, double time_s, double reference_length_m);
+
+}  // namespace carbench::planning
