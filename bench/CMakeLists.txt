@@ -11,3 +11,8 @@ if(TARGET carbench_scenario)
   target_compile_definitions(bench_scenario PRIVATE CARBENCH_BENCH_DATA_DIR="${CARBENCH_SOURCE_DIR}")
   carbench_target_options(bench_scenario)
 endif()
+
+add_executable(bench_planning bench_planning.cc)
+target_link_libraries(bench_planning PRIVATE carbench::planning benchmark::benchmark)
+target_include_directories(bench_planning PRIVATE ${PROJECT_SOURCE_DIR}/src)
+carbench_target_options(bench_planning)

@@ -18,7 +18,7 @@ carbench_add_test(test_core
 carbench_add_test(test_sim
   SOURCES sim/test_assets.cc sim/test_motor.cc sim/test_drive.cc sim/test_lidar.cc sim/test_imu_jp61.cc
           sim/test_driver.cc sim/test_determinism.cc sim/test_bad_input.cc sim/test_encoders.cc
-          sim/test_world_map.cc
+          sim/test_world_map.cc sim/test_world_gen.cc
   DEPS carbench::sim)
 
 foreach(stack_module planning control estimation slam)

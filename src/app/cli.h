@@ -24,5 +24,6 @@ void addScenarioCommands(CLI::App& app);  // run, validate, list
 void addSweepCommands(CLI::App& app);     // sweep, merge              (app/sweep_commands.cc)
 void addGateCommands(CLI::App& app);      // gate, baseline, bench     (app/gate_commands.cc)
 void addReportCommands(CLI::App& app);    // report                    (app/report_commands.cc)
+void addWorldCommands(CLI::App& app);     // world                     (app/world_commands.cc)
 
 }  // namespace carbench::app

@@ -30,6 +30,7 @@ void registerCommands(CLI::App& app) {
   addGateCommands(app);
   addReportCommands(app);
   addSimCommands(app);
+  addWorldCommands(app);
 }
 
 int runSelected(CLI::App& app) {

@@ -55,6 +55,13 @@ const std::vector<std::string>& metricNames() {
   return names;
 }
 
+const std::vector<std::string>& navMetricNames() {
+  static const std::vector<std::string> names = {
+      "nav_success", "nav_collision", "nav_timeout", "nav_stuck", "nav_no_path", "nav_time_s",
+      "nav_score",   "nav_reference_length_m",     "path_length_m", "min_clearance_m"};
+  return names;
+}
+
 MetricMap computeMetrics(const core::Path& path, const std::vector<Sample>& samples,
                          const std::vector<CommandSample>& commands, const ScoringParams& params,
                          std::vector<SampleErrors>* per_sample) {

@@ -90,4 +90,11 @@ MetricMap computeMetrics(const core::Path& path, const std::vector<Sample>& samp
 // but the driver's two (cmd_dropped_fraction, cmd_age_mean_s), which the runner adds.
 const std::vector<std::string>& metricNames();
 
+// The metrics of a goal-mode run (the navigation stage adds them; criteria may name them):
+// nav_success, nav_collision, nav_timeout, nav_stuck, nav_no_path (0/1, exactly one is 1),
+// nav_time_s (from the start delay to the end of the run, or to success), nav_score (the BARN
+// formula, planning::barnScore), nav_reference_length_m, path_length_m (driven, truth),
+// min_clearance_m (footprint to the nearest obstacle of the ground-truth map).
+const std::vector<std::string>& navMetricNames();
+
 }  // namespace carbench::scenario

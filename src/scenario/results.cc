@@ -38,6 +38,10 @@ Json resultJson(const Scenario& s, const RunResult& r) {
   j["config_sha256"] = sha256Hex(configText(s));
   j["status"] = r.status;
   j["reason"] = r.reason;
+  if (!r.outcome.empty()) {
+    j["outcome"] = r.outcome;
+    j["outcome_reason"] = r.outcome_reason;
+  }
   j["sim_time_s"] = r.sim_time_s;
   j["wall_time_s"] = r.wall_time_s;
   j["real_time_factor"] = r.wall_time_s > 0 ? r.sim_time_s / r.wall_time_s : 0.0;

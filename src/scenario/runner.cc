@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <memory>
 
 #include <fmt/format.h>
 
@@ -11,6 +12,7 @@
 #include "core/time.h"
 #include "estimation/estimator.h"
 #include "planning/trajectory.h"
+#include "scenario/navigation_stage.h"
 #include "sim/simulator.h"
 
 namespace carbench::scenario {
@@ -50,9 +52,15 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const RunOptions& o
   std::vector<CommandSample> commands;
   core::Nanos t_now = 0;
   double dropped_fraction = 0.0, command_age = 0.0;
+  std::unique_ptr<NavigationStage> nav;
   try {
-    result.path = planning::generatePath(sc.path);
+    if (!sc.goal) result.path = planning::generatePath(sc.path);
     sim::Simulator sim(sc.sim, static_cast<std::uint64_t>(seed), sc.source);
+    // Goal mode: the navigation stack drives instead of the path tracker.
+    if (sc.goal) {
+      nav = std::make_unique<NavigationStage>(sc, sim);
+      result.path = nav->referencePath();
+    }
     const estimation::CarNominal nominal{sc.sim.car.geometry.wheel_radius_m, sc.sim.car.geometry.track_m,
                                          sc.sim.encoders.ticks_per_rev};
     auto estimator = estimation::makeEstimator(&sc.estimator, sc.source, nominal);
@@ -91,6 +99,9 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const RunOptions& o
       const double t = sim.time();
       for (auto& m : sim.takeDelivered()) {
         for (auto* o : observers) o->onMessage(t, m);
+        if (nav) {
+          if (const auto* scan = std::get_if<core::LaserScan>(&m)) nav->onScan(*scan);
+        }
         if (!observers.empty()) {
           if (const auto* scan = std::get_if<core::LaserScan>(&m)) {
             last_scan = *scan;
@@ -122,13 +133,13 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const RunOptions& o
         if (t_now >= start_delay) {
           control::ControllerInput in{t, latest.pose, latest.linear_x, latest.angular_z, last_cmd.linear_x,
                                       last_cmd.angular_z};
-          const core::Twist c = controller->compute(in, ctl_dt);
+          const core::Twist c = nav ? nav->compute(t, latest, last_cmd) : controller->compute(in, ctl_dt);
           if (!std::isfinite(c.linear_x) || !std::isfinite(c.angular_z)) {
             throw ComponentError(fmt::format("controller produced a non-finite command at t = {:.3f} s", t));
           }
           cmd.linear_x = c.linear_x;
           cmd.angular_z = c.angular_z;
-          if (controller->finished() && !finished) {
+          if (!nav && controller->finished() && !finished) {
             finished = true;
             finished_at = t_now;
           }
@@ -155,6 +166,7 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const RunOptions& o
           s.saturated = std::abs(d->ctrl[0]) >= 0.999 * max_torque || std::abs(d->ctrl[1]) >= 0.999 * max_torque;
           s.obstacle_contacts = sim.obstacleContacts();
           samples.push_back(s);
+          if (nav) nav->observe(t, gt.pose, s.obstacle_contacts);
         }
       }
       if (!observers.empty()) {
@@ -162,11 +174,12 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const RunOptions& o
         view.estimate = &latest;
         view.command = &last_cmd;
         view.last_scan = have_scan ? &last_scan : nullptr;
-        view.lookahead = controller->debug().lookahead;
+        if (!nav) view.lookahead = controller->debug().lookahead;
         for (auto* o : observers) o->onStep(sim, view);
       }
       // Once the path is done, let the car stop and end the run.
       if (finished && t_now - finished_at > core::kNanosPerSecond / 2) break;
+      if (nav && nav->finished()) break;
       if (progress && t >= next_progress) {
         progress(t, sc.duration_s);
         next_progress += 1.0;
@@ -194,6 +207,11 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const RunOptions& o
   result.metrics = computeMetrics(result.path, samples, commands, sc.scoring, &errors);
   result.metrics["cmd_dropped_fraction"] = dropped_fraction;
   result.metrics["cmd_age_mean_s"] = command_age;
+  if (nav) {
+    nav->addMetrics(core::toSeconds(t_now), &result.metrics);
+    result.outcome = nav->outcome();
+    result.outcome_reason = nav->reason();
+  }
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const auto& s = samples[i];
     const auto& e = errors[i];

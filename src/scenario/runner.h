@@ -38,6 +38,9 @@ struct RunResult {
   std::int64_t seed = 0;
   std::string status = "ok";  // "ok" | "failed"
   std::string reason;
+  // Goal mode: success | collision | timeout | stuck | no_path, and what happened (empty for path following).
+  std::string outcome;
+  std::string outcome_reason;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;  // the only wall-clock figure; not part of the metrics
   MetricMap metrics;

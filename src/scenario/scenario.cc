@@ -1,5 +1,6 @@
 #include "scenario/scenario.h"
 
+#include <cmath>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -7,6 +8,7 @@
 #include "control/controller.h"
 #include "core/error.h"
 #include "estimation/estimator.h"
+#include "sim/car_presets.h"
 
 namespace carbench::scenario {
 namespace {
@@ -49,7 +51,8 @@ std::vector<Criterion> readCriteria(const Json* object, const std::string& sourc
   std::vector<Criterion> out;
   if (object == nullptr) return out;
   if (!object->is_object()) throw core::ConfigError(fmt::format("{}: criteria must be an object like {{\"lateral_rms_m\": {{\"max\": 0.03}}}}", source));
-  const auto& names = metricNames();
+  std::vector<std::string> names = metricNames();
+  names.insert(names.end(), navMetricNames().begin(), navMetricNames().end());
   for (const auto& [metric, bounds] : object->items()) {
     if (std::find(names.begin(), names.end(), metric) == names.end()) {
       throw core::ConfigError(fmt::format("{}: criteria.{} is not a metric; metrics: {}", source, metric, fmt::join(names, ", ")));
@@ -73,17 +76,37 @@ const Json* member(const Json& j, const char* key) {
   return it == j.end() ? nullptr : &*it;
 }
 
+// "goal": {"x", "y", "yaw"} or "world".
+GoalSpec readGoal(const Json& g, const std::string& source) {
+  GoalSpec spec;
+  if (g.is_string() && g.get<std::string>() == "world") {
+    spec.from_world = true;
+    return spec;
+  }
+  if (!g.is_object()) throw core::ConfigError(fmt::format("{}: goal must be {{\"x\": m, \"y\": m, \"yaw\": rad}} or \"world\"", source));
+  for (const auto& [k, v] : g.items()) {
+    if (k != "x" && k != "y" && k != "yaw") throw core::ConfigError(fmt::format("{}: unknown key goal.{} (a goal has x, y, yaw)", source, k));
+    if (!v.is_number() || !std::isfinite(v.get<double>()) || std::abs(v.get<double>()) > 1e4) {
+      throw core::ConfigError(fmt::format("{}: goal.{} must be a finite number (|value| <= 1e4)", source, k));
+    }
+  }
+  if (!g.contains("x") || !g.contains("y")) throw core::ConfigError(fmt::format("{}: goal needs x and y", source));
+  spec.pose = {g["x"].get<double>(), g["y"].get<double>(), g.value("yaw", 0.0)};
+  return spec;
+}
+
 }  // namespace
 
-Scenario parseScenario(const Json& j, const std::string& source) {
-  if (!j.is_object()) throw core::ConfigError(fmt::format("{}: a scenario must be a JSON object", source));
+Scenario parseScenario(const Json& j_in, const std::string& source) {
+  if (!j_in.is_object()) throw core::ConfigError(fmt::format("{}: a scenario must be a JSON object", source));
+  const Json j = sim::applyCarPreset(j_in, source);
   Scenario s;
   s.source = source;
   s.name = fs::path(source).stem().string();
   {
     TopLevel top{&s};
     core::JsonReader reader(&j, source, "");
-    for (const char* k : {"estimator", "controller", "planner", "path", "criteria"}) reader.ignore(k);
+    for (const char* k : {"estimator", "controller", "planner", "path", "goal", "criteria"}) reader.ignore(k);
     top.visit(reader);
     reader.finish();
   }
@@ -96,22 +119,34 @@ Scenario parseScenario(const Json& j, const std::string& source) {
   estimation::makeEstimator(&s.estimator, source, nominal);  // validates
   control::makeController(&s.controller, source);            // validates
 
-  if (const Json* planner = member(j, "planner")) {
-    core::componentType(planner, source, "planner.", "path_follow", {"path_follow"});
-    if (planner->size() > 1) throw core::ConfigError(fmt::format("{}: planner \"path_follow\" takes no parameters", source));
-    s.planner = *planner;
-  } else {
+  const Json* goal = member(j, "goal");
+  const Json* planner = member(j, "planner");
+  const std::string planner_type =
+      core::componentType(planner, source, "planner.", goal != nullptr ? "navigation" : "path_follow", {"path_follow", "navigation"});
+  if (planner_type == "path_follow") {
+    if (planner != nullptr && planner->size() > 1) throw core::ConfigError(fmt::format("{}: planner \"path_follow\" takes no parameters", source));
     s.planner = Json{{"type", "path_follow"}};
+  } else {
+    s.navigation = core::readComponentParams<planning::NavigatorParams>(planner, source, "planner.");
+    s.planner = core::toJson(s.navigation);
+    s.planner["type"] = "navigation";
   }
-
   const Json* path = member(j, "path");
-  if (path == nullptr) throw core::ConfigError(fmt::format("{}: path is required", source));
-  Json path_json = *path;
-  if (path_json.is_object() && !path_json.contains("start") && !path_json.contains("waypoints")) {
-    // A segment path starts where the car starts.
-    path_json["start"] = {{"x", s.sim.world.start_x_m}, {"y", s.sim.world.start_y_m}, {"yaw", s.sim.world.start_yaw_rad}};
+  Json path_json;
+  if (goal != nullptr) {
+    if (path != nullptr) throw core::ConfigError(fmt::format("{}: give either path or goal, not both", source));
+    if (planner_type != "navigation") throw core::ConfigError(fmt::format("{}: a goal needs planner.type \"navigation\"", source));
+    s.goal = readGoal(*goal, source);
+  } else {
+    if (planner_type == "navigation") throw core::ConfigError(fmt::format("{}: planner \"navigation\" needs a goal", source));
+    if (path == nullptr) throw core::ConfigError(fmt::format("{}: path is required", source));
+    path_json = *path;
+    if (path_json.is_object() && !path_json.contains("start") && !path_json.contains("waypoints")) {
+      // A segment path starts where the car starts.
+      path_json["start"] = {{"x", s.sim.world.start_x_m}, {"y", s.sim.world.start_y_m}, {"yaw", s.sim.world.start_yaw_rad}};
+    }
+    s.path = planning::readPathSpec(path_json, source, "path.");
   }
-  s.path = planning::readPathSpec(path_json, source, "path.");
   s.criteria = readCriteria(member(j, "criteria"), source);
 
   // The effective configuration: defaults filled in for everything carbench owns.
@@ -126,7 +161,8 @@ Scenario parseScenario(const Json& j, const std::string& source) {
   for (const auto& [k, v] : estimator_timing.items()) resolved["estimator"][k] = v;
   for (const auto& [k, v] : controller_timing.items()) resolved["controller"][k] = v;
   resolved["planner"] = s.planner;
-  resolved["path"] = path_json;
+  if (s.goal) resolved["goal"] = *goal;
+  else resolved["path"] = path_json;
   resolved["criteria"] = member(j, "criteria") != nullptr ? *member(j, "criteria") : Json::object();
   s.resolved = resolved;
   return s;
@@ -142,6 +178,10 @@ std::vector<core::ParamDoc> describeScenarioKeys() {
   append(core::describeParams<planning::TrajectoryParams>("path."));
   append(core::describeParams<ControllerTiming>("controller."));
   append(control::describeControllers());
+  rows.push_back({"car.preset", "string", "", "\"smart_car\"", "smart_car, jackal", "fills car and sensors.lidar with a preset (sim/car_presets.h); keys written beside it override it"});
+  rows.push_back({"goal", "object", "m, rad", "(none)", "{x, y, yaw} or \"world\"", "goal mode instead of path: drive to this pose (yaw optional) or to the goal the world defines"});
+  rows.push_back({"planner.type", "string", "", "\"path_follow\"", "path_follow, navigation", "path_follow tracks path; navigation (the default with a goal) plans to the goal with the keys planner.* below"});
+  append(core::describeParams<planning::NavigatorParams>("planner."));
   append(core::describeParams<EstimatorTiming>("estimator."));
   append(estimation::describeEstimators());
   return rows;

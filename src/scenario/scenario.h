@@ -4,10 +4,12 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "core/params.h"
+#include "planning/navigator.h"
 #include "planning/trajectory.h"
 #include "scenario/metrics.h"
 #include "sim/simulator.h"
@@ -50,6 +52,14 @@ struct Criterion {
   double expected = 0.0;
 };
 
+// Goal mode: the scenario's "goal" instead of a "path": {"x": m, "y": m, "yaw": rad (optional,
+// default 0)} in the world frame, or "world" for the goal the world defines (its "goal" site:
+// generated corridor/clutter worlds and BARN). The planner {"type": "navigation", ...} drives.
+struct GoalSpec {
+  bool from_world = false;
+  core::Pose2 pose;
+};
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -61,6 +71,8 @@ struct Scenario {
   ControllerTiming controller_timing;
   EstimatorTiming estimator_timing;
   planning::PathSpec path;
+  std::optional<GoalSpec> goal;             // goal mode when set (then `path` is unused)
+  planning::NavigatorParams navigation;     // planner.type "navigation"
   ScoringParams scoring;
   double duration_s = 60.0;
   std::int64_t seed = 1;

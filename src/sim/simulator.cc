@@ -5,6 +5,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "sim/car_presets.h"
 
 namespace carbench::sim {
 namespace {
@@ -31,14 +32,17 @@ void validateSimParams(const SimParams& params, const std::string& source, const
   checkRate(params.ground_truth.timing, prefix + "ground_truth", physics_rate, source);
   params.car.validate(source);
   try {
-    resolveWorldFile(params.world.file);
+    if (isGeneratedWorld(params.world.file)) generateWorld(params.world.file, params.world.generator, source);
+    else resolveWorldFile(params.world.file);
   } catch (const core::ConfigError& e) {
     throw core::ConfigError(fmt::format("{}: {}", source, e.what()));
   }
 }
 
 SimParams readSimParams(const core::Json* object, const std::string& source) {
-  return core::readParams<SimParams>(object, source);
+  if (object == nullptr) return core::readParams<SimParams>(object, source);
+  const core::Json expanded = applyCarPreset(*object, source);  // car.preset
+  return core::readParams<SimParams>(&expanded, source);
 }
 
 Simulator::Simulator(const SimParams& params, std::uint64_t seed, const std::string& source)

@@ -94,7 +94,10 @@ void fillCobblestones(mjModel* m, int hfield_id, double stone_size_m, std::uint6
 ModelPtr composeModel(const PhysicsParams& physics, const WorldParams& world, const CarParams& car,
                       const SensorMounts& mounts, const std::string& source) {
   car.validate(source);
-  const std::string world_file = resolveWorldFile(world.file);
+  // A generated world is a virtual file in worlds/ (it has no relative assets).
+  const bool generated = isGeneratedWorld(world.file);
+  const std::string world_file = generated ? (fs::path(dataDir()) / "worlds" / "carbench_generated_world.xml").string()
+                                           : resolveWorldFile(world.file);
   // The composed document sits (virtually) beside the world so that the world's relative
   // asset paths resolve; the car is a second virtual file.
   const std::string top = fmt::format(R"(<mujoco model="carbench">
@@ -115,6 +118,7 @@ ModelPtr composeModel(const PhysicsParams& physics, const WorldParams& world, co
   };
   add("carbench_composed.xml", top);
   add("carbench_car.xml", generateCarMjcf(car, mounts));
+  if (generated) add("carbench_generated_world.xml", generateWorld(world.file, world.generator, source).mjcf);
   const std::string virtual_path = (fs::path(world_file).parent_path() / "carbench_composed.xml").string();
   char error[1024] = "";
   mjModel* raw = mj_loadXML(virtual_path.c_str(), vfs.get(), error, sizeof(error));

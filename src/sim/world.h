@@ -7,6 +7,7 @@
 #include "core/params.h"
 #include "sim/car_params.h"
 #include "sim/mujoco_util.h"
+#include "sim/world_gen.h"
 
 namespace carbench::sim {
 
@@ -30,10 +31,11 @@ struct WorldParams {
   std::int64_t terrain_seed = 1;
   double terrain_amplitude_m = 0.005;
   double terrain_stone_size_m = 0.06;
+  WorldGenParams generator;
 
   template <class V>
   void visit(V& v) {
-    v.text("file", file, "world name in worlds/ (flat, track_hall, office, loop_corridor, rough, ...) or a path to an MJCF file");
+    v.text("file", file, "world name in worlds/ (flat, track_hall, office, loop_corridor, rough, ...), a path to an MJCF file, or a generated world: corridor:SEED, clutter:SEED, barn:N (see world.generator)");
     v.num("floor_mu", floor_mu, {.unit = "", .min = -1.0, .max = 5.0, .doc = "if >= 0: friction of geoms named floor*, overriding the tyre's mu (a slippery floor); -1 keeps the world as it is"});
     v.num("start_x_m", start_x_m, {.unit = "m", .min = -1000, .max = 1000, .doc = "initial x of base_link in the world"});
     v.num("start_y_m", start_y_m, {.unit = "m", .min = -1000, .max = 1000, .doc = "initial y of base_link"});
@@ -41,6 +43,7 @@ struct WorldParams {
     v.integer("terrain_seed", terrain_seed, {.unit = "", .min = 0, .max = INT64_MAX, .doc = "seed of generated cobblestone height fields (hfields named cobblestone*)"});
     v.num("terrain_amplitude_m", terrain_amplitude_m, {.unit = "m", .min = 0.0, .max = 0.05, .doc = "height of generated cobblestones"});
     v.num("terrain_stone_size_m", terrain_stone_size_m, {.unit = "m", .min = 0.01, .max = 1.0, .doc = "size of one generated cobblestone"});
+    v.section("generator", generator);
   }
 };
 

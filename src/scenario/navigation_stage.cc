@@ -1,0 +1,118 @@
+#include "scenario/navigation_stage.h"
+
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "core/error.h"
+#include "planning/trajectory.h"
+#include "sim/simulator.h"
+#include "sim/world_gen.h"
+#include "sim/world_map.h"
+
+namespace carbench::scenario {
+
+NavigationStage::NavigationStage(const Scenario& sc, const sim::Simulator& sim)
+    : sc_(sc), start_time_(sc.controller_timing.start_delay_s) {
+  const auto& nav = sc.navigation;
+  const auto& world = sc.sim.world;
+  if (sc.goal->from_world) {
+    const auto g = sim::worldGoal(sim.model());
+    if (!g) throw core::ConfigError(fmt::format("{}: goal = \"world\", but world {} defines no goal (a site named \"goal\")", sc.source, world.file));
+    goal_ = *g;
+  } else {
+    goal_ = sc.goal->pose;
+  }
+  if (sim::isGeneratedWorld(world.file) && world.file.starts_with("barn:")) {
+    reference_length_ = sim::generateWorld(world.file, world.generator, sc.source).reference_length_m;
+  }
+  sim::WorldMapParams map_params;
+  map_params.resolution_m = nav.costmap.resolution_m;
+  const core::OccupancyGrid truth = sim::worldOccupancyGrid(sim.model(), map_params);
+  const core::Pose2 start{world.start_x_m, world.start_y_m, world.start_yaw_rad};
+  const auto& mount = sc.sim.lidar.mount;
+  navigator_ = std::make_unique<planning::Navigator>(nav, truth, start, goal_, core::Pose2{mount.x_m, mount.y_m, mount.yaw_rad});
+  // The scorer's own map: truth only, no scan.
+  truth_map_ = std::make_unique<planning::Costmap>(navigator_->costmap().grid(), nav.footprint.inscribedRadius(), nav.costmap);
+  if (navigator_->outcome() == planning::NavOutcome::kNoPath) {
+    outcome_ = planning::NavOutcome::kNoPath;
+    reason_ = navigator_->reason();
+    end_time_ = start_time_;
+  } else {
+    reference_ = navigator_->initialPath();
+    planning::TrajectoryParams tp;
+    tp.target_speed_mps = nav.dwa.max_v_mps;
+    tp.max_accel_mps2 = nav.dwa.acc_v_mps2;
+    tp.max_lateral_accel_mps2 = 5.0;
+    tp.max_curvature = 100.0;
+    planning::assignSpeedProfile(reference_, tp);
+    if (reference_length_ <= 0.0) reference_length_ = reference_.length();
+  }
+}
+
+core::Twist NavigationStage::compute(double t, const core::Odometry& estimate, const core::Twist& last_cmd) {
+  if (finished()) return {t, 0.0, 0.0};
+  const core::Twist c = navigator_->compute(t, estimate, last_cmd.linear_x, last_cmd.angular_z);
+  const auto o = navigator_->outcome();
+  if (o == planning::NavOutcome::kStuck || o == planning::NavOutcome::kNoPath) {
+    outcome_ = o;
+    reason_ = navigator_->reason();
+    end_time_ = t;
+  }
+  // kSuccess by the estimate is only the navigator's view: the truth decides in observe().
+  return c;
+}
+
+void NavigationStage::observe(double t, const core::Pose2& truth, int obstacle_contacts) {
+  if (finished()) return;
+  if (have_last_) path_length_ += std::hypot(truth.x - last_.x, truth.y - last_.y);
+  last_ = truth;
+  have_last_ = true;
+  planning::FootprintParams bare = sc_.navigation.footprint;
+  bare.safety_margin_m = 0.0;
+  min_clearance_ = std::min(min_clearance_, std::max(0.0, planning::footprintClearance(*truth_map_, bare, truth, 1.0)));
+  if (obstacle_contacts > 0) {
+    outcome_ = planning::NavOutcome::kCollision;
+    reason_ = fmt::format("collision at ({:.2f}, {:.2f}) at t = {:.2f} s", truth.x, truth.y, t);
+    end_time_ = t;
+    min_clearance_ = 0.0;
+    return;
+  }
+  const auto& gc = sc_.navigation.goal_checker;
+  const double d = std::hypot(goal_.x - truth.x, goal_.y - truth.y);
+  const bool yaw_ok = gc.yaw_tolerance_rad >= core::kPi || std::abs(core::angleDiff(goal_.yaw, truth.yaw)) <= gc.yaw_tolerance_rad;
+  if (d <= gc.xy_tolerance_m && yaw_ok) {
+    outcome_ = planning::NavOutcome::kSuccess;
+    end_time_ = t;
+    return;
+  }
+  if (navigator_->outcome() == planning::NavOutcome::kSuccess) {
+    // The navigator stopped on its estimate while the truth is elsewhere: it will not move again.
+    outcome_ = planning::NavOutcome::kStuck;
+    reason_ = fmt::format("the navigator reached the goal by its estimate, but the car is {:.2f} m from it", d);
+    end_time_ = t;
+  }
+}
+
+void NavigationStage::addMetrics(double t_end, MetricMap* m) {
+  if (!finished()) {
+    outcome_ = planning::NavOutcome::kTimeout;
+    reason_ = fmt::format("the goal was not reached within {:.1f} s", sc_.duration_s);
+    end_time_ = t_end;
+  }
+  using planning::NavOutcome;
+  const double time = std::max(0.0, end_time_ - start_time_);
+  const bool success = outcome_ == NavOutcome::kSuccess;
+  (*m)["nav_success"] = success ? 1.0 : 0.0;
+  (*m)["nav_collision"] = outcome_ == NavOutcome::kCollision ? 1.0 : 0.0;
+  (*m)["nav_timeout"] = outcome_ == NavOutcome::kTimeout ? 1.0 : 0.0;
+  (*m)["nav_stuck"] = outcome_ == NavOutcome::kStuck ? 1.0 : 0.0;
+  (*m)["nav_no_path"] = outcome_ == NavOutcome::kNoPath ? 1.0 : 0.0;
+  (*m)["nav_time_s"] = time;
+  (*m)["nav_reference_length_m"] = reference_length_;
+  (*m)["nav_score"] = planning::barnScore(success, time, reference_length_);
+  (*m)["path_length_m"] = path_length_;
+  (*m)["min_clearance_m"] = have_last_ ? min_clearance_ : 0.0;
+}
+
+}  // namespace carbench::scenario
