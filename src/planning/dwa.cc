@@ -46,20 +46,38 @@ void DwaPlanner::sampleVelocities(double cmd_v, double cmd_omega, double kappa, 
   const double vmax = std::min(p.max_v_mps, max_v);
   const double dw_v = p.acc_v_mps2 * p.window_s, dw_w = p.acc_omega_radps2 * p.window_s;
   double vlo = std::max(p.min_v_mps, cmd_v - dw_v), vhi = std::min(vmax, cmd_v + dw_v);
-  double wc = cmd_omega, half = dw_w;
-  if (p.sampling == "fan") {
+  const bool fan = p.sampling == "fan";
+  if (fan) {
     vlo = std::max(vlo, cmd_v - p.fan_dv_mps);
     vhi = std::min(vhi, cmd_v + p.fan_dv_mps);
-    half = std::min(dw_w, std::min(p.max_omega_radps, p.fan_omega_min_radps + p.fan_omega_gain * std::abs(kappa)));
   }
   if (vlo > vhi) vlo = vhi = std::clamp(cmd_v - dw_v, std::min(p.min_v_mps, vmax), vmax);
-  const double wlo = std::max(-p.max_omega_radps, wc - half), whi = std::min(p.max_omega_radps, wc + half);
+  const double wlo = std::max(-p.max_omega_radps, cmd_omega - dw_w), whi = std::min(p.max_omega_radps, cmd_omega + dw_w);
   std::vector<double> vs, ws;
   linspace(vlo, vhi, p.v_samples, &vs);
-  linspace(std::min(wlo, whi), std::max(wlo, whi), p.omega_samples, &ws);
   out->clear();
+  if (!fan) {
+    linspace(std::min(wlo, whi), std::max(wlo, whi), p.omega_samples, &ws);
+    for (double v : vs) {
+      for (double w : ws) out->emplace_back(v, w);
+    }
+    return;
+  }
+  const double kc = cmd_omega / std::max(std::abs(cmd_v), 0.1) * (cmd_v < 0 ? -1.0 : 1.0);
+  const int n = p.omega_samples, half_n = std::max(1, n / 2);
   for (double v : vs) {
-    for (double w : ws) out->emplace_back(v, w);
+    const double vk = std::max(std::abs(v), 0.05);  // a little turning even when (nearly) stopped
+    const double reach = vk * p.horizon_s;
+    const double dk = std::min(p.fan_kappa_min + p.fan_kappa_gain * std::abs(kappa), 2.0 * p.fan_lateral_spread_m / (reach * reach));
+    for (int k = (n > 1 ? -half_n : 0); k < (n > 1 ? n - half_n : 1); ++k) {
+      const double w = (v < 0 ? -vk : vk) * (kc + dk * k / half_n);
+      out->emplace_back(v, std::clamp(w, std::min(wlo, whi), std::max(wlo, whi)));
+    }
+  }
+  // Turning on the spot, which curvature samples cannot do: four extra samples when the fan
+  // reaches standstill.
+  if (vlo <= 0.05) {
+    for (double f : {-1.0, -0.5, 0.5, 1.0}) out->emplace_back(0.0, std::clamp(f * dw_w, std::min(wlo, whi), std::max(wlo, whi)));
   }
 }
 
@@ -174,6 +192,8 @@ DwaResult DwaPlanner::compute(const Costmap& cm, const core::Path& path, std::si
         const double smooth = std::abs(sv - cmd_v) / p.max_v_mps + std::abs(sw - cmd_omega) / p.max_omega_radps;
         s.cost = p.w_obstacle * obstacle + p.w_path * dist + p.w_progress * (1.0 - progress) + p.w_heading * heading +
                  p.w_velocity * vel + p.w_smoothness * smooth;
+        // Standing still makes no progress; choose it only when everything else is much worse.
+        if (std::abs(sv) < 0.02 && std::abs(sw) < 0.05) s.cost += p.w_progress;
         if (!result.ok || s.cost < result.best.cost) {
           result.ok = true;
           result.best = s;

@@ -9,11 +9,16 @@
 // + heading   * |heading error to the path point lookahead_m beyond the end| / pi
 // + velocity  * (max_v - v) / max_v
 // + smoothness * (|v - v_cmd| / max_v + |omega - omega_cmd| / max_omega)
-// and returns the cheapest. Sampling:
+// (+ w_progress more for standing still) and returns the cheapest. Sampling:
 //   "fan" (the field practice for narrow passages): v_samples linear speeds in
-//     [v_cmd - fan_dv_mps, v_cmd + fan_dv_mps] and omega_samples angular speeds centred on the
-//     current command, half-range min(max_omega, fan_omega_min + fan_omega_gain * |kappa|)
-//     with kappa the largest curvature of the global path over the next fan_lookahead_m;
+//     [v_cmd - fan_dv_mps, v_cmd + fan_dv_mps], and for each speed omega_samples turn
+//     curvatures centred on the current command's curvature kappa_c = omega_cmd / v_cmd (the
+//     centre itself is a sample): omega = v * (kappa_c + dk * u), u in [-1, 1), with
+//     dk = min(fan_kappa_min + fan_kappa_gain * |kappa_path|, 2 fan_lateral_spread_m / (v horizon)^2)
+//     and kappa_path the largest curvature of the global path over the next fan_lookahead_m:
+//     the fan follows the path's curvature and its ends spread at most fan_lateral_spread_m
+//     sideways over the horizon, so steering stays fine at speed in a narrow passage; when the
+//     fan reaches standstill, four turn-on-the-spot samples (+-window, +-window/2) are added;
 //   "rectangle" (classic): the same counts over the whole dynamic window
 //     [v_cmd -+ acc_v * window_s] x [omega_cmd -+ acc_omega * window_s].
 // Both are clipped to the velocity limits and the dynamic window. MuJoCo-free.
@@ -41,9 +46,10 @@ struct DwaParams {
   double acc_omega_radps2 = 4.0;
   double window_s = 0.25;
   double fan_dv_mps = 0.15;
-  double fan_omega_min_radps = 0.6;
-  double fan_omega_gain = 0.5;
+  double fan_kappa_min = 0.5;
+  double fan_kappa_gain = 1.0;
   double fan_lookahead_m = 1.5;
+  double fan_lateral_spread_m = 0.3;
   double horizon_s = 1.5;
   double sim_dt_s = 0.1;
   double clearance_ref_m = 0.3;
@@ -67,8 +73,9 @@ struct DwaParams {
     v.num("acc_omega_radps2", acc_omega_radps2, {.unit = "rad/s^2", .min = 0.01, .max = 100, .doc = "angular acceleration limit"});
     v.num("window_s", window_s, {.unit = "s", .min = 0.01, .max = 5, .doc = "dynamic window: the velocities reachable from the current command within this time"});
     v.num("fan_dv_mps", fan_dv_mps, {.unit = "m/s", .min = 0.001, .max = 5, .doc = "fan: half-range of linear speeds about the current command"});
-    v.num("fan_omega_min_radps", fan_omega_min_radps, {.unit = "rad/s", .min = 0, .max = 20, .doc = "fan: smallest angular half-range (on a straight path)"});
-    v.num("fan_omega_gain", fan_omega_gain, {.unit = "m/s", .min = 0, .max = 20, .doc = "fan: angular half-range grows by this times the path curvature ahead (0.5/r of the field practice)"});
+    v.num("fan_kappa_min", fan_kappa_min, {.unit = "1/m", .min = 0, .max = 100, .doc = "fan: smallest curvature half-range (on a straight path)"});
+    v.num("fan_kappa_gain", fan_kappa_gain, {.unit = "", .min = 0, .max = 100, .doc = "fan: the curvature half-range grows by this times the path curvature ahead"});
+    v.num("fan_lateral_spread_m", fan_lateral_spread_m, {.unit = "m", .min = 0.01, .max = 10, .doc = "fan: the curvature half-range is capped at 2 * this / (v * horizon)^2: the fan's ends spread at most this far sideways"});
     v.num("fan_lookahead_m", fan_lookahead_m, {.unit = "m", .min = 0.05, .max = 20, .doc = "fan: path length ahead whose largest curvature sets the angular range"});
     v.num("horizon_s", horizon_s, {.unit = "s", .min = 0.1, .max = 10, .doc = "forward simulation time of each sample"});
     v.num("sim_dt_s", sim_dt_s, {.unit = "s", .min = 0.005, .max = 1, .doc = "forward simulation step (collision checks at every step)"});

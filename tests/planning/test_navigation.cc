@@ -1,6 +1,7 @@
 // Costmap, A*, DWA and the navigator on hand-made grids and scans: no simulator.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "core/angles.h"
@@ -235,28 +236,42 @@ TEST(Dwa, FanCentresOnTheCommandAndRectangleSpansTheWindow) {
   DwaParams p = testDwa();
   DwaPlanner fan(p, boxRobot());
   std::vector<std::pair<double, double>> s;
-  fan.sampleVelocities(0.3, 0.2, 0.0, 10.0, &s);
+  fan.sampleVelocities(0.3, 0.15, 0.0, 10.0, &s);
   ASSERT_EQ(s.size(), 128u);
-  double vmin = 1e9, vmax = -1e9, wmin = 1e9, wmax = -1e9;
-  for (auto [v, w] : s) {
-    vmin = std::min(vmin, v), vmax = std::max(vmax, v), wmin = std::min(wmin, w), wmax = std::max(wmax, w);
-  }
+  double vmin = 1e9, vmax = -1e9;
+  for (auto [v, w] : s) vmin = std::min(vmin, v), vmax = std::max(vmax, v);
   EXPECT_NEAR(vmin, 0.15, 1e-9);
   EXPECT_NEAR(vmax, 0.45, 1e-9);
-  EXPECT_NEAR(wmin, 0.2 - p.fan_omega_min_radps, 1e-9);
-  EXPECT_NEAR(wmax, 0.2 + p.fan_omega_min_radps, 1e-9);
-  // A curving path widens the angular range.
-  fan.sampleVelocities(0.3, 0.2, 1.0, 10.0, &s);
-  double wmax2 = -1e9;
-  for (auto [v, w] : s) wmax2 = std::max(wmax2, w);
-  EXPECT_NEAR(wmax2, 0.2 + std::min(p.acc_omega_radps2 * p.window_s, p.fan_omega_min_radps + p.fan_omega_gain), 1e-9);
+  // Every speed has the current command's curvature (0.5 1/m) as a sample, and the
+  // curvatures spread by fan_kappa_min (or less, capped by fan_lateral_spread_m) about it.
+  auto spread = [&](double path_kappa) {
+    fan.sampleVelocities(0.3, 0.15, path_kappa, 10.0, &s);
+    double widest = 0;
+    for (std::size_t i = 0; i < s.size(); i += 8) {
+      bool centre = false;
+      for (std::size_t k = i; k < i + 8; ++k) {
+        centre = centre || std::abs(s[k].second - 0.5 * s[k].first) < 1e-12;
+        widest = std::max(widest, std::abs(s[k].second / s[k].first - 0.5));
+      }
+      EXPECT_TRUE(centre) << "v = " << s[i].first;
+    }
+    return widest;
+  };
+  const double straight = spread(0.0), curving = spread(1.0);
+  EXPECT_LE(straight, p.fan_kappa_min + 1e-9);
+  EXPECT_GT(curving, straight);  // a curving path widens the fan
   p.sampling = "rectangle";
   DwaPlanner rect(p, boxRobot());
   rect.sampleVelocities(0.3, 0.2, 0.0, 10.0, &s);
   vmin = 1e9, vmax = -1e9;
-  for (auto [v, w] : s) vmin = std::min(vmin, v), vmax = std::max(vmax, v);
+  double wmin = 1e9, wmax = -1e9;
+  for (auto [v, w] : s) {
+    vmin = std::min(vmin, v), vmax = std::max(vmax, v), wmin = std::min(wmin, w), wmax = std::max(wmax, w);
+  }
   EXPECT_NEAR(vmin, 0.05, 1e-9);
   EXPECT_NEAR(vmax, 0.5, 1e-9);
+  EXPECT_NEAR(wmin, 0.2 - p.acc_omega_radps2 * p.window_s, 1e-9);
+  EXPECT_NEAR(wmax, 0.2 + p.acc_omega_radps2 * p.window_s, 1e-9);
 }
 
 // The navigator in closed loop with perfect kinematics on a hand-made map.
