@@ -31,9 +31,23 @@ double barnScore(bool success, double time_s, double reference_length_m) {
 Navigator::Navigator(const NavigatorParams& params, const core::OccupancyGrid& static_map, const core::Pose2& start,
                      const core::Pose2& goal, const core::Pose2& laser_mount)
     : params_(params), goal_(goal), laser_mount_(laser_mount), global_(params.global), dwa_(params.dwa, params.footprint) {
-  const core::OccupancyGrid grid =
-      resampleAndExtend(static_map, params.costmap.resolution_m, {start, goal}, params.map_margin_m);
+  // How far a point lies outside the static map's bounds.
+  auto outside = [&static_map](const core::Pose2& p) {
+    const double x0 = static_map.origin.x, y0 = static_map.origin.y;
+    const double x1 = x0 + static_map.width * static_map.resolution, y1 = y0 + static_map.height * static_map.resolution;
+    return std::hypot(std::max({x0 - p.x, p.x - x1, 0.0}), std::max({y0 - p.y, p.y - y1, 0.0}));
+  };
+  const bool too_far = outside(start) > params.max_map_growth_m || outside(goal) > params.max_map_growth_m;
+  const core::OccupancyGrid grid = resampleAndExtend(static_map, params.costmap.resolution_m,
+                                                     too_far ? std::vector<core::Pose2>{} : std::vector<core::Pose2>{start, goal},
+                                                     params.map_margin_m);
   costmap_ = std::make_unique<Costmap>(grid, params.footprint.inscribedRadius(), params.costmap);
+  if (too_far) {
+    outcome_ = NavOutcome::kNoPath;
+    reason_ = fmt::format("the start or the goal ({:.2f}, {:.2f}) is more than max_map_growth_m = {} m outside the map", goal.x,
+                          goal.y, params.max_map_growth_m);
+    return;
+  }
   const PlanResult r = global_.plan(*costmap_, start, goal);
   last_plan_t_ = -1e9;
   if (!r.ok()) {

@@ -73,6 +73,7 @@ struct NavigatorParams {
   double blocked_horizon_m = 3.0;
   double no_path_timeout_s = 5.0;
   double map_margin_m = 1.0;
+  double max_map_growth_m = 20.0;
 
   template <class V>
   void visit(V& v) {
@@ -87,6 +88,7 @@ struct NavigatorParams {
     v.num("blocked_horizon_m", blocked_horizon_m, {.unit = "m", .min = 0.1, .max = 100, .doc = "the path counts as blocked when an obstacle is on it within this length ahead"});
     v.num("no_path_timeout_s", no_path_timeout_s, {.unit = "s", .min = 0, .max = 3600, .doc = "outcome no_path when replanning keeps failing this long"});
     v.num("map_margin_m", map_margin_m, {.unit = "m", .min = 0, .max = 100, .doc = "the map is grown with free cells so start and goal lie at least this far inside"});
+    v.num("max_map_growth_m", max_map_growth_m, {.unit = "m", .min = 0, .max = 1000, .doc = "a start or goal farther than this outside the map is outcome no_path (goal outside the map)"});
   }
 };
 

@@ -1,0 +1,112 @@
+// Goal mode end to end: outcome codes and nav metrics of short runs, and bad goal input.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "core/error.h"
+#include "scenario/runner.h"
+#include "scenario/scenario.h"
+#include "sim/mujoco_util.h"
+
+namespace carbench::scenario {
+namespace {
+
+namespace fs = std::filesystem;
+
+core::Json officeGoal() {
+  return core::loadJsonFile((fs::path(CARBENCH_TEST_DATA_DIR) / "scenarios" / "nav_office.json").string());
+}
+
+std::string errorOf(const core::Json& j) {
+  try {
+    parseScenario(j, "nav.json");
+  } catch (const core::ConfigError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+class NavRunTest : public ::testing::Test {
+ protected:
+  void SetUp() override { sim::installMujocoWarningHandler(); }
+};
+
+TEST_F(NavRunTest, ReachableGoalSucceeds) {
+  core::Json j = officeGoal();
+  j["goal"] = {{"x", 4.0}, {"y", 0.0}, {"yaw", 0.0}};  // along the corridor
+  const Scenario s = parseScenario(j, "nav.json");
+  const RunResult r = runScenario(s, 1);
+  ASSERT_EQ(r.status, "ok") << r.reason;
+  EXPECT_EQ(r.outcome, "success") << r.outcome_reason;
+  EXPECT_EQ(r.metrics.at("nav_success"), 1.0);
+  EXPECT_EQ(r.metrics.at("nav_collision") + r.metrics.at("nav_timeout") + r.metrics.at("nav_stuck") + r.metrics.at("nav_no_path"), 0.0);
+  EXPECT_GT(r.metrics.at("nav_time_s"), 4.0 / 0.5 - 0.5);  // at most 0.5 m/s
+  EXPECT_LT(r.metrics.at("nav_time_s"), 20.0);
+  EXPECT_NEAR(r.metrics.at("path_length_m"), 4.0, 0.4);
+  EXPECT_GT(r.metrics.at("min_clearance_m"), 0.1);
+  EXPECT_GT(r.metrics.at("nav_score"), 0.0);
+  EXPECT_LT(r.sim_time_s, 20.0);  // the run ends at success
+  EXPECT_TRUE(sim::takeMujocoWarnings().empty());
+}
+
+TEST_F(NavRunTest, UnreachableGoalIsNoPathAtOnce) {
+  core::Json j = officeGoal();
+  j["goal"] = {{"x", 2.0}, {"y", 0.85}, {"yaw", 0.0}};  // inside the corridor's north wall
+  const RunResult r = runScenario(parseScenario(j, "nav.json"), 1);
+  EXPECT_EQ(r.outcome, "no_path") << r.outcome_reason;
+  EXPECT_NE(r.outcome_reason.find("inside an obstacle"), std::string::npos) << r.outcome_reason;
+  EXPECT_EQ(r.metrics.at("nav_no_path"), 1.0);
+  EXPECT_LT(r.sim_time_s, 2.0);
+  EXPECT_FALSE(r.pass);
+  j["goal"] = {{"x", 14.0}, {"y", 0.0}};  // outside the office: walled off
+  EXPECT_EQ(runScenario(parseScenario(j, "nav.json"), 1).outcome, "no_path");
+  j["goal"] = {{"x", 9000.0}, {"y", 0.0}};  // far outside the map
+  const RunResult far = runScenario(parseScenario(j, "nav.json"), 1);
+  EXPECT_EQ(far.outcome, "no_path");
+  EXPECT_NE(far.outcome_reason.find("outside the map"), std::string::npos) << far.outcome_reason;
+}
+
+TEST_F(NavRunTest, TooShortARunTimesOut) {
+  core::Json j = officeGoal();
+  j["duration_s"] = 4.0;
+  const RunResult r = runScenario(parseScenario(j, "nav.json"), 1);
+  EXPECT_EQ(r.outcome, "timeout") << r.outcome_reason;
+  EXPECT_EQ(r.metrics.at("nav_timeout"), 1.0);
+  EXPECT_EQ(r.metrics.at("nav_score"), 0.0);
+}
+
+TEST_F(NavRunTest, FootprintWiderThanEveryDoorHasNoPath) {
+  core::Json j = officeGoal();  // the lounge is behind a 0.9 m door
+  j["planner"]["footprint"] = {{"length_m", 1.2}, {"width_m", 1.0}};
+  const RunResult r = runScenario(parseScenario(j, "nav.json"), 1);
+  EXPECT_EQ(r.outcome, "no_path") << r.outcome_reason;
+}
+
+TEST(NavScenario, BadGoalsNameTheKey) {
+  core::Json j = officeGoal();
+  j["path"] = {{"waypoints", core::Json::array()}};
+  EXPECT_NE(errorOf(j).find("either path or goal"), std::string::npos) << errorOf(j);
+  j = officeGoal();
+  j["goal"] = {{"x", 1.0}};
+  EXPECT_NE(errorOf(j).find("goal needs x and y"), std::string::npos) << errorOf(j);
+  j = officeGoal();
+  j["goal"] = {{"x", 1.0}, {"y", "north"}};
+  EXPECT_NE(errorOf(j).find("goal.y"), std::string::npos) << errorOf(j);
+  j = officeGoal();
+  j["goal"] = {{"x", 1.0}, {"y", 2.0}, {"z", 0}};
+  EXPECT_NE(errorOf(j).find("goal.z"), std::string::npos) << errorOf(j);
+  j = officeGoal();
+  j["planner"]["dwa"]["max_v_mps"] = -1;
+  EXPECT_NE(errorOf(j).find("planner.dwa.max_v_mps"), std::string::npos) << errorOf(j);
+  j = officeGoal();
+  j["planner"] = {{"type", "path_follow"}};
+  EXPECT_NE(errorOf(j).find("planner.type \"navigation\""), std::string::npos) << errorOf(j);
+  // goal "world" on a world that defines none: an error naming the world, not a failed run.
+  j = officeGoal();
+  j["goal"] = "world";
+  const Scenario s = parseScenario(j, "nav.json");
+  EXPECT_THROW(runScenario(s, 1), core::ConfigError);
+}
+
+}  // namespace
+}  // namespace carbench::scenario
