@@ -355,7 +355,10 @@ TEST(SweepExpansion, ShippedSweepsLoadAndAreSmall) {
     EXPECT_EQ(s.name, e.path().stem().string());
     EXPECT_FALSE(s.description.empty());
     EXPECT_GE(s.cases.size(), 10u);
-    EXPECT_LE(s.cases.size(), 60u) << "keep shipped sweeps to a few minutes on 2 cores";
+    // The navigation benchmarks (issue 7) are the exception: barn.json is every shipped BARN
+    // world x 3 seeds, corridors.json 100 generated corridors.
+    const bool benchmark = s.name == "barn" || s.name == "corridors";
+    EXPECT_LE(s.cases.size(), benchmark ? 600u : 60u) << "keep shipped sweeps to a few minutes on 2 cores";
     ++n;
   }
   EXPECT_GE(n, 3);
