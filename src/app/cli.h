@@ -27,5 +27,6 @@ void addReportCommands(CLI::App& app);    // report                    (app/repo
 void addTuneCommands(CLI::App& app);      // tune                      (app/tune_commands.cc)
 void addSlamCommands(CLI::App& app);      // posegraph, slam, eval-relations (app/slam_commands.cc)
 void addRosCommands(CLI::App& app);       // score, tum, calibrate, ... (app/ros_commands.cc)
+void addWorldCommands(CLI::App& app);     // world                     (app/world_commands.cc)
 
 }  // namespace carbench::app

@@ -39,6 +39,7 @@ void registerCommands(CLI::App& app) {
   addSlamCommands(app);
 #endif
   addRosCommands(app);
+  addWorldCommands(app);
 }
 
 int runSelected(CLI::App& app) {

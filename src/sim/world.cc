@@ -100,9 +100,12 @@ void fillCobblestones(mjModel* m, int hfield_id, double stone_size_m, std::uint6
 ModelPtr composeModel(const PhysicsParams& physics, const WorldParams& world, const CarParams& car,
                       const SensorMounts& mounts, const std::string& source) {
   car.validate(source);
-  const std::string world_file = resolveWorldFile(world.file);
+  // A generated world is a virtual file in worlds/ (it has no relative assets).
+  const bool generated = isGeneratedWorld(world.file);
+  const std::string world_file = generated ? (fs::path(dataDir()) / "worlds" / "carbench_generated_world.xml").string()
+                                           : resolveWorldFile(world.file);
   // A map_server map (.yaml + image) becomes a generated MJCF world beside it.
-  const bool is_map = fs::path(world_file).extension() == ".yaml";
+  const bool is_map = !generated && fs::path(world_file).extension() == ".yaml";
   const std::string included = is_map ? "carbench_map_world.xml" : fs::path(world_file).filename().string();
   // The composed document sits (virtually) beside the world so that the world's relative
   // asset paths resolve; the car is a second virtual file.
@@ -135,6 +138,7 @@ ModelPtr composeModel(const PhysicsParams& physics, const WorldParams& world, co
     add("carbench_car.xml", importUrdf(urdf.string(), car, options).mjcf);
   }
   if (is_map) add(included, mapWorldMjcf(core::readMapYaml(world_file), fs::path(world_file).stem().string()));
+  if (generated) add("carbench_generated_world.xml", generateWorld(world.file, world.generator, source).mjcf);
   const std::string virtual_path = (fs::path(world_file).parent_path() / "carbench_composed.xml").string();
   char error[1024] = "";
   mjModel* raw = mj_loadXML(virtual_path.c_str(), vfs.get(), error, sizeof(error));
