@@ -13,6 +13,9 @@
 #include "core/map_io.h"
 #include "core/params.h"
 #include "slam/carmen.h"
+#ifdef CARBENCH_WITH_IO
+#include "io/bag_scans.h"
+#endif
 #include "slam/lidar_slam.h"
 #include "slam/pose_graph.h"
 #include "slam/trajectory_metrics.h"
@@ -85,23 +88,68 @@ void addPoseGraphCommand(CLI::App& app) {
 
 struct SlamCliOptions {
   std::string log;
+  std::string scan_topic = "/scan";
+  std::string odom_topic = "/wheel_odom";
   std::string out = "results/slam";
   std::string params;
   std::vector<std::string> sets;
   int max_lines = 0;
 };
 
+// The scans of a log with the odometry pose at each, from a CARMEN log or a bag.
+struct ScanLog {
+  struct Scan {
+    core::LaserScan scan;
+    core::Pose2 odom;
+    double v = 0.0, w = 0.0;
+  };
+  std::vector<Scan> scans;
+  core::Pose2 laser_mount;
+  std::size_t odom_messages = 0;
+  int lines = 0, skipped_lines = 0, scans_outside_odometry = 0;
+  double duration_s = 0.0;
+};
+
+ScanLog readScanLog(const SlamCliOptions& o) {
+  ScanLog out;
+  if (std::filesystem::path(o.log).extension() == ".bag") {
+#ifdef CARBENCH_WITH_IO
+    io::BagScanLog bag = io::readBagScans(o.log, o.scan_topic, o.odom_topic);
+    for (auto& s : bag.scans) out.scans.push_back({std::move(s.scan), s.odom, s.v, s.w});
+    out.laser_mount = bag.laser_mount;
+    out.scans_outside_odometry = bag.scans_outside_odometry;
+    out.duration_s = bag.duration_s;
+    out.odom_messages = io::bagTopics(o.log).at(o.odom_topic).count;
+    if (!bag.mount_from_tf) fmt::print(stderr, "carbench slam: warning: no base_link -> laser in /tf_static; laser assumed at base_link\n");
+    return out;
+#else
+    throw core::ConfigError(fmt::format("{}: this carbench was built without ROS bag support (scripts/install-deps.sh, then rebuild)", o.log));
+#endif
+  }
+  slam::CarmenLog log = slam::readCarmen(o.log, o.max_lines);
+  if (log.scans.empty()) throw core::ConfigError(fmt::format("{}: no FLASER messages", o.log));
+  for (auto& s : log.scans) out.scans.push_back({std::move(s.scan), s.odom});
+  out.odom_messages = log.odom.size();
+  out.lines = log.lines;
+  out.skipped_lines = log.skipped_lines;
+  out.duration_s = out.scans.back().scan.stamp - out.scans.front().scan.stamp;
+  return out;
+}
+
 void addSlamCommand(CLI::App& app) {
   auto o = std::make_shared<SlamCliOptions>();
-  auto* cmd = app.add_subcommand("slam", "Run lidar odometry + loop closure + pose graph on a laser log (CARMEN .clf / .clf.xz)");
-  cmd->add_option("log", o->log, "the log")->required();
+  auto* cmd = app.add_subcommand("slam", "Run lidar odometry + loop closure + pose graph on a laser log (CARMEN .clf / .clf.xz, or a ROS 1 bag)");
+  cmd->add_option("log", o->log, "the log: CARMEN .clf / .clf.xz, or a .bag (a carbench run recorded with --bag, or a real car's)")->required();
+  cmd->add_option("--scan-topic", o->scan_topic, "bag input: the sensor_msgs/LaserScan topic")->capture_default_str();
+  cmd->add_option("--odom-topic", o->odom_topic, "bag input: the nav_msgs/Odometry topic that seeds ICP")->capture_default_str();
   cmd->add_option("--out", o->out, "output folder: trajectory.tum, map.yaml + map.pgm, map.png, graph.g2o, result.json")
       ->capture_default_str();
   cmd->add_option("--params", o->params, "a JSON file with SLAM parameters (see carbench params / docs/parameters.md, localization.*)");
   cmd->add_option("--set", o->sets, "override a parameter, e.g. --set icp.max_iterations=10 (repeatable)");
   cmd->add_option("--max-lines", o->max_lines, "read only the first N lines of the log (0: all)");
   cmd->footer(
-      "Odometry is the log's raw odometry (FLASER odom_x odom_y odom_theta) refined by scan-to-submap ICP; NaN\n"
+      "Odometry is the log's raw odometry (FLASER odom_x odom_y odom_theta; in a bag the --odom-topic pose at each\n"
+      "scan's stamp, the laser mount from /tf_static) refined by scan-to-submap ICP; NaN\n"
       "ranges are dropped and counted. The trajectory has one TUM line per scan (map frame).\n"
       "Examples:\n"
       "  carbench slam ../shared/data/slam/laser_logs/intel.clf.xz --out results/slam/intel\n"
@@ -118,12 +166,12 @@ void addSlamCommand(CLI::App& app) {
     const auto params = core::readParams<slam::SlamParams>(&cfg, source);
     std::filesystem::create_directories(o->out);
     const auto t0 = std::chrono::steady_clock::now();
-    const slam::CarmenLog log = slam::readCarmen(o->log, o->max_lines);
+    const ScanLog log = readScanLog(*o);
     const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (log.scans.empty()) throw core::ConfigError(fmt::format("{}: no FLASER messages", o->log));
     const auto t1 = std::chrono::steady_clock::now();
     slam::LidarSlam slam(params);
-    for (const auto& s : log.scans) slam.addScan(s.scan, s.odom);
+    slam.setLaserMount(log.laser_mount);
+    for (const auto& s : log.scans) slam.addScan(s.scan, s.odom, s.v, s.w);
     slam.finish();
     const double slam_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
     const auto t2 = std::chrono::steady_clock::now();
@@ -135,14 +183,15 @@ void addSlamCommand(CLI::App& app) {
     core::writeGridPng(grid, o->out + "/map.png");
     slam::writeG2o(slam.graph(), o->out + "/graph.g2o");
     const auto& st = slam.stats();
-    const double duration = log.scans.back().scan.stamp - log.scans.front().scan.stamp;
+    const double duration = log.duration_s;
     int sc_loops = 0;
     for (const auto& l : slam.loops()) sc_loops += l.scan_context ? 1 : 0;
     core::Json r;
     r["log"] = o->log;
     r["lines"] = log.lines;
     r["scans"] = st.scans;
-    r["odom_messages"] = log.odom.size();
+    r["odom_messages"] = log.odom_messages;
+    r["scans_outside_odometry"] = log.scans_outside_odometry;
     r["skipped_lines"] = log.skipped_lines;
     r["log_duration_s"] = duration;
     r["keyframes"] = slam.keyframes().size();

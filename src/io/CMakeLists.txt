@@ -24,7 +24,7 @@ endif()
 message(STATUS "carbench: ROS 1 bag support (src/io) enabled")
 
 carbench_add_library(io
-  SOURCES ros_bag.cc bag_recorder.cc bag_score.cc tum.cc bag_calibration.cc bag_replay.cc
+  SOURCES ros_bag.cc bag_recorder.cc bag_score.cc tum.cc bag_calibration.cc bag_replay.cc bag_scans.cc
   PUBLIC_DEPS carbench::scenario carbench::estimation
   PRIVATE_DEPS fmt::fmt)
 # The rosbag headers include these folders by their bare names (Debian 12 layout).

@@ -11,6 +11,7 @@
 #include "core/time.h"
 #include "estimation/estimator.h"
 #include "io/bag_recorder.h"
+#include "io/bag_scans.h"
 #include "io/ros_bag.h"
 
 namespace carbench::io {
@@ -80,17 +81,7 @@ ReplayResult replayBag(const scenario::Scenario& sc, const ReplayOptions& o) {
         items.push_back({t, false, i, {}});
       }
     } else if (const auto* scan = std::get_if<ScanRecord>(&m.payload)) {
-      core::LaserScan s;
-      s.stamp = scan->stamp;
-      s.angle_min = scan->angle_min;
-      s.angle_max = scan->angle_max;
-      s.angle_increment = scan->angle_increment;
-      s.time_increment = scan->time_increment;
-      s.scan_time = scan->scan_time;
-      s.range_min = scan->range_min;
-      s.range_max = scan->range_max;
-      s.ranges = scan->ranges;
-      items.push_back({t, false, s, {}});
+      items.push_back({t, false, toLaserScan(*scan), {}});
     }
   }
   std::stable_sort(items.begin(), items.end(), [](const Item& a, const Item& b) { return a.t < b.t; });

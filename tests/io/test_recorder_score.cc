@@ -13,6 +13,7 @@
 #include "core/error.h"
 #include "io/bag_recorder.h"
 #include "io/bag_replay.h"
+#include "io/bag_scans.h"
 #include "io/bag_score.h"
 #include "io/ros_bag.h"
 #include "io/tum.h"
@@ -219,6 +220,26 @@ TEST_F(RecordedRun, ReplayReproducesTheRecordedEstimates) {
   std::printf("replay: %zu estimates, largest position difference to the recorded ones %.3g m\n", recorded.size(), worst);
   EXPECT_LT(worst, 1e-6);
   EXPECT_GT(r.messages, 1000u);
+}
+
+// Offline SLAM input: every recorded scan with the wheel-odometry pose at its stamp and the
+// laser mount from /tf_static; missing topics are named.
+TEST_F(RecordedRun, ScansWithOdometryForOfflineSlam) {
+  const BagScanLog log = readBagScans(*bag_);
+  const std::size_t recorded = counts_->at("/scan");
+  EXPECT_EQ(log.scans.size() + static_cast<std::size_t>(log.scans_outside_odometry), recorded);
+  EXPECT_GE(log.scans.size() + 1, recorded);  // at most the first scan precedes the odometry
+  EXPECT_TRUE(log.mount_from_tf);
+  const scenario::Scenario sc = scenario::loadScenario(*scenario_file_);
+  EXPECT_NEAR(log.laser_mount.x, sc.sim.lidar.mount.x_m, 1e-6);
+  for (std::size_t i = 1; i < log.scans.size(); ++i) EXPECT_GT(log.scans[i].scan.stamp, log.scans[i - 1].scan.stamp);
+  // The car ends near the end of the arc: (1 + 1, 1) from a start at the origin facing +x.
+  const auto& last = log.scans.back().odom;
+  EXPECT_NEAR(last.x, 2.0, 0.1);
+  EXPECT_NEAR(last.y, 1.0, 0.1);
+  EXPECT_GT(log.duration_s, 5.0);
+  EXPECT_NE(errorOf([&] { readBagScans(*bag_, "/nope"); }).find("/nope"), std::string::npos);
+  EXPECT_NE(errorOf([&] { readBagScans(*bag_, "/scan", "/cmd_vel"); }).find("nav_msgs/Odometry"), std::string::npos);
 }
 
 }  // namespace
