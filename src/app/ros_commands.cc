@@ -158,6 +158,9 @@ void addCalibrate(CLI::App& app) {
       ->required()
       ->check(CLI::ExistingFile);
   cmd->add_option("--reference-topic", o->reference_topic, "nav_msgs/Odometry: the reference motion")->capture_default_str();
+  cmd->add_option("--reference-tum", o->reference_tum,
+                  "the reference motion from a TUM trajectory instead (e.g. DIR/trajectory.tum of `carbench slam BAG --out DIR`)")
+      ->check(CLI::ExistingFile);
   cmd->add_option("--joint-topic", o->joint_topic, "sensor_msgs/JointState with the wheel angles")->capture_default_str();
   cmd->add_option("--left-joint", o->left_joint, "left drive joint name")->capture_default_str();
   cmd->add_option("--right-joint", o->right_joint, "right drive joint name")->capture_default_str();
@@ -170,7 +173,9 @@ void addCalibrate(CLI::App& app) {
       "Example (simulation with +1.5 mm on the left wheel and +3 mm track):\n"
       "  carbench run scenarios/figure_eight.json --set car.calibration.left_radius_error_m=0.0015 \\\n"
       "      --set car.calibration.track_error_m=0.003 --bag fig8.bag\n"
-      "  carbench calibrate fig8.bag --scenario scenarios/figure_eight.json");
+      "  carbench calibrate fig8.bag --scenario scenarios/figure_eight.json\n"
+      "On a real car (no ground truth): scan-matched, loop-closed motion from the bag's own scans:\n"
+      "  carbench slam car.bag --out slam && carbench calibrate car.bag --reference-tum slam/trajectory.tum");
   commands().push_back({cmd, [o, scenario_file, out] {
     io::BagCalibrationOptions opts = *o;
     if (!scenario_file->empty()) {
@@ -186,7 +191,7 @@ void addCalibrate(CLI::App& app) {
     const double nominal[3] = {opts.nominal_radius_m, opts.nominal_radius_m, opts.nominal_track_m};
     const double value[3] = {r.left_radius_m, r.right_radius_m, r.track_m};
     const char* names[3] = {"left_radius_m", "right_radius_m", "track_m"};
-    core::Json j{{"bag", opts.bag}, {"reference_topic", opts.reference_topic}, {"windows", r.windows},
+    core::Json j{{"bag", opts.bag}, {"reference", opts.reference_tum.empty() ? opts.reference_topic : opts.reference_tum}, {"windows", r.windows},
                  {"converged", r.converged}, {"rms_xy_m", r.rms_xy_m}, {"rms_yaw_rad", r.rms_yaw_rad}};
     for (int i = 0; i < 3; ++i) {
       fmt::print("  {:<18} {:>12.3f} {:>+12.3f} {:>12.3f}\n", names[i], value[i] * 1e3, (value[i] - nominal[i]) * 1e3, r.stddev(i) * 1e3);

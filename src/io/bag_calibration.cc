@@ -8,6 +8,7 @@
 #include "core/error.h"
 #include "io/bag_recorder.h"
 #include "io/ros_bag.h"
+#include "slam/trajectory_metrics.h"
 
 namespace carbench::io {
 
@@ -40,9 +41,13 @@ estimation::CalibrationResult calibrateFromBag(const BagCalibrationOptions& o) {
   }
   std::sort(wheels.begin(), wheels.end(), [](const auto& a, const auto& b) { return a.t < b.t; });
   std::vector<estimation::ReferencePose> reference;
-  for (const auto& m : readBag(o.bag, {o.reference_topic})) {
-    const auto& r = std::get<OdometryRecord>(m.payload);
-    reference.push_back({r.stamp, {r.position.x(), r.position.y(), yawOf(r.orientation)}});
+  if (!o.reference_tum.empty()) {
+    for (const auto& p : slam::readTum(o.reference_tum)) reference.push_back({p.t, p.pose});
+  } else {
+    for (const auto& m : readBag(o.bag, {o.reference_topic})) {
+      const auto& r = std::get<OdometryRecord>(m.payload);
+      reference.push_back({r.stamp, {r.position.x(), r.position.y(), yawOf(r.orientation)}});
+    }
   }
   std::sort(reference.begin(), reference.end(), [](const auto& a, const auto& b) { return a.t < b.t; });
   try {

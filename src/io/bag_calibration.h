@@ -13,6 +13,9 @@ struct BagCalibrationOptions {
   std::string bag;
   std::string joint_topic = "/joint_states";
   std::string reference_topic = "/ground_truth/odom";
+  // If set, the reference motion is this TUM trajectory instead of reference_topic: e.g. the
+  // scan-matched / pose-graph trajectory of `carbench slam BAG` on a real car's bag.
+  std::string reference_tum;
   std::string left_joint = "wheel_left_joint";
   std::string right_joint = "wheel_right_joint";
   double nominal_radius_m = 0.0325;

@@ -11,6 +11,7 @@
 #include "core/error.h"
 #include "io/bag_calibration.h"
 #include "io/bag_recorder.h"
+#include "io/tum.h"
 #include "scenario/runner.h"
 #include "scenario/scenario.h"
 #include "support/config_error.h"
@@ -76,6 +77,17 @@ TEST(CalibrationFromSimulatedBag, RecoversKnownErrors) {
   EXPECT_NEAR(r.left_radius_m - base.left_radius_m, 0.0015, 0.0001);
   EXPECT_NEAR(r.right_radius_m - base.right_radius_m, 0.0, 0.0001);
   EXPECT_NEAR(r.track_m - base.track_m, 0.003, 0.0002);
+
+  // The reference may come from a TUM trajectory (what `carbench slam` writes): the same
+  // reference as a file gives the same fit.
+  const std::string tum = (dir / "reference.tum").string();
+  writeTum(tum, tumFromBag(o.bag, o.reference_topic));
+  BagCalibrationOptions from_tum = o;
+  from_tum.reference_tum = tum;
+  const auto t = calibrateFromBag(from_tum);
+  EXPECT_NEAR(t.left_radius_m, r.left_radius_m, 2e-5);
+  EXPECT_NEAR(t.right_radius_m, r.right_radius_m, 2e-5);
+  EXPECT_NEAR(t.track_m, r.track_m, 5e-5);
 
   // Bad input names the bag and the joint.
   BagCalibrationOptions bad = o;
