@@ -29,7 +29,7 @@ test: build
 
 # The same tests under AddressSanitizer + UndefinedBehaviorSanitizer, in their own build folder.
 sanitize:
-	$(MAKE) test BUILD_DIR=build-asan BUILD_TYPE=RelWithDebInfo CMAKE_FLAGS="-DCARBENCH_SANITIZE=ON -DCARBENCH_BUILD_BENCHMARKS=OFF"
+	LSAN_OPTIONS=suppressions=$(CURDIR)/scripts/lsan.supp $(MAKE) test BUILD_DIR=build-asan BUILD_TYPE=RelWithDebInfo CMAKE_FLAGS="-DCARBENCH_SANITIZE=ON -DCARBENCH_BUILD_BENCHMARKS=OFF"
 
 # Both benchmark programs, merged into results/bench/bench.{json,md,html}.
 bench: build

@@ -9,6 +9,7 @@
 
 #include "control/controller.h"
 #include "core/error.h"
+#include "core/map_io.h"
 #include "core/time.h"
 #include "estimation/estimator.h"
 #include "planning/trajectory.h"
@@ -53,7 +54,7 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const RunOptions& o
   std::vector<Sample> samples;
   std::vector<CommandSample> commands;
   core::Nanos t_now = 0;
-  std::unique_ptr<core::OccupancyGrid> truth_map;
+  std::unique_ptr<core::OccupancyGrid> truth_map, known_map;
   std::unique_ptr<slam::LocalizationStage> localization;
   std::vector<slam::LocalizationSample> loc_samples;
   double dropped_fraction = 0.0, command_age = 0.0;
@@ -82,8 +83,12 @@ RunResult runScenario(const Scenario& sc, std::int64_t seed, const RunOptions& o
     // publishes map -> odom; the controller may run on the map-frame pose.
     if (sc.localization.type != "none") {
       truth_map = std::make_unique<core::OccupancyGrid>(sim::worldOccupancyGrid(sim.model()));
+      // AMCL's known map: a map_server file when the scenario names one, else the ground truth.
+      if (!sc.localization.map_file.empty()) {
+        known_map = std::make_unique<core::OccupancyGrid>(core::readMapYaml(sc.localization.map_file));
+      }
       const auto& mount = sc.sim.lidar.mount;
-      localization = std::make_unique<slam::LocalizationStage>(sc.localization, truth_map.get(),
+      localization = std::make_unique<slam::LocalizationStage>(sc.localization, known_map ? known_map.get() : truth_map.get(),
                                                                static_cast<std::uint64_t>(seed), start,
                                                                core::Pose2{mount.x_m, mount.y_m, mount.yaw_rad});
     }

@@ -1,10 +1,12 @@
 #include "slam/localization.h"
 
 #include <cmath>
+#include <filesystem>
 
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/map_io.h"
 #include "slam/trajectory_metrics.h"
 
 namespace carbench::slam {
@@ -14,6 +16,20 @@ LocalizationSpec readLocalizationSpec(const core::Json* object, const std::strin
   LocalizationSpec spec = core::readParams<LocalizationSpec>(object, source, "localization.");
   if (spec.amcl.min_particles > spec.amcl.max_particles) {
     throw core::ConfigError(fmt::format("{}: localization.amcl.min_particles exceeds max_particles", source));
+  }
+  if (!spec.map_file.empty()) {
+    namespace fs = std::filesystem;
+    fs::path map = spec.map_file;
+    if (map.is_relative() && !fs::exists(map)) map = fs::path(source).parent_path() / map;
+    if (!fs::exists(map)) {
+      throw core::ConfigError(fmt::format("{}: localization.map_file: {} does not exist", source, spec.map_file));
+    }
+    spec.map_file = map.string();
+    try {
+      (void)core::readMapYaml(spec.map_file);  // validates the YAML and its image now
+    } catch (const core::ConfigError& e) {
+      throw core::ConfigError(fmt::format("{}: localization.map_file: {}", source, e.what()));
+    }
   }
   return spec;
 }

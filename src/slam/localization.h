@@ -25,6 +25,7 @@ struct LocalizationSpec {
   double initial_error_yaw_rad = 0.0;
   double converged_position_m = 0.1;
   double loop_true_distance_m = 0.5;
+  std::string map_file;
   SlamParams slam;
   AmclParams amcl;
   template <class V>
@@ -36,6 +37,7 @@ struct LocalizationSpec {
     v.num("initial_error_yaw_rad", initial_error_yaw_rad, {.unit = "rad", .min = -3.2, .max = 3.2, .doc = "AMCL: ... in yaw"});
     v.num("converged_position_m", converged_position_m, {.unit = "m", .min = 0.001, .max = 10, .doc = "AMCL: converged once the position error drops below this (amcl_converged_s)"});
     v.num("loop_true_distance_m", loop_true_distance_m, {.unit = "m", .min = 0.0, .max = 100, .doc = "a loop closure is true when its two true poses are this close (loop_closure_precision)"});
+    v.text("map_file", map_file, "AMCL: the known map as a map_server YAML (e.g. DIR/map.yaml of `carbench slam`, or `carbench map export`), relative to the scenario file; empty: the world's ground-truth map");
     v.section("slam", slam);
     v.section("amcl", amcl);
   }

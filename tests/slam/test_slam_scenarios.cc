@@ -3,7 +3,14 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <filesystem>
+
 #include "core/error.h"
+#include "core/map_io.h"
+#include "sim/simulator.h"
+#include "sim/world_map.h"
 #include "scenario/runner.h"
 #include "scenario/scenario.h"
 
@@ -38,6 +45,34 @@ TEST(SlamScenario, AmclOfficeShortConverges) {
   const RunResult r = runScenario(sc, 1);
   expectPass(r);
   EXPECT_LE(r.metrics.at("amcl_converged_s"), 5.0);
+}
+
+// AMCL on a known map given as a map_server file (the world's exported ground truth): the
+// same grid as the built-in ground truth, so the same run.
+TEST(SlamScenario, AmclOnAMapFileMatchesTheGroundTruthMap) {
+  const std::vector<std::string> sets = {R"(path.segments=[{"type":"line","length_m":3.0}])", "duration_s=12"};
+  const Scenario plain = loadScenario(dataPath("scenarios/amcl_office.json"), sets);
+  const std::string base =
+      (std::filesystem::temp_directory_path() / ("carbench_test_amcl_map_" + std::to_string(::getpid()))).string();
+  {
+    sim::Simulator sim(plain.sim, 1);
+    core::writeMapYaml(sim::worldOccupancyGrid(sim.model()), base);
+  }
+  std::vector<std::string> with_map = sets;
+  with_map.push_back("localization.map_file=\"" + base + ".yaml\"");
+  const Scenario from_file = loadScenario(dataPath("scenarios/amcl_office.json"), with_map);
+  const RunResult a = runScenario(plain, 1), b = runScenario(from_file, 1);
+  expectPass(b);
+  EXPECT_EQ(a.metrics.at("amcl_position_rms_m"), b.metrics.at("amcl_position_rms_m"));
+  EXPECT_EQ(a.metrics.at("amcl_yaw_rms_rad"), b.metrics.at("amcl_yaw_rms_rad"));
+  std::filesystem::remove(base + ".yaml");
+  std::filesystem::remove(base + ".pgm");
+  try {
+    loadScenario(dataPath("scenarios/amcl_office.json"), {"localization.map_file=\"/nonexistent/map.yaml\""});
+    ADD_FAILURE() << "no error for a missing map file";
+  } catch (const core::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("localization.map_file"), std::string::npos) << e.what();
+  }
 }
 
 TEST(SlamScenario, BadLocalizationKeysAreErrors) {
