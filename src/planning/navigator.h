@@ -74,9 +74,11 @@ struct NavigatorParams {
   double no_path_timeout_s = 5.0;
   double map_margin_m = 1.0;
   double max_map_growth_m = 20.0;
+  std::string map_file;
 
   template <class V>
   void visit(V& v) {
+    v.text("map_file", map_file, "the static map as a map_server YAML (a SLAM map, a ROS map), relative to the scenario file; empty: the world's ground-truth map. Scoring always uses the ground truth");
     v.section("footprint", footprint);
     v.section("costmap", costmap);
     v.section("global", global);

@@ -1,10 +1,12 @@
 #include "scenario/navigation_stage.h"
 
 #include <cmath>
+#include <filesystem>
 
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/map_io.h"
 #include "planning/trajectory.h"
 #include "sim/simulator.h"
 #include "sim/world_gen.h"
@@ -31,9 +33,21 @@ NavigationStage::NavigationStage(const Scenario& sc, const sim::Simulator& sim)
   const core::OccupancyGrid truth = sim::worldOccupancyGrid(sim.model(), map_params);
   const core::Pose2 start{world.start_x_m, world.start_y_m, world.start_yaw_rad};
   const auto& mount = sc.sim.lidar.mount;
-  navigator_ = std::make_unique<planning::Navigator>(nav, truth, start, goal_, core::Pose2{mount.x_m, mount.y_m, mount.yaw_rad});
-  // The scorer's own map: truth only, no scan.
-  truth_map_ = std::make_unique<planning::Costmap>(navigator_->costmap().grid(), nav.footprint.inscribedRadius(), nav.costmap);
+  const core::Pose2 laser{mount.x_m, mount.y_m, mount.yaw_rad};
+  if (nav.map_file.empty()) {
+    navigator_ = std::make_unique<planning::Navigator>(nav, truth, start, goal_, laser);
+    // The scorer's own map: truth only, no scan.
+    truth_map_ = std::make_unique<planning::Costmap>(navigator_->costmap().grid(), nav.footprint.inscribedRadius(), nav.costmap);
+  } else {
+    // A given static map (SLAM, map_server) for planning; the scorer keeps the ground truth.
+    std::filesystem::path file = nav.map_file;
+    if (file.is_relative() && !std::filesystem::exists(file)) file = std::filesystem::path(sc.source).parent_path() / file;
+    if (!std::filesystem::exists(file)) {
+      throw core::ConfigError(fmt::format("{}: planner.map_file: {} does not exist", sc.source, nav.map_file));
+    }
+    navigator_ = std::make_unique<planning::Navigator>(nav, core::readMapYaml(file.string()), start, goal_, laser);
+    truth_map_ = std::make_unique<planning::Costmap>(truth, nav.footprint.inscribedRadius(), nav.costmap);
+  }
   if (navigator_->outcome() == planning::NavOutcome::kNoPath) {
     outcome_ = planning::NavOutcome::kNoPath;
     reason_ = navigator_->reason();

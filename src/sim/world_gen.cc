@@ -234,7 +234,7 @@ GeneratedWorld barn(std::uint64_t index, const WorldGenParams& p, const std::str
 std::string barnDir(const WorldGenParams& params) {
   if (!params.barn_dir.empty()) return params.barn_dir;
   if (const char* env = std::getenv("CARBENCH_BARN_DIR"); env != nullptr && *env != '\0') return env;
-  return (fs::path(dataDir()) / ".." / "shared" / "data" / "barn").lexically_normal().string();
+  return (fs::path(dataDir()) / "data" / "barn").string();  // shipped copy (data/barn/README.md)
 }
 
 std::vector<BarnCylinder> readBarnWorldCsv(const std::string& file) {

@@ -54,7 +54,7 @@ struct WorldGenParams {
     v.num("clutter_keep_clear_m", clutter_keep_clear_m, {.unit = "m", .min = 0, .max = 10, .doc = "clutter: no obstacle within this distance of the start and the goal"});
     v.num("wall_thickness_m", wall_thickness_m, {.unit = "m", .min = 0.01, .max = 2, .doc = "corridor and clutter walls: thickness"});
     v.num("wall_height_m", wall_height_m, {.unit = "m", .min = 0.05, .max = 5, .doc = "corridor and clutter walls and obstacles: height"});
-    v.text("barn_dir", barn_dir, "folder of the BARN CSV files (world_N.csv, path_N.csv); empty: $CARBENCH_BARN_DIR, else <data dir>/../shared/data/barn");
+    v.text("barn_dir", barn_dir, "folder of the BARN CSV files (world_N.csv, path_N.csv); empty: $CARBENCH_BARN_DIR, else the shipped copy in data/barn");
   }
 };
 

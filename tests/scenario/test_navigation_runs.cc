@@ -1,12 +1,17 @@
 // Goal mode end to end: outcome codes and nav metrics of short runs, and bad goal input.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
 #include <filesystem>
 
 #include "core/error.h"
 #include "scenario/runner.h"
 #include "scenario/scenario.h"
+#include "core/map_io.h"
 #include "sim/mujoco_util.h"
+#include "sim/simulator.h"
+#include "sim/world_map.h"
 
 namespace carbench::scenario {
 namespace {
@@ -47,6 +52,33 @@ TEST_F(NavRunTest, ReachableGoalSucceeds) {
   EXPECT_GT(r.metrics.at("nav_score"), 0.0);
   EXPECT_LT(r.sim_time_s, 20.0);  // the run ends at success
   EXPECT_TRUE(sim::takeMujocoWarnings().empty());
+}
+
+// The static map from a map_server file (here the world's exported ground truth) plans the
+// same way; a missing file is bad input naming the key.
+TEST_F(NavRunTest, StaticMapFromAMapFile) {
+  const std::string base = (fs::temp_directory_path() / ("carbench_test_nav_map_" + std::to_string(::getpid()))).string();
+  core::Json j = officeGoal();
+  j["goal"] = {{"x", 4.0}, {"y", 0.0}, {"yaw", 0.0}};
+  {
+    const Scenario s = parseScenario(j, "nav.json");
+    sim::Simulator sim(s.sim, 1);
+    core::writeMapYaml(sim::worldOccupancyGrid(sim.model(), {.resolution_m = s.navigation.costmap.resolution_m}), base);
+  }
+  j["planner"]["map_file"] = base + ".yaml";
+  const RunResult r = runScenario(parseScenario(j, "nav.json"), 1);
+  ASSERT_EQ(r.status, "ok") << r.reason;
+  EXPECT_EQ(r.outcome, "success") << r.outcome_reason;
+  EXPECT_GT(r.metrics.at("min_clearance_m"), 0.1);
+  fs::remove(base + ".yaml");
+  fs::remove(base + ".pgm");
+  j["planner"]["map_file"] = "/nonexistent/map.yaml";
+  try {
+    runScenario(parseScenario(j, "nav.json"), 1);
+    ADD_FAILURE() << "no error for a missing map file";
+  } catch (const core::ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("planner.map_file"), std::string::npos) << e.what();
+  }
 }
 
 TEST_F(NavRunTest, UnreachableGoalIsNoPathAtOnce) {
