@@ -36,7 +36,6 @@ void Mpc::resize(int n) {
   for (auto* v : {&g_, &u_, &v_, &kappa_, &u_max_, &tmp_, &xt_}) v->setZero(n);
   for (auto* v : {&z_, &y_, &lo_, &hi_, &cu_, &z_old_, &rel_}) v->setZero(2 * n);
   rhs_.setZero(n);
-  f_state_.setZero(3);
   llt_ = Eigen::LLT<Eigen::MatrixXd>(n);
   have_warm_ = false;
 }

@@ -97,6 +97,8 @@ Section leagueSections(const batch::ResultsFolder& f) {
     if (a.cases - a.passed != b.cases - b.passed) return a.cases - a.passed < b.cases - b.passed;
     return std::isfinite(ma) && (!std::isfinite(mb) || ma < mb);
   });
+  controllers.clear();  // from here on in the league's order
+  for (const auto& r : rows) controllers.push_back(r.controller);
   std::vector<std::string> headers{"controller", "cases", "failed criteria"};
   for (const auto& m : metrics) {
     headers.push_back(m + " mean");
