@@ -36,7 +36,7 @@ void Mpc::resize(int n) {
   for (auto* v : {&g_, &u_, &v_, &kappa_, &u_max_, &tmp_, &xt_}) v->setZero(n);
   for (auto* v : {&z_, &y_, &lo_, &hi_, &cu_, &z_old_, &rel_}) v->setZero(2 * n);
   rhs_.setZero(n);
-  llt_ = Eigen::LLT<Eigen::MatrixXd>(n);
+  // llt_ sizes itself on its first compute() (assigning LLT(n) would copy its unset info()).
   have_warm_ = false;
 }
 

@@ -118,7 +118,14 @@ ModelPtr composeModel(const PhysicsParams& physics, const WorldParams& world, co
 )",
                                       physics.timestep_s, physics.integrator, included);
   installMujocoWarningHandler();
-  auto vfs = std::make_unique<mjVFS>();
+  // The VFS owns copies of the virtual files: freed on every path out (a bad map or URDF throws).
+  struct VfsDeleter {
+    void operator()(mjVFS* v) const {
+      mj_deleteVFS(v);
+      delete v;
+    }
+  };
+  std::unique_ptr<mjVFS, VfsDeleter> vfs(new mjVFS);
   mj_defaultVFS(vfs.get());
   auto add = [&](const std::string& name, const std::string& text) {
     mj_makeEmptyFileVFS(vfs.get(), name.c_str(), static_cast<int>(text.size()));
@@ -142,7 +149,6 @@ ModelPtr composeModel(const PhysicsParams& physics, const WorldParams& world, co
   const std::string virtual_path = (fs::path(world_file).parent_path() / "carbench_composed.xml").string();
   char error[1024] = "";
   mjModel* raw = mj_loadXML(virtual_path.c_str(), vfs.get(), error, sizeof(error));
-  mj_deleteVFS(vfs.get());
   if (raw == nullptr) {
     throw core::ConfigError(fmt::format("{}: world {} with the car does not compile: {}", source, world_file, error));
   }
