@@ -1,19 +1,6 @@
 # Smoke test of the carbench command line: help, parameter table, model generation, a short
 # drive, and bad input (exit code 2, an error naming the key, no output file left behind).
-function(run expect_code)
-  execute_process(COMMAND ${ARGN} RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
-  if(NOT code EQUAL ${expect_code})
-    message(FATAL_ERROR "expected exit ${expect_code}, got ${code}: ${ARGN}\n${out}\n${err}")
-  endif()
-  set(OUT "${out}${err}" PARENT_SCOPE)
-endfunction()
-
-function(expect_in text)
-  string(FIND "${OUT}" "${text}" pos)
-  if(pos EQUAL -1)
-    message(FATAL_ERROR "expected '${text}' in output:\n${OUT}")
-  endif()
-endfunction()
+include(${CMAKE_CURRENT_LIST_DIR}/../support/cli_test.cmake)
 
 set(ENV{CARBENCH_DATA_DIR} ${SOURCE_DIR})
 set(tmp ${CMAKE_CURRENT_BINARY_DIR}/cli_smoke)
