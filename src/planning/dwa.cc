@@ -82,9 +82,9 @@ void DwaPlanner::sampleVelocities(double cmd_v, double cmd_omega, double kappa, 
 }
 
 bool DwaPlanner::rollout(const Costmap& cm, const core::Pose2& pose, double v0, double w0, double v, double w,
-                         double* min_clearance, core::Pose2* end) const {
+                         double* min_clearance, core::Pose2* end, const DwaRolloutOptions& options) const {
   const auto& p = params_;
-  const double margin = footprint_.safety_margin_m;
+  const double margin = options.margin >= 0 ? options.margin : footprint_.safety_margin_m;
   FootprintParams bare = footprint_;
   bare.safety_margin_m = 0;
   // Covering circles for a cheap clearance score (exact checks decide admissibility).
@@ -115,8 +115,22 @@ bool DwaPlanner::rollout(const Costmap& cm, const core::Pose2& pose, double v0, 
     }
     return false;
   };
+  const core::Path* track = options.track;
+  std::size_t hint = options.track_hint;
   for (int k = 0; k < steps; ++k) {
     vc = approach(vc, v, p.acc_v_mps2 * dt);
+    if (track != nullptr) {
+      // Pure pursuit onto the path: curvature 2 sin(alpha) / L to the point track_lookahead_m ahead.
+      const auto& pts = track->points;
+      hint = nearestPathIndex(*track, x, y, hint);
+      std::size_t la = hint;
+      while (la + 1 < pts.size() && pts[la].s < pts[hint].s + p.track_lookahead_m) ++la;
+      const double dx = pts[la].x - x, dy = pts[la].y - y, L = std::max(1e-3, std::hypot(dx, dy));
+      const double alpha = core::angleDiff(std::atan2(dy, dx), th);
+      const double speed = std::max(std::abs(vc), std::abs(v));
+      w = std::clamp(speed * 2.0 * std::sin(alpha) / L, -p.max_omega_radps, p.max_omega_radps);
+      if (k == 0 && options.first_w != nullptr) *options.first_w = w;
+    }
     wc = approach(wc, w, p.acc_omega_radps2 * dt);
     const double thm = th + 0.5 * wc * dt;
     x += vc * std::cos(thm) * dt;
@@ -166,12 +180,37 @@ DwaResult DwaPlanner::compute(const Costmap& cm, const core::Path& path, std::si
       wide.window_s = 1e3;
       DwaPlanner(wide, footprint_).sampleVelocities(cmd_v, cmd_omega, kappa, max_v, &grid);
     }
-    for (const auto& [sv, sw] : grid) {
+    const std::size_t n_arcs = grid.size();
+    if (p.path_samples) {
+      // One path-tracking rollout per distinct moving speed of the grid.
+      std::vector<double> speeds;
+      for (const auto& g : grid) {
+        if (std::abs(g.first) > 0.02 && (speeds.empty() || std::abs(speeds.back() - g.first) > 1e-9)) speeds.push_back(g.first);
+      }
+      for (double sv : speeds) grid.emplace_back(sv, 0.0);
+    }
+    // Already inside the margin: this cycle's margin is the present clearance.
+    FootprintParams bare = footprint_;
+    bare.safety_margin_m = 0;
+    const double margin = footprint_.safety_margin_m;
+    const double now = footprintClearance(cm, bare, pose, margin + 1e-6);
+    const double cycle_margin = now >= margin ? margin : std::clamp(now - 1e-3, 0.0, margin);
+    result.margin_m = cycle_margin;
+    for (std::size_t gi = 0; gi < grid.size(); ++gi) {
+      const auto [sv, sw] = grid[gi];
       DwaSample s;
       s.v = sv;
       s.omega = sw;
+      s.tracking = gi >= n_arcs;
       ++result.evaluated;
-      s.admissible = rollout(cm, pose, v, omega, sv, sw, &s.min_clearance, &s.end);
+      DwaRolloutOptions options;
+      options.margin = cycle_margin;
+      if (s.tracking) {
+        options.track = &path;
+        options.track_hint = idx;
+        options.first_w = &s.omega;
+      }
+      s.admissible = rollout(cm, pose, v, omega, sv, sw, &s.min_clearance, &s.end, options);
       if (s.admissible) {
         ++result.admissible;
         const std::size_t e = nearestPathIndex(path, s.end.x, s.end.y, idx);
@@ -189,7 +228,7 @@ DwaResult DwaPlanner::compute(const Costmap& cm, const core::Path& path, std::si
         }
         const double obstacle = std::max(0.0, 1.0 - s.min_clearance / p.clearance_ref_m);
         const double vel = (p.max_v_mps - sv) / p.max_v_mps;
-        const double smooth = std::abs(sv - cmd_v) / p.max_v_mps + std::abs(sw - cmd_omega) / p.max_omega_radps;
+        const double smooth = std::abs(sv - cmd_v) / p.max_v_mps + std::abs(s.omega - cmd_omega) / p.max_omega_radps;
         s.cost = p.w_obstacle * obstacle + p.w_path * dist + p.w_progress * (1.0 - progress) + p.w_heading * heading +
                  p.w_velocity * vel + p.w_smoothness * smooth;
         // Standing still makes no progress; choose it only when everything else is much worse.

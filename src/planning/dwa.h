@@ -21,7 +21,16 @@
 //     fan reaches standstill, four turn-on-the-spot samples (+-window, +-window/2) are added;
 //   "rectangle" (classic): the same counts over the whole dynamic window
 //     [v_cmd -+ acc_v * window_s] x [omega_cmd -+ acc_omega * window_s].
-// Both are clipped to the velocity limits and the dynamic window. MuJoCo-free.
+// Both are clipped to the velocity limits and the dynamic window. With path_samples (default),
+// every linear speed also gets one path-tracking rollout: instead of holding a curvature, its
+// yaw rate is steered at every step onto the global path (pure pursuit at track_lookahead_m,
+// within the acceleration limits); the command is its first step. A constant-curvature arc
+// cannot make the S-shaped correction a bend in a passage barely wider than the car needs, and
+// a tracking rollout along a centred path can; it is scored and checked like every other sample.
+// When the car already is within the safety margin (sensor noise, a tight bend), the margin of
+// that cycle shrinks to its present clearance (never below 0): a sample may not get closer than
+// now, so the planner can leave the margin band instead of finding nothing admissible.
+// MuJoCo-free.
 #pragma once
 
 #include <optional>
@@ -50,6 +59,8 @@ struct DwaParams {
   double fan_kappa_gain = 1.0;
   double fan_lookahead_m = 1.5;
   double fan_lateral_spread_m = 0.3;
+  bool path_samples = true;
+  double track_lookahead_m = 0.4;
   double horizon_s = 1.5;
   double sim_dt_s = 0.1;
   double clearance_ref_m = 0.3;
@@ -77,6 +88,8 @@ struct DwaParams {
     v.num("fan_kappa_gain", fan_kappa_gain, {.unit = "", .min = 0, .max = 100, .doc = "fan: the curvature half-range grows by this times the path curvature ahead"});
     v.num("fan_lateral_spread_m", fan_lateral_spread_m, {.unit = "m", .min = 0.01, .max = 10, .doc = "fan: the curvature half-range is capped at 2 * this / (v * horizon)^2: the fan's ends spread at most this far sideways"});
     v.num("fan_lookahead_m", fan_lookahead_m, {.unit = "m", .min = 0.05, .max = 20, .doc = "fan: path length ahead whose largest curvature sets the angular range"});
+    v.flag("path_samples", path_samples, "add one path-tracking rollout per linear speed (pure pursuit onto the global path) to the sampled arcs");
+    v.num("track_lookahead_m", track_lookahead_m, {.unit = "m", .min = 0.05, .max = 10, .doc = "path-tracking rollouts: pure-pursuit lookahead along the global path"});
     v.num("horizon_s", horizon_s, {.unit = "s", .min = 0.1, .max = 10, .doc = "forward simulation time of each sample"});
     v.num("sim_dt_s", sim_dt_s, {.unit = "s", .min = 0.005, .max = 1, .doc = "forward simulation step (collision checks at every step)"});
     v.num("clearance_ref_m", clearance_ref_m, {.unit = "m", .min = 0.01, .max = 5, .doc = "clearance beyond which the obstacle score is 0"});
@@ -92,6 +105,7 @@ struct DwaParams {
 
 struct DwaSample {
   double v = 0.0, omega = 0.0;
+  bool tracking = false;  // a path-tracking rollout (omega is its first step)
   bool admissible = false;
   double min_clearance = 0.0;  // m, over the horizon
   double cost = 0.0;
@@ -104,6 +118,14 @@ struct DwaResult {
   DwaSample best;
   int evaluated = 0, admissible = 0;
   double path_progress_s = 0.0;  // arc length of the robot's projection on the path
+  double margin_m = 0.0;         // this cycle's safety margin (less than the footprint's inside it)
+};
+
+struct DwaRolloutOptions {
+  const core::Path* track = nullptr;
+  std::size_t track_hint = 0;
+  double* first_w = nullptr;
+  double margin = -1.0;
 };
 
 class DwaPlanner {
@@ -121,10 +143,13 @@ class DwaPlanner {
   void sampleVelocities(double cmd_v, double cmd_omega, double path_kappa, double max_v,
                         std::vector<std::pair<double, double>>* out) const;
 
-  // Simulates (v, omega) from the state; returns false when the footprint collides (also in
-  // the braking tail). Fills the minimum clearance over the horizon and the end pose.
+  // Simulates (v, omega) from the state; returns false when the footprint comes closer than
+  // the margin to an obstacle (also in the braking tail). Fills the minimum clearance over the
+  // horizon and the end pose. Options: `track` set steers omega onto that path at every step
+  // (w is ignored) and `first_w` receives the first step's yaw-rate target; `margin` >= 0
+  // replaces the footprint's safety margin.
   bool rollout(const Costmap& costmap, const core::Pose2& pose, double v0, double w0, double v, double w,
-               double* min_clearance, core::Pose2* end) const;
+               double* min_clearance, core::Pose2* end, const DwaRolloutOptions& options = {}) const;
 
   const DwaParams& params() const { return params_; }
   const FootprintParams& footprint() const { return footprint_; }

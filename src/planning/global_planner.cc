@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
 #include <queue>
 
 #include "core/angles.h"
@@ -81,6 +82,60 @@ bool pathBlocked(const Costmap& cm, const core::Path& path, std::size_t from, do
   }
   return false;
 }
+
+namespace {
+
+// Distance field bilinearly interpolated between cell centres, and its gradient.
+double distanceBilinear(const Costmap& cm, double x, double y, double* gx, double* gy) {
+  const auto& g = cm.grid();
+  const double res = g.resolution;
+  const double fx = (x - g.origin.x) / res - 0.5, fy = (y - g.origin.y) / res - 0.5;
+  const int x0 = std::clamp(static_cast<int>(std::floor(fx)), 0, std::max(0, cm.width() - 2));
+  const int y0 = std::clamp(static_cast<int>(std::floor(fy)), 0, std::max(0, cm.height() - 2));
+  const int x1 = std::min(x0 + 1, cm.width() - 1), y1 = std::min(y0 + 1, cm.height() - 1);
+  const double u = std::clamp(fx - x0, 0.0, 1.0), v = std::clamp(fy - y0, 0.0, 1.0);
+  const double d00 = cm.distance(x0, y0), d10 = cm.distance(x1, y0), d01 = cm.distance(x0, y1), d11 = cm.distance(x1, y1);
+  *gx = ((1 - v) * (d10 - d00) + v * (d11 - d01)) / res;
+  *gy = ((1 - u) * (d01 - d00) + u * (d11 - d10)) / res;
+  return (1 - u) * (1 - v) * d00 + u * (1 - v) * d10 + (1 - u) * v * d01 + u * v * d11;
+}
+
+void refinePath(const Costmap& cm, const GlobalPlannerParams& params, std::vector<std::pair<double, double>>* pts,
+                const std::function<bool(int, int)>& traversable) {
+  auto& p = *pts;
+  if (p.size() < 3 || params.refine_iterations <= 0) return;
+  const double res = cm.resolution();
+  const double step_max = 0.5 * res;
+  std::vector<std::pair<double, double>> next = p;
+  for (int it = 0; it < params.refine_iterations; ++it) {
+    for (std::size_t i = 1; i + 1 < p.size(); ++i) {
+      double gx, gy;
+      const double d = distanceBilinear(cm, p[i].first, p[i].second, &gx, &gy);
+      double dx = params.refine_smoothing * (0.5 * (p[i - 1].first + p[i + 1].first) - p[i].first);
+      double dy = params.refine_smoothing * (0.5 * (p[i - 1].second + p[i + 1].second) - p[i].second);
+      const double gn = std::hypot(gx, gy);
+      if (d < params.refine_clearance_m && gn > 1e-6) {
+        const double push = std::min(step_max, 0.5 * (params.refine_clearance_m - d));
+        dx += push * gx / gn;
+        dy += push * gy / gn;
+      }
+      const double len = std::hypot(dx, dy);
+      if (len > step_max) {
+        dx *= step_max / len;
+        dy *= step_max / len;
+      }
+      next[i] = {p[i].first + dx, p[i].second + dy};
+      int cx, cy;
+      cm.grid().worldToCell(next[i].first, next[i].second, &cx, &cy);
+      if (!cm.inside(cx, cy) || !traversable(cx, cy)) next[i] = p[i];
+    }
+    p.swap(next);
+    next.front() = p.front();
+    next.back() = p.back();
+  }
+}
+
+}  // namespace
 
 PlanResult GlobalPlanner::plan(const Costmap& cm, const core::Pose2& start, const core::Pose2& goal) {
   PlanResult out;
@@ -203,7 +258,15 @@ PlanResult GlobalPlanner::plan(const Costmap& cm, const core::Pose2& start, cons
     }
     pts = kept;
   }
-  // Resample every ds_m.
+  // Resample every ds_m, then refine.
+  std::vector<std::pair<double, double>> dense{pts[0]};
+  for (std::size_t i = 1; i < pts.size(); ++i) {
+    const double dx = pts[i].first - pts[i - 1].first, dy = pts[i].second - pts[i - 1].second;
+    const int k = std::max(1, static_cast<int>(std::ceil(std::hypot(dx, dy) / params_.ds_m)));
+    for (int j = 1; j <= k; ++j) dense.emplace_back(pts[i - 1].first + dx * j / k, pts[i - 1].second + dy * j / k);
+  }
+  refinePath(cm, params_, &dense, traversable);
+  pts = std::move(dense);
   core::Path path;
   path.points.push_back({pts[0].first, pts[0].second, 0, 0, 0, 0, 0});
   for (std::size_t i = 1; i < pts.size(); ++i) {

@@ -3,7 +3,12 @@
 // radius; the step cost is its length times (1 + cost_weight * cost / 252), so paths keep away
 // from obstacles where there is room. The raw cell path is smoothed by shortcutting (a
 // shortcut is taken only when it stays on traversable cells and never passes a cell costlier
-// than the worst of the stretch it replaces) and resampled every ds_m. MuJoCo-free.
+// than the worst of the stretch it replaces) and resampled every ds_m. Then a refinement (the
+// idea of Nav2's constrained smoother) moves every inner point, over refine_iterations, along
+// the distance field's gradient while its clearance is below refine_clearance_m (so in a
+// passage narrower than twice that the path settles on the centre line, which shortcuts and the
+// weak cost gradient far from walls do not give) and towards the mean of its neighbours
+// (smoothness); a point never moves onto a cell that is not traversable. MuJoCo-free.
 #pragma once
 
 #include <string>
@@ -21,6 +26,9 @@ struct GlobalPlannerParams {
   double ds_m = 0.05;
   double start_escape_m = 0.5;
   bool smooth = true;
+  int refine_iterations = 100;
+  double refine_clearance_m = 0.6;
+  double refine_smoothing = 0.3;
   std::int64_t max_expansions = 5000000;
 
   template <class V>
@@ -29,6 +37,9 @@ struct GlobalPlannerParams {
     v.num("ds_m", ds_m, {.unit = "m", .min = 0.01, .max = 1, .doc = "spacing of the smoothed path's points"});
     v.num("start_escape_m", start_escape_m, {.unit = "m", .min = 0, .max = 5, .doc = "within this distance of the start, cells too close to obstacles may be crossed (the robot may start in the inflated band)"});
     v.flag("smooth", smooth, "shortcut the 8-connected cell path");
+    v.integer("refine_iterations", refine_iterations, {.unit = "", .min = 0, .max = 10000, .doc = "iterations of the clearance + smoothness refinement of the path (0: off)"});
+    v.num("refine_clearance_m", refine_clearance_m, {.unit = "m", .min = 0, .max = 10, .doc = "refinement: points with less clearance (distance from the path point to the nearest obstacle) than this are pushed away from obstacles"});
+    v.num("refine_smoothing", refine_smoothing, {.unit = "", .min = 0, .max = 0.5, .doc = "refinement: fraction of the way each point moves towards its neighbours' mean per iteration"});
     v.integer("max_expansions", max_expansions, {.unit = "cells", .min = 1, .max = INT64_MAX, .doc = "A* gives up (no path) after expanding this many cells"});
   }
 };

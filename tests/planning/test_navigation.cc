@@ -63,6 +63,7 @@ TEST(GlobalPlanner, FindsTheKnownShortestPathOnASmallGrid) {
   GlobalPlannerParams p;
   p.cost_weight = 0;
   p.smooth = false;
+  p.refine_iterations = 0;
   GlobalPlanner planner(p);
   const PlanResult r = planner.plan(cm, {1.5, 1.5, 0}, {8.5, 1.5, 0});
   ASSERT_TRUE(r.ok()) << planStatusName(r.status);
@@ -203,33 +204,89 @@ TEST(Dwa, NeverSelectsACollidingSample) {
   Costmap cm(g, boxRobot().inscribedRadius(), {});
   DwaPlanner dwa(testDwa(), boxRobot());
   const core::Path path = straight(1.0, 3.8, 2.0);
-  for (double yaw : {-0.6, 0.0, 0.4}) {
+  FootprintParams bare = boxRobot();
+  bare.safety_margin_m = 0;
+  int tracking_chosen = 0;
+  for (double yaw : {-0.6, 0.0, 0.4, 1.2}) {
     std::vector<DwaSample> samples;
     std::size_t hint = 0;
-    const DwaResult r = dwa.compute(cm, path, &hint, {1.0, 2.0, yaw}, 0.3, 0.0, 0.3, 0.0, 10.0, &samples);
-    ASSERT_EQ(samples.size(), 128u);
-    for (const auto& s : samples) {
+    const Pose2 start{1.0, 2.0, yaw};
+    const DwaResult r = dwa.compute(cm, path, &hint, start, 0.3, 0.0, 0.3, 0.0, 10.0, &samples);
+    // 16 x 8 arcs of the fan, then one path-tracking rollout per speed.
+    ASSERT_EQ(samples.size(), 128u + 16u);
+    for (std::size_t i = 0; i < samples.size(); ++i) {
+      const auto& s = samples[i];
+      EXPECT_EQ(s.tracking, i >= 128u);
       double clear;
       Pose2 end;
-      EXPECT_EQ(dwa.rollout(cm, {1.0, 2.0, yaw}, 0.3, 0.0, s.v, s.omega, &clear, &end), s.admissible);
-    }
-    if (r.ok) {
-      EXPECT_TRUE(r.best.admissible);
-      // Re-simulate the chosen sample finely and check the footprint at every step.
-      FootprintParams bare = boxRobot();
-      bare.safety_margin_m = 0;
-      double x = 1.0, y = 2.0, th = yaw, vc = 0.3, wc = 0.0;
-      for (int k = 0; k < 150; ++k) {
-        const double dt = 0.01;
-        vc = vc < r.v ? std::min(r.v, vc + 1.0 * dt) : std::max(r.v, vc - 1.0 * dt);
-        wc = wc < r.omega ? std::min(r.omega, wc + 4.0 * dt) : std::max(r.omega, wc - 4.0 * dt);
-        x += vc * std::cos(th) * dt;
-        y += vc * std::sin(th) * dt;
-        th += wc * dt;
-        EXPECT_GT(footprintClearance(cm, bare, {x, y, th}, 0.5), 0.0);
+      DwaRolloutOptions o;
+      o.margin = r.margin_m;
+      double first_w = 0;
+      if (s.tracking) {
+        o.track = &path;
+        o.first_w = &first_w;
+      }
+      EXPECT_EQ(dwa.rollout(cm, start, 0.3, 0.0, s.v, s.omega, &clear, &end, o), s.admissible);
+      if (s.tracking) {
+        EXPECT_DOUBLE_EQ(first_w, s.omega);
       }
     }
+    EXPECT_NEAR(r.margin_m, boxRobot().safety_margin_m, 1e-9);  // the start is clear of the margin
+    if (!r.ok) continue;
+    EXPECT_TRUE(r.best.admissible);
+    if (r.best.tracking) {
+      // Re-simulate the tracking rollout finely without margin: it never touches an obstacle.
+      ++tracking_chosen;
+      DwaParams fine = testDwa();
+      fine.sim_dt_s = 0.01;
+      double clear;
+      Pose2 end;
+      DwaRolloutOptions o;
+      o.track = &path;
+      o.margin = 0.0;
+      EXPECT_TRUE(DwaPlanner(fine, bare).rollout(cm, start, 0.3, 0.0, r.v, 0.0, &clear, &end, o));
+      continue;
+    }
+    // Re-simulate the chosen arc finely and check the footprint at every step.
+    double x = 1.0, y = 2.0, th = yaw, vc = 0.3, wc = 0.0;
+    for (int k = 0; k < 150; ++k) {
+      const double dt = 0.01;
+      vc = vc < r.v ? std::min(r.v, vc + 1.0 * dt) : std::max(r.v, vc - 1.0 * dt);
+      wc = wc < r.omega ? std::min(r.omega, wc + 4.0 * dt) : std::max(r.omega, wc - 4.0 * dt);
+      x += vc * std::cos(th) * dt;
+      y += vc * std::sin(th) * dt;
+      th += wc * dt;
+      EXPECT_GT(footprintClearance(cm, bare, {x, y, th}, 0.5), 0.0);
+    }
   }
+  // At yaw 1.2 (facing away from the path) the tracking rollout steering back wins.
+  EXPECT_GE(tracking_chosen, 1);
+}
+
+TEST(GlobalPlanner, RefinementCentresThePathInANarrowPassage) {
+  // Open room, then a 0.6 m passage (y = 1.0 .. 1.6) with its walls 4 m long; the start and the
+  // goal sit off the passage's centre line y = 1.3, so shortcuts run along one wall.
+  OccupancyGrid room = freeGrid(160, 100, 0.025);
+  fillRect(room, 60, 0, 119, 39);    // below the passage: y < 1.0
+  fillRect(room, 60, 64, 119, 99);   // above the passage: y >= 1.6
+  Costmap cm(room, 0.2, CostmapParams{.inflation_radius_m = 0.5});
+  GlobalPlannerParams raw_params;
+  raw_params.refine_iterations = 0;
+  GlobalPlanner raw(raw_params), refined({});
+  const Pose2 start{0.5, 1.05, 0}, goal{3.5, 1.55, 0};
+  const PlanResult a = raw.plan(cm, start, goal), b = refined.plan(cm, start, goal);
+  ASSERT_TRUE(a.ok() && b.ok());
+  double worst_raw = 0, worst_refined = 0;
+  for (const auto& p : a.path.points)
+    if (p.x > 1.7 && p.x < 2.8) worst_raw = std::max(worst_raw, std::abs(p.y - 1.3));
+  for (const auto& p : b.path.points) {
+    if (p.x > 1.7 && p.x < 2.8) worst_refined = std::max(worst_refined, std::abs(p.y - 1.3));
+    EXPECT_GE(cm.distanceAt(p.x, p.y), 0.2 - 1e-9);
+  }
+  EXPECT_LT(worst_refined, 0.02);  // within a cell of the centre line deep in the passage
+  EXPECT_GT(worst_raw, worst_refined);
+  EXPECT_NEAR(b.path.points.front().x, start.x, 1e-9);
+  EXPECT_NEAR(b.path.points.back().y, goal.y, 1e-9);
 }
 
 TEST(Dwa, FanCentresOnTheCommandAndRectangleSpansTheWindow) {
