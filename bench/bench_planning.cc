@@ -76,7 +76,8 @@ void BM_CostmapScanUpdate(benchmark::State& state) {
 }
 BENCHMARK(BM_CostmapScanUpdate)->Unit(benchmark::kMillisecond);
 
-// One DWA cycle at 1 m/s among the clutter; Arg: 0 fan, 1 rectangle.
+// One DWA cycle at 1 m/s among the clutter. Args: rect 0 fan / 1 rectangle; track 1 adds the
+// 16 path-tracking rollouts (the default) to the 16 x 8 = 128 sampled arcs, 0 arcs only.
 void BM_DwaStep(benchmark::State& state) {
   const planning::Costmap cm(barnLikeMap(), jackal().inscribedRadius(), {});
   planning::GlobalPlanner planner({});
@@ -88,6 +89,7 @@ void BM_DwaStep(benchmark::State& state) {
   p.v_samples = 16;
   p.omega_samples = 8;
   p.sampling = state.range(0) == 0 ? "fan" : "rectangle";
+  p.path_samples = state.range(1) != 0;
   const planning::DwaPlanner dwa(p, jackal());
   // Poses along the plan, so the cycle sees the clutter the car would.
   std::vector<std::pair<std::size_t, core::Pose2>> poses;
@@ -105,7 +107,7 @@ void BM_DwaStep(benchmark::State& state) {
   }
   state.SetItemsProcessed(samples);
 }
-BENCHMARK(BM_DwaStep)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_DwaStep)->ArgNames({"rect", "track"})->Args({0, 0})->Args({0, 1})->Args({1, 0})->Args({1, 1})->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cmath>
+#include <cstdlib>
 #include <cstdint>
 #include <vector>
 
@@ -47,5 +48,25 @@ struct OccupancyGrid {
   }
   bool occupied(int cx, int cy, int threshold = 65) const { return inside(cx, cy) && at(cx, cy) >= threshold; }
 };
+
+// Bresenham's line from cell (x0, y0) to cell (x1, y1): calls fn(x, y) for every cell on the
+// way, the start included and the end cell excluded (the caller treats the end: a beam's hit).
+template <class Fn>
+void traceCells(int x0, int y0, int x1, int y1, Fn&& fn) {
+  const int dx = std::abs(x1 - x0), dy = -std::abs(y1 - y0), sx = x0 < x1 ? 1 : -1, sy = y0 < y1 ? 1 : -1;
+  int err = dx + dy, x = x0, y = y0;
+  while (x != x1 || y != y1) {
+    fn(x, y);
+    const int e2 = 2 * err;
+    if (e2 >= dy) {
+      err += dy;
+      x += sx;
+    }
+    if (e2 <= dx) {
+      err += dx;
+      y += sy;
+    }
+  }
+}
 
 }  // namespace carbench::core

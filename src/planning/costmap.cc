@@ -144,6 +144,43 @@ void Costmap::updatePoints(const std::vector<std::pair<double, double>>& points)
   recompute();
 }
 
+void Costmap::updateRays(const std::vector<Ray>& rays) {
+  if (!params_.scan_memory) {
+    std::vector<std::pair<double, double>> pts;
+    pts.reserve(rays.size());
+    for (const auto& r : rays) {
+      if (r.hit) pts.emplace_back(r.x, r.y);
+    }
+    updatePoints(pts);
+    return;
+  }
+  if (!params_.use_scan) return;
+  // scan_cells_ holds the remembered cells; obstacle_ = static_ | remembered.
+  const int w = grid_.width;
+  for (const auto& r : rays) {
+    int x0, y0, x1, y1;
+    grid_.worldToCell(r.ox, r.oy, &x0, &y0);
+    grid_.worldToCell(r.x, r.y, &x1, &y1);
+    // From the laser to the end cell, clearing remembered cells on the way.
+    core::traceCells(x0, y0, x1, y1, [&](int x, int y) {
+      if (!grid_.inside(x, y)) return;
+      const int idx = y * w + x;
+      if (obstacle_[idx] && !static_[idx]) obstacle_[idx] = 0;
+    });
+  }
+  // Marks after all clearing, so a beam of this scan never clears another one's hit.
+  for (const auto& r : rays) {
+    int cx, cy;
+    grid_.worldToCell(r.x, r.y, &cx, &cy);
+    if (r.hit && grid_.inside(cx, cy)) obstacle_[cy * w + cx] = 1;
+  }
+  scan_cells_.clear();
+  for (std::size_t i = 0; i < obstacle_.size(); ++i) {
+    if (obstacle_[i] && !static_[i]) scan_cells_.push_back(static_cast<int>(i));
+  }
+  recompute();
+}
+
 void Costmap::recompute() {
   const std::vector<float> d2 = squaredDistanceTransform(obstacle_, grid_.width, grid_.height);
   distance_.resize(d2.size());

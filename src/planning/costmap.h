@@ -53,6 +53,7 @@ struct CostmapParams {
   double cost_scaling_factor = 6.0;
   double obstacle_range_m = 6.0;
   bool use_scan = true;
+  bool scan_memory = false;
 
   template <class V>
   void visit(V& v) {
@@ -61,6 +62,7 @@ struct CostmapParams {
     v.num("cost_scaling_factor", cost_scaling_factor, {.unit = "1/m", .min = 0, .max = 100, .doc = "exponential decay rate of the inflation cost beyond the inscribed radius"});
     v.num("obstacle_range_m", obstacle_range_m, {.unit = "m", .min = 0.1, .max = 100, .doc = "scan returns farther than this are not marked"});
     v.flag("use_scan", use_scan, "mark live lidar returns in the obstacle layer (false: static map only)");
+    v.flag("scan_memory", scan_memory, "keep scan obstacles until a later beam passes through their cell (ray-trace clearing, as costmap_2d's obstacle layer) instead of replacing them with every scan; always on when planner.use_static_map is false");
   }
 };
 
@@ -78,6 +80,15 @@ class Costmap {
   // Replaces the obstacle layer with these map-frame points (e.g. scan returns already placed
   // with the pose at each beam's time).
   void updatePoints(const std::vector<std::pair<double, double>>& points);
+  // One beam for updateRays: from the laser (ox, oy) to (x, y); `hit` marks the end cell.
+  struct Ray {
+    double ox, oy, x, y;
+    bool hit;
+  };
+  // Scan memory (params.scan_memory): clears the remembered scan cells each ray passes through
+  // (not its end cell) and marks the end cells of hits; without memory it is updatePoints() of
+  // the hits. Static cells are never changed.
+  void updateRays(const std::vector<Ray>& rays);
   // Clears the obstacle layer (static map only).
   void clearScan();
 

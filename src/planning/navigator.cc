@@ -38,10 +38,17 @@ Navigator::Navigator(const NavigatorParams& params, const core::OccupancyGrid& s
     return std::hypot(std::max({x0 - p.x, p.x - x1, 0.0}), std::max({y0 - p.y, p.y - y1, 0.0}));
   };
   const bool too_far = outside(start) > params.max_map_growth_m || outside(goal) > params.max_map_growth_m;
-  const core::OccupancyGrid grid = resampleAndExtend(static_map, params.costmap.resolution_m,
-                                                     too_far ? std::vector<core::Pose2>{} : std::vector<core::Pose2>{start, goal},
-                                                     params.map_margin_m);
-  costmap_ = std::make_unique<Costmap>(grid, params.footprint.inscribedRadius(), params.costmap);
+  core::OccupancyGrid grid = resampleAndExtend(static_map, params.costmap.resolution_m,
+                                               too_far ? std::vector<core::Pose2>{} : std::vector<core::Pose2>{start, goal},
+                                               params.map_margin_m);
+  CostmapParams costmap_params = params.costmap;
+  if (!params.use_static_map) {
+    // No prior map: the map's extent only; obstacles come from the lidar and are remembered.
+    std::fill(grid.data.begin(), grid.data.end(), core::OccupancyGrid::kFree);
+    costmap_params.scan_memory = true;
+    costmap_params.use_scan = true;
+  }
+  costmap_ = std::make_unique<Costmap>(grid, params.footprint.inscribedRadius(), costmap_params);
   if (too_far) {
     outcome_ = NavOutcome::kNoPath;
     reason_ = fmt::format("the start or the goal ({:.2f}, {:.2f}) is more than max_map_growth_m = {} m outside the map", goal.x,
@@ -77,16 +84,19 @@ core::Pose2 Navigator::poseAt(double t) const {
 void Navigator::integrateScan() {
   if (!pending_scan_) return;
   const core::LaserScan& scan = *pending_scan_;
-  std::vector<std::pair<double, double>> pts;
-  pts.reserve(scan.ranges.size());
+  std::vector<Costmap::Ray> rays;
+  rays.reserve(scan.ranges.size());
+  const double range = params_.costmap.obstacle_range_m;
   for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
-    const double r = scan.ranges[i];
-    if (!std::isfinite(r) || r < scan.range_min || r > params_.costmap.obstacle_range_m) continue;
+    double r = scan.ranges[i];
+    if (std::isnan(r) || r < scan.range_min) continue;  // no return, or too close to trust
+    const bool hit = std::isfinite(r) && r <= range;
+    if (!hit) r = range;  // nothing within range: the beam clears up to it
     const core::Pose2 laser = poseAt(scan.stamp + static_cast<double>(i) * scan.time_increment).compose(laser_mount_);
     const double a = laser.yaw + scan.angle_min + static_cast<double>(i) * scan.angle_increment;
-    pts.emplace_back(laser.x + r * std::cos(a), laser.y + r * std::sin(a));
+    rays.push_back({laser.x, laser.y, laser.x + r * std::cos(a), laser.y + r * std::sin(a), hit});
   }
-  costmap_->updatePoints(pts);
+  costmap_->updateRays(rays);
   pending_scan_.reset();
 }
 

@@ -13,6 +13,17 @@
 #include "sim/world_map.h"
 
 namespace carbench::scenario {
+namespace {
+
+// The scorer's map: the ground truth on the navigator's cells, grown like the navigator's so the
+// start and the goal lie inside; never sees a scan.
+std::unique_ptr<planning::Costmap> scorerMap(const core::OccupancyGrid& truth, const core::Pose2& start, const core::Pose2& goal,
+                                             const planning::NavigatorParams& nav) {
+  const core::OccupancyGrid grid = planning::resampleAndExtend(truth, nav.costmap.resolution_m, {start, goal}, nav.map_margin_m);
+  return std::make_unique<planning::Costmap>(grid, nav.footprint.inscribedRadius(), nav.costmap);
+}
+
+}  // namespace
 
 NavigationStage::NavigationStage(const Scenario& sc, const sim::Simulator& sim)
     : sc_(sc), start_time_(sc.controller_timing.start_delay_s) {
@@ -36,8 +47,9 @@ NavigationStage::NavigationStage(const Scenario& sc, const sim::Simulator& sim)
   const core::Pose2 laser{mount.x_m, mount.y_m, mount.yaw_rad};
   if (nav.map_file.empty()) {
     navigator_ = std::make_unique<planning::Navigator>(nav, truth, start, goal_, laser);
-    // The scorer's own map: truth only, no scan.
-    truth_map_ = std::make_unique<planning::Costmap>(navigator_->costmap().grid(), nav.footprint.inscribedRadius(), nav.costmap);
+    // The scorer's own map: truth only, no scan (the navigator's grid is empty without a static map).
+    truth_map_ = nav.use_static_map ? std::make_unique<planning::Costmap>(navigator_->costmap().grid(), nav.footprint.inscribedRadius(), nav.costmap)
+                                    : scorerMap(truth, start, goal_, nav);
   } else {
     // A given static map (SLAM, map_server) for planning; the scorer keeps the ground truth.
     std::filesystem::path file = nav.map_file;
@@ -46,7 +58,7 @@ NavigationStage::NavigationStage(const Scenario& sc, const sim::Simulator& sim)
       throw core::ConfigError(fmt::format("{}: planner.map_file: {} does not exist", sc.source, nav.map_file));
     }
     navigator_ = std::make_unique<planning::Navigator>(nav, core::readMapYaml(file.string()), start, goal_, laser);
-    truth_map_ = std::make_unique<planning::Costmap>(truth, nav.footprint.inscribedRadius(), nav.costmap);
+    truth_map_ = scorerMap(truth, start, goal_, nav);
   }
   if (navigator_->outcome() == planning::NavOutcome::kNoPath) {
     outcome_ = planning::NavOutcome::kNoPath;

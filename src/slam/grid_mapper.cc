@@ -44,23 +44,8 @@ core::OccupancyGrid GridMapper::build(const std::vector<MapScan>& scans, const c
     for (const auto& p : transformPoints(s.points, s.pose)) {
       int ex, ey;
       grid.worldToCell(p.x(), p.y(), &ex, &ey);
-      // Bresenham from the sensor cell to the end cell (exclusive): free space.
-      int x = sx, y = sy;
-      const int dx = std::abs(ex - sx), dy = -std::abs(ey - sy);
-      const int stx = sx < ex ? 1 : -1, sty = sy < ey ? 1 : -1;
-      int err = dx + dy;
-      while (!(x == ex && y == ey)) {
-        add(x, y, params_.log_odds_miss);
-        const int e2 = 2 * err;
-        if (e2 >= dy) {
-          err += dy;
-          x += stx;
-        }
-        if (e2 <= dx) {
-          err += dx;
-          y += sty;
-        }
-      }
+      // From the sensor cell to the end cell (exclusive): free space.
+      core::traceCells(sx, sy, ex, ey, [&](int x, int y) { add(x, y, params_.log_odds_miss); });
       add(ex, ey, params_.log_odds_hit);
     }
   }

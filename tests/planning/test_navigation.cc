@@ -118,6 +118,36 @@ TEST(GlobalPlanner, FootprintWiderThanEveryGapHasNoPath) {
 }
 
 // A straight global path along +x from (x0, y) to (x1, y).
+TEST(Costmap, ScanMemoryKeepsHitsUntilABeamPassesThrough) {
+  CostmapParams p;
+  p.scan_memory = true;
+  OccupancyGrid g = freeGrid(40, 40, 0.1);
+  g.at(5, 35) = OccupancyGrid::kOccupied;  // a static cell on the last beam's way
+  Costmap cm(g, 0.1, p);
+  // Two hits seen from (0.5, 2.05).
+  cm.updateRays({{0.5, 2.05, 3.05, 2.05, true}, {0.5, 2.05, 0.55, 3.05, true}});
+  EXPECT_TRUE(cm.obstacle(30, 20));
+  EXPECT_TRUE(cm.obstacle(5, 30));
+  // A later scan that does not reach (3.05, 2.05) keeps it; a beam through it clears it.
+  cm.updateRays({{0.5, 2.05, 0.55, 3.05, true}});
+  EXPECT_TRUE(cm.obstacle(30, 20));
+  cm.updateRays({{0.5, 2.05, 3.65, 2.05, false}});
+  EXPECT_FALSE(cm.obstacle(30, 20));
+  EXPECT_FALSE(cm.obstacle(36, 20));  // no hit: nothing marked at the end
+  EXPECT_TRUE(cm.obstacle(5, 30));
+  // Static cells stay, whatever passes through them.
+  cm.updateRays({{0.55, 0.5, 0.55, 3.95, false}});
+  EXPECT_TRUE(cm.obstacle(5, 35));
+  EXPECT_FALSE(cm.obstacle(5, 30));
+  EXPECT_LT(cm.distance(6, 35), 0.1 + 1e-6);
+  // Without memory, updateRays is updatePoints of the hits: the next scan replaces the last.
+  Costmap plain(g, 0.1, {});
+  plain.updateRays({{0.5, 2.05, 3.05, 2.05, true}});
+  plain.updateRays({{0.5, 2.05, 0.55, 3.05, true}});
+  EXPECT_FALSE(plain.obstacle(30, 20));
+  EXPECT_TRUE(plain.obstacle(5, 30));
+}
+
 core::Path straight(double x0, double x1, double y) {
   core::Path p;
   for (double x = x0; x <= x1 + 1e-9; x += 0.05) p.points.push_back({x, y, 0, 0, 0, 0, 0});

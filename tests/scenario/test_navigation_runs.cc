@@ -54,6 +54,20 @@ TEST_F(NavRunTest, ReachableGoalSucceeds) {
   EXPECT_TRUE(sim::takeMujocoWarnings().empty());
 }
 
+// Without a static map the navigator sees only the lidar (as BARN's move_base does): it still
+// gets round the office's walls it only discovers on the way, and the scorer still judges
+// clearance on the ground truth.
+TEST_F(NavRunTest, WithoutAStaticMapTheLidarBuildsTheMap) {
+  core::Json j = officeGoal();
+  j["goal"] = {{"x", 4.0}, {"y", 0.0}, {"yaw", 0.0}};
+  j["planner"]["use_static_map"] = false;
+  const RunResult r = runScenario(parseScenario(j, "nav.json"), 1);
+  ASSERT_EQ(r.status, "ok") << r.reason;
+  EXPECT_EQ(r.outcome, "success") << r.outcome_reason;
+  EXPECT_GT(r.metrics.at("min_clearance_m"), 0.05);
+  EXPECT_LT(r.metrics.at("min_clearance_m"), 2.0);
+}
+
 // The static map from a map_server file (here the world's exported ground truth) plans the
 // same way; a missing file is bad input naming the key.
 TEST_F(NavRunTest, StaticMapFromAMapFile) {
