@@ -155,27 +155,33 @@ void Costmap::updateRays(const std::vector<Ray>& rays) {
     return;
   }
   if (!params_.use_scan) return;
-  // scan_cells_ holds the remembered cells; obstacle_ = static_ | remembered.
+  // memory_ counts evidence per cell: a hit adds kHitEvidence (up to kMaxEvidence), a beam
+  // passing through takes 1 away; obstacle_ = static_ | (memory_ > 0). A surface cell that
+  // beams hit scan after scan survives the beams that graze it on their way past.
+  constexpr int kHitEvidence = 3, kMaxEvidence = 9;
   const int w = grid_.width;
+  if (memory_.size() != obstacle_.size()) memory_.assign(obstacle_.size(), 0);
   for (const auto& r : rays) {
     int x0, y0, x1, y1;
     grid_.worldToCell(r.ox, r.oy, &x0, &y0);
     grid_.worldToCell(r.x, r.y, &x1, &y1);
-    // From the laser to the end cell, clearing remembered cells on the way.
     core::traceCells(x0, y0, x1, y1, [&](int x, int y) {
       if (!grid_.inside(x, y)) return;
-      const int idx = y * w + x;
-      if (obstacle_[idx] && !static_[idx]) obstacle_[idx] = 0;
+      std::int8_t& m = memory_[static_cast<std::size_t>(y) * w + x];
+      if (m > 0) --m;
     });
   }
   // Marks after all clearing, so a beam of this scan never clears another one's hit.
   for (const auto& r : rays) {
     int cx, cy;
     grid_.worldToCell(r.x, r.y, &cx, &cy);
-    if (r.hit && grid_.inside(cx, cy)) obstacle_[cy * w + cx] = 1;
+    if (!r.hit || !grid_.inside(cx, cy)) continue;
+    std::int8_t& m = memory_[static_cast<std::size_t>(cy) * w + cx];
+    m = static_cast<std::int8_t>(std::min(kMaxEvidence, m + kHitEvidence));
   }
   scan_cells_.clear();
   for (std::size_t i = 0; i < obstacle_.size(); ++i) {
+    obstacle_[i] = static_[i] || memory_[i] > 0;
     if (obstacle_[i] && !static_[i]) scan_cells_.push_back(static_cast<int>(i));
   }
   recompute();

@@ -62,7 +62,7 @@ struct CostmapParams {
     v.num("cost_scaling_factor", cost_scaling_factor, {.unit = "1/m", .min = 0, .max = 100, .doc = "exponential decay rate of the inflation cost beyond the inscribed radius"});
     v.num("obstacle_range_m", obstacle_range_m, {.unit = "m", .min = 0.1, .max = 100, .doc = "scan returns farther than this are not marked"});
     v.flag("use_scan", use_scan, "mark live lidar returns in the obstacle layer (false: static map only)");
-    v.flag("scan_memory", scan_memory, "keep scan obstacles until a later beam passes through their cell (ray-trace clearing, as costmap_2d's obstacle layer) instead of replacing them with every scan; always on when planner.use_static_map is false");
+    v.flag("scan_memory", scan_memory, "keep scan obstacles until later beams pass through their cell (ray-trace clearing with evidence counts: a hit +3 up to 9, a pass -1) instead of replacing them with every scan; always on when planner.use_static_map is false");
   }
 };
 
@@ -85,9 +85,11 @@ class Costmap {
     double ox, oy, x, y;
     bool hit;
   };
-  // Scan memory (params.scan_memory): clears the remembered scan cells each ray passes through
-  // (not its end cell) and marks the end cells of hits; without memory it is updatePoints() of
-  // the hits. Static cells are never changed.
+  // Scan memory (params.scan_memory): every cell a ray passes through (not its end cell) loses
+  // one unit of evidence, the end cell of a hit gains 3 (at most 9); a cell is an obstacle while
+  // its evidence is positive, so a hit survives two beams passing through it and a wall hit
+  // scan after scan is not erased by the beams that graze it. Without memory it is
+  // updatePoints() of the hits. Static cells are never changed.
   void updateRays(const std::vector<Ray>& rays);
   // Clears the obstacle layer (static map only).
   void clearScan();
@@ -115,6 +117,7 @@ class Costmap {
   std::vector<float> distance_;
   std::vector<std::uint8_t> cost_;
   std::vector<int> scan_cells_;
+  std::vector<std::int8_t> memory_;  // scan memory: evidence per cell (updateRays)
 };
 
 // Resamples `map` to `resolution_m` (a cell is occupied when the source cell under its centre

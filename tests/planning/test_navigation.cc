@@ -128,15 +128,19 @@ TEST(Costmap, ScanMemoryKeepsHitsUntilABeamPassesThrough) {
   cm.updateRays({{0.5, 2.05, 3.05, 2.05, true}, {0.5, 2.05, 0.55, 3.05, true}});
   EXPECT_TRUE(cm.obstacle(30, 20));
   EXPECT_TRUE(cm.obstacle(5, 30));
-  // A later scan that does not reach (3.05, 2.05) keeps it; a beam through it clears it.
+  // A later scan that does not reach (3.05, 2.05) keeps it; one hit outlasts two beams through
+  // it, the third clears it.
   cm.updateRays({{0.5, 2.05, 0.55, 3.05, true}});
   EXPECT_TRUE(cm.obstacle(30, 20));
-  cm.updateRays({{0.5, 2.05, 3.65, 2.05, false}});
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_TRUE(cm.obstacle(30, 20)) << k;
+    cm.updateRays({{0.5, 2.05, 3.65, 2.05, false}});
+  }
   EXPECT_FALSE(cm.obstacle(30, 20));
   EXPECT_FALSE(cm.obstacle(36, 20));  // no hit: nothing marked at the end
   EXPECT_TRUE(cm.obstacle(5, 30));
-  // Static cells stay, whatever passes through them.
-  cm.updateRays({{0.55, 0.5, 0.55, 3.95, false}});
+  // Static cells stay, whatever passes through them; (5, 30) was hit twice (evidence 6).
+  for (int k = 0; k < 6; ++k) cm.updateRays({{0.55, 0.5, 0.55, 3.95, false}});
   EXPECT_TRUE(cm.obstacle(5, 35));
   EXPECT_FALSE(cm.obstacle(5, 30));
   EXPECT_LT(cm.distance(6, 35), 0.1 + 1e-6);
@@ -362,11 +366,16 @@ TEST(Dwa, FanCentresOnTheCommandAndRectangleSpansTheWindow) {
 }
 
 // The navigator in closed loop with perfect kinematics on a hand-made map.
-NavOutcome driveNavigator(const OccupancyGrid& map, Pose2 start, Pose2 goal, double time_limit, double* t_end) {
+NavigatorParams testNavigator() {
   NavigatorParams p;
   p.footprint = boxRobot();
   p.dwa = testDwa();
   p.costmap.use_scan = false;
+  return p;
+}
+
+NavOutcome driveNavigator(const OccupancyGrid& map, Pose2 start, Pose2 goal, double time_limit, double* t_end,
+                          const NavigatorParams& p = testNavigator()) {
   Navigator nav(p, map, start, goal, {});
   Pose2 pose = start;
   double v = 0, w = 0, t = 0;
@@ -404,6 +413,43 @@ TEST(Navigator, OutcomeCodesForReachableUnreachableAndTimeout) {
   // A goal inside an obstacle or outside the (grown) map: no path, at once.
   EXPECT_EQ(driveNavigator(room, {0.5, 0.5, 0}, {2.02, 0.5, 0}, 60, &t), NavOutcome::kNoPath);
   EXPECT_EQ(driveNavigator(room, {0.5, 0.5, 0}, {30.0, 0.5, 0}, 60, &t), NavOutcome::kNoPath);  // beyond the outer wall
+}
+
+// A corridor 1.5 x the robot's width with 0.35 rad bends, as the generated narrow corridors
+// (the Jackal's 0.508 x 0.43 m in 0.645 m, scenarios/nav_corridor.json's DWA limits), driven
+// with ideal kinematics: the navigator gets through in good time.
+TEST(Navigator, NarrowBendingCorridor) {
+  const double res = 0.025, half = 0.3225;
+  OccupancyGrid g = freeGrid(440, 160, res);
+  const double y1 = 1.0 + 2.5 * std::tan(0.35);
+  const std::vector<std::pair<double, double>> centre{{0.3, 1.0}, {3.0, 1.0}, {5.5, y1}, {10.5, y1}};
+  for (int cy = 0; cy < g.height; ++cy) {
+    for (int cx = 0; cx < g.width; ++cx) {
+      double x, y;
+      g.cellToWorld(cx, cy, &x, &y);
+      double d = 1e9;
+      for (std::size_t i = 0; i + 1 < centre.size(); ++i) {
+        const double ax = centre[i].first, ay = centre[i].second, bx = centre[i + 1].first, by = centre[i + 1].second;
+        const double u = std::clamp(((x - ax) * (bx - ax) + (y - ay) * (by - ay)) / ((bx - ax) * (bx - ax) + (by - ay) * (by - ay)), 0.0, 1.0);
+        d = std::min(d, std::hypot(x - ax - u * (bx - ax), y - ay - u * (by - ay)));
+      }
+      if ((d > half && d < half + 0.1) || (x < 0.3 && d < half + 0.1)) g.at(cx, cy) = OccupancyGrid::kOccupied;
+    }
+  }
+  NavigatorParams p = testNavigator();
+  p.footprint.length_m = 0.508;
+  p.footprint.width_m = 0.43;
+  p.costmap.resolution_m = res;
+  p.dwa.max_v_mps = 1.0;
+  p.dwa.max_omega_radps = 2.0;
+  p.dwa.acc_v_mps2 = 1.5;
+  p.dwa.acc_omega_radps2 = 4.0;
+  p.dwa.fan_kappa_min = 1.0;
+  p.dwa.fan_lateral_spread_m = 1.0;
+  const Pose2 start{0.6, 1.0, 0}, goal{9.5, y1, 0};
+  double t = 0;
+  EXPECT_EQ(driveNavigator(g, start, goal, 60, &t, p), NavOutcome::kSuccess);
+  EXPECT_LT(t, 9.0 / 0.5);  // better than 0.5 m/s on average
 }
 
 TEST(Navigator, ProgressCheckerDeclaresStuck) {
