@@ -172,6 +172,13 @@ DwaResult DwaPlanner::compute(const Costmap& cm, const core::Path& path, std::si
   const auto& goal = path.points.back();
   std::vector<std::pair<double, double>> grid;
   sampleVelocities(cmd_v, cmd_omega, kappa, max_v, &grid);
+  // Already inside the margin: this cycle's margin is the present clearance.
+  FootprintParams bare = footprint_;
+  bare.safety_margin_m = 0;
+  const double margin = footprint_.safety_margin_m;
+  const double now = footprintClearance(cm, bare, pose, margin + 1e-6);
+  const double cycle_margin = now >= margin ? margin : std::clamp(now - 1e-3, 0.0, margin);
+  result.margin_m = cycle_margin;
   for (int attempt = 0; attempt < 2 && !result.ok; ++attempt) {
     if (attempt == 1) {
       // Nothing admissible in the window: widen to everything the limits allow.
@@ -189,13 +196,6 @@ DwaResult DwaPlanner::compute(const Costmap& cm, const core::Path& path, std::si
       }
       for (double sv : speeds) grid.emplace_back(sv, 0.0);
     }
-    // Already inside the margin: this cycle's margin is the present clearance.
-    FootprintParams bare = footprint_;
-    bare.safety_margin_m = 0;
-    const double margin = footprint_.safety_margin_m;
-    const double now = footprintClearance(cm, bare, pose, margin + 1e-6);
-    const double cycle_margin = now >= margin ? margin : std::clamp(now - 1e-3, 0.0, margin);
-    result.margin_m = cycle_margin;
     for (std::size_t gi = 0; gi < grid.size(); ++gi) {
       const auto [sv, sw] = grid[gi];
       DwaSample s;

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <functional>
 #include <queue>
 
 #include "core/angles.h"
@@ -100,8 +99,9 @@ double distanceBilinear(const Costmap& cm, double x, double y, double* gx, doubl
   return (1 - u) * (1 - v) * d00 + u * (1 - v) * d10 + (1 - u) * v * d01 + u * v * d11;
 }
 
+template <class Traversable>
 void refinePath(const Costmap& cm, const GlobalPlannerParams& params, std::vector<std::pair<double, double>>* pts,
-                const std::function<bool(int, int)>& traversable) {
+                const Traversable& traversable) {
   auto& p = *pts;
   if (p.size() < 3 || params.refine_iterations <= 0) return;
   const double res = cm.resolution();

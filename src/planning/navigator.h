@@ -79,7 +79,7 @@ struct NavigatorParams {
 
   template <class V>
   void visit(V& v) {
-    v.flag("use_static_map", use_static_map, "plan on the static map (map_file, or the world's ground truth); false: start from an empty map of the same extent and build it from the lidar alone (scan memory on), as BARN's move_base baseline does");
+    v.flag("use_static_map", use_static_map, "plan on the static map (map_file, or the world's ground truth); false: start from an empty map of the same extent and build it from the lidar alone (costmap.use_scan and costmap.scan_memory forced on), as BARN's move_base baseline does");
     v.text("map_file", map_file, "the static map as a map_server YAML (a SLAM map, a ROS map), relative to the scenario file; empty: the world's ground-truth map. Scoring always uses the ground truth");
     v.section("footprint", footprint);
     v.section("costmap", costmap);

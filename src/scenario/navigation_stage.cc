@@ -15,11 +15,15 @@
 namespace carbench::scenario {
 namespace {
 
-// The scorer's map: the ground truth on the navigator's cells, grown like the navigator's so the
-// start and the goal lie inside; never sees a scan.
-std::unique_ptr<planning::Costmap> scorerMap(const core::OccupancyGrid& truth, const core::Pose2& start, const core::Pose2& goal,
+// The scorer's map: the ground truth resampled onto the navigator's cells (its extent holds the
+// start and the goal); never sees a scan. The navigator's own static layer may be a map file or
+// empty, so it is not the truth.
+std::unique_ptr<planning::Costmap> scorerMap(const core::OccupancyGrid& truth, const planning::Costmap& navigator_map,
                                              const planning::NavigatorParams& nav) {
-  const core::OccupancyGrid grid = planning::resampleAndExtend(truth, nav.costmap.resolution_m, {start, goal}, nav.map_margin_m);
+  const auto& g = navigator_map.grid();
+  const std::vector<core::Pose2> corners{{g.origin.x, g.origin.y, 0.0},
+                                         {g.origin.x + g.width * g.resolution, g.origin.y + g.height * g.resolution, 0.0}};
+  const core::OccupancyGrid grid = planning::resampleAndExtend(truth, g.resolution, corners, 0.0);
   return std::make_unique<planning::Costmap>(grid, nav.footprint.inscribedRadius(), nav.costmap);
 }
 
@@ -47,9 +51,6 @@ NavigationStage::NavigationStage(const Scenario& sc, const sim::Simulator& sim)
   const core::Pose2 laser{mount.x_m, mount.y_m, mount.yaw_rad};
   if (nav.map_file.empty()) {
     navigator_ = std::make_unique<planning::Navigator>(nav, truth, start, goal_, laser);
-    // The scorer's own map: truth only, no scan (the navigator's grid is empty without a static map).
-    truth_map_ = nav.use_static_map ? std::make_unique<planning::Costmap>(navigator_->costmap().grid(), nav.footprint.inscribedRadius(), nav.costmap)
-                                    : scorerMap(truth, start, goal_, nav);
   } else {
     // A given static map (SLAM, map_server) for planning; the scorer keeps the ground truth.
     std::filesystem::path file = nav.map_file;
@@ -58,8 +59,8 @@ NavigationStage::NavigationStage(const Scenario& sc, const sim::Simulator& sim)
       throw core::ConfigError(fmt::format("{}: planner.map_file: {} does not exist", sc.source, nav.map_file));
     }
     navigator_ = std::make_unique<planning::Navigator>(nav, core::readMapYaml(file.string()), start, goal_, laser);
-    truth_map_ = scorerMap(truth, start, goal_, nav);
   }
+  truth_map_ = scorerMap(truth, navigator_->costmap(), nav);
   if (navigator_->outcome() == planning::NavOutcome::kNoPath) {
     outcome_ = planning::NavOutcome::kNoPath;
     reason_ = navigator_->reason();

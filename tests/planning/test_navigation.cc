@@ -366,6 +366,21 @@ TEST(Dwa, FanCentresOnTheCommandAndRectangleSpansTheWindow) {
 }
 
 // The navigator in closed loop with perfect kinematics on a hand-made map.
+// One 50 ms control cycle with ideal kinematics: the navigator sees the true state and its
+// command is applied at once.
+void stepNavigator(Navigator& nav, double t, Pose2* pose, double* v, double* w) {
+  core::Odometry odom;
+  odom.pose = *pose;
+  odom.linear_x = *v;
+  odom.angular_z = *w;
+  const core::Twist c = nav.compute(t, odom, *v, *w);
+  *v = c.linear_x;
+  *w = c.angular_z;
+  pose->x += *v * std::cos(pose->yaw) * 0.05;
+  pose->y += *v * std::sin(pose->yaw) * 0.05;
+  pose->yaw = core::wrapAngle(pose->yaw + *w * 0.05);
+}
+
 NavigatorParams testNavigator() {
   NavigatorParams p;
   p.footprint = boxRobot();
@@ -380,16 +395,7 @@ NavOutcome driveNavigator(const OccupancyGrid& map, Pose2 start, Pose2 goal, dou
   Pose2 pose = start;
   double v = 0, w = 0, t = 0;
   for (; t < time_limit && nav.outcome() == NavOutcome::kNone; t += 0.05) {
-    core::Odometry odom;
-    odom.pose = pose;
-    odom.linear_x = v;
-    odom.angular_z = w;
-    const core::Twist c = nav.compute(t, odom, v, w);
-    v = c.linear_x;
-    w = c.angular_z;
-    pose.x += v * std::cos(pose.yaw) * 0.05;
-    pose.y += v * std::sin(pose.yaw) * 0.05;
-    pose.yaw = core::wrapAngle(pose.yaw + w * 0.05);
+    stepNavigator(nav, t, &pose, &v, &w);
   }
   *t_end = t;
   return nav.outcome() == NavOutcome::kNone ? NavOutcome::kTimeout : nav.outcome();
@@ -481,16 +487,7 @@ TEST(Navigator, ProgressCheckerDeclaresStuck) {
       pts.ranges.push_back(r > 0 && hy > 0.5 && hy < 1.5 ? static_cast<float>(r) : std::numeric_limits<float>::infinity());
     }
     nav.onScan(pts);
-    core::Odometry odom;
-    odom.pose = pose;
-    odom.linear_x = v;
-    odom.angular_z = w;
-    const core::Twist c = nav.compute(t, odom, v, w);
-    v = c.linear_x;
-    w = c.angular_z;
-    pose.x += v * std::cos(pose.yaw) * 0.05;
-    pose.y += v * std::sin(pose.yaw) * 0.05;
-    pose.yaw = core::wrapAngle(pose.yaw + w * 0.05);
+    stepNavigator(nav, t, &pose, &v, &w);
   }
   EXPECT_TRUE(nav.outcome() == NavOutcome::kStuck || nav.outcome() == NavOutcome::kNoPath) << navOutcomeName(nav.outcome());
   EXPECT_LT(pose.x, 2.5);
