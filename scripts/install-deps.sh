@@ -25,6 +25,8 @@ PACKAGES=(
   libyaml-cpp-dev libpng-dev
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev
   parallel
+  # scripts/function-lengths.sh (the function_length test)
+  universal-ctags
   # ROS 1 bags (src/io, optional): rosbag_storage, the message headers, and what its headers include
   librosbag-storage-dev libroscpp-core-dev libconsole-bridge-dev pluginlib-dev
   libgeometry-msgs-dev libsensor-msgs-dev libnav-msgs-dev libtf2-msgs-dev libros-rosgraph-msgs-dev libstd-msgs-dev

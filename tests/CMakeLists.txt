@@ -42,3 +42,6 @@ if(TARGET carbench)
 add_test(NAME cli_smoke COMMAND ${CMAKE_COMMAND} -DCARBENCH=$<TARGET_FILE:carbench> -DSOURCE_DIR=${CARBENCH_SOURCE_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_smoke.cmake)
 endif()
+
+# No function in src/ is longer than 80 lines (scripts/function-lengths.sh, Universal Ctags).
+add_test(NAME function_length COMMAND bash ${CARBENCH_SOURCE_DIR}/scripts/function-lengths.sh ${CARBENCH_SOURCE_DIR}/src 80)

@@ -51,7 +51,7 @@ void clearProgress(bool quiet) {
 }
 
 void printResult(const scenario::RunResult& r, const std::string& dir) {
-  fmt::print("{} (seed {}): {}{}\n", r.scenario, r.seed, r.status == "ok" ? "ran" : "FAILED",
+  fmt::print("{} (seed {}): {}{}\n", r.scenario, r.seed, r.ok() ? "ran" : "FAILED",
              r.reason.empty() ? "" : ": " + r.reason);
   for (const auto& [k, v] : r.metrics) fmt::print("  {:<26} {:.4f}\n", k, v);
   for (const auto& c : r.criteria) {
@@ -133,7 +133,7 @@ int runSuite(const RunOptions& o) {
     failed += r.pass ? 0 : 1;
     fmt::print("{:<24} {:>13} {:>11} {:>14} {:>6}  {}\n", r.scenario, metricText(r, "lateral_rms_m", 4),
                metricText(r, "yaw_rms_rad", 4), metricText(r, "cmd_jitter_std_rad_s", 4), r.pass ? "yes" : "NO",
-               r.status == "ok" ? "" : r.reason);
+               r.ok() ? "" : r.reason);
   }
   fmt::print("{} of {} passed; results in {}\n", results.size() - failed, results.size(), root);
   return failed == 0 ? 0 : 1;
@@ -193,13 +193,20 @@ void addValidate(CLI::App& app) {
   }});
 }
 
+// A component table: each name with its one-line description, the default marked.
+template <class Table>
+void printTable(const char* title, const Table& table) {
+  fmt::print("{}:\n", title);
+  for (const auto& r : table.rows()) {
+    fmt::print("  {:<28} {}{}\n", r.name, r.description, r.name == table.defaultType() ? " (default)" : "");
+  }
+}
+
 void addList(CLI::App& app) {
   auto* cmd = app.add_subcommand("list", "List controllers, estimators, worlds and scenarios");
   commands().push_back({cmd, [] {
-    fmt::print("controllers (controller.type):\n");
-    for (const auto& c : control::controllerTypes()) fmt::print("  {}\n", c);
-    fmt::print("estimators (estimator.type):\n");
-    for (const auto& e : estimation::estimatorTypes()) fmt::print("  {}\n", e);
+    printTable("controllers (controller.type)", control::controllerTable());
+    printTable("estimators (estimator.type)", estimation::estimatorTable());
     const fs::path data(sim::dataDir());
     auto listDir = [](const fs::path& dir, bool describe) {
       std::vector<fs::path> files;

@@ -114,7 +114,7 @@ Json runCase(const SweepCase& c) {
     r = scenario::RunResult{};
     r.scenario = s.name;
     r.seed = c.seed;
-    r.status = "failed";
+    r.status = scenario::RunStatus::kFailed;
     r.reason = fmt::format("exception: {}", e.what());
     r.criteria = scenario::evaluateCriteria(s.criteria, {}, false);
     r.pass = false;

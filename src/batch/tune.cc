@@ -321,7 +321,7 @@ TuneReport runTune(const TuneOptions& o) {
     for (std::size_t k = 0; k < x.size(); ++k) e.params[rep.params[k].key] = x[k];
     double lat = 0.0, jit = 0.0;
     for (const auto& r : results) {
-      if (r.status != "ok") {
+      if (!r.ok()) {
         ++e.failed_runs;
         lat += o.failure_penalty;
         jit += o.failure_penalty;

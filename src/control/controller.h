@@ -9,6 +9,7 @@
 
 #include "core/messages.h"
 #include "core/params.h"
+#include "core/registry.h"
 #include "core/path.h"
 #include "core/se2.h"
 
@@ -45,7 +46,11 @@ class Controller {
   virtual ControllerDebug debug() const { return {}; }
 };
 
-// Registry names: "pure_pursuit", "stanley", "pid", "sliding_mode", "regulated_pure_pursuit", "mpc".
+// The controller kind: one row per path tracker (src/control/registry.cc), "pure_pursuit" by default.
+using ControllerTable = core::ComponentTable<Controller>;
+const ControllerTable& controllerTable();
+
+// The table's names: "pure_pursuit", "stanley", "pid", "sliding_mode", "regulated_pure_pursuit", "mpc".
 const std::vector<std::string>& controllerTypes();
 
 // Builds the controller that `object` names (null: the default, pure_pursuit). Errors name

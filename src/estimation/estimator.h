@@ -9,6 +9,7 @@
 
 #include "core/messages.h"
 #include "core/params.h"
+#include "core/registry.h"
 #include "core/se2.h"
 
 namespace carbench::estimation {
@@ -44,7 +45,12 @@ class Estimator {
 // that wants it).
 void deliver(Estimator& estimator, const core::SensorMessage& msg);
 
-// Registry names: "ekf", "wheel_odometry", "truth" (plus variants the module documents).
+// The estimator kind: one row per estimator (src/estimation/registry.cc), "ekf" by default; each
+// is built with the car's nominal geometry.
+using EstimatorTable = core::ComponentTable<Estimator, const CarNominal&>;
+const EstimatorTable& estimatorTable();
+
+// The table's names: "ekf", "ekf_jp61", "wheel_odometry", "truth".
 const std::vector<std::string>& estimatorTypes();
 
 std::unique_ptr<Estimator> makeEstimator(const core::Json* object, const std::string& source, const CarNominal& car,

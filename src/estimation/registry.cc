@@ -1,4 +1,4 @@
-// The estimator registry: "ekf", "ekf_jp61", "wheel_odometry", "truth".
+// The estimator table: one row per estimator. Adding an estimator is its own file plus a row.
 #include <variant>
 
 #include <fmt/format.h>
@@ -20,76 +20,61 @@ void checkCar(const CarNominal& car, const std::string& source) {
   }
 }
 
-// Rows of a type's parameters, each doc tagged with the types it applies to.
-void appendRows(std::vector<core::ParamDoc>& out, std::vector<core::ParamDoc> rows, const std::string& tag) {
-  for (auto& r : rows) {
-    if (r.key.ends_with("_config")) {
-      // A mask is listed as text by its visitor; say what it really is.
-      r.type = "bool[15]";
-      if (r.default_value.size() >= 2 && r.default_value.front() == '"') {
-        r.default_value = r.default_value.substr(1, r.default_value.size() - 2);
-      }
-      r.range = "15 booleans";
-    }
-    r.doc = "[" + tag + "] " + r.doc;
-    out.push_back(std::move(r));
+// The EKF's masks travel through the visitors as JSON text: written as the arrays users type,
+// documented as what they are.
+template <class P>
+core::Json writeEkf(const P& params) {
+  core::Json out = core::toJson(params);
+  for (auto& [key, value] : out.items()) {
+    if (key.ends_with("_config") && value.is_string()) value = core::Json::parse(value.template get<std::string>());
   }
+  return out;
+}
+
+template <class P>
+std::vector<core::ParamDoc> describeEkf(const std::string& prefix) {
+  auto rows = core::describeParams<P>(prefix);
+  for (auto& r : rows) {
+    if (!r.key.ends_with("_config")) continue;
+    r.type = "bool[15]";
+    if (r.default_value.size() >= 2 && r.default_value.front() == '"') r.default_value = r.default_value.substr(1, r.default_value.size() - 2);
+    r.range = "15 booleans";
+  }
+  return rows;
+}
+
+template <class P>
+core::ParamsCodec<P> ekfCodec() {
+  return {&readEkfParams<P>, &writeEkf<P>, &describeEkf<P>};
 }
 
 }  // namespace
 
-const std::vector<std::string>& estimatorTypes() {
-  static const std::vector<std::string> types{"ekf", "ekf_jp61", "wheel_odometry", "truth"};
-  return types;
+const EstimatorTable& estimatorTable() {
+  static const EstimatorTable table(
+      "state estimator", "ekf",
+      {
+          EstimatorTable::row<EkfEstimator, EkfParams>("ekf", "EKF on the wheel twist and the gyro", ekfCodec<EkfParams>()),
+          EstimatorTable::row<EkfEstimator, EkfJp61Params>("ekf_jp61", "the same EKF with JP61 yaw fusion",
+                                                           ekfCodec<EkfJp61Params>()),
+          EstimatorTable::row<WheelOdometryEstimator, WheelOdometryParams>("wheel_odometry", "encoders only"),
+          EstimatorTable::row<TruthEstimator, TruthParams>("truth", "ground truth, for comparison only"),
+      });
+  return table;
 }
+
+const std::vector<std::string>& estimatorTypes() { return estimatorTable().names(); }
 
 std::unique_ptr<Estimator> makeEstimator(const core::Json* object, const std::string& source, const CarNominal& car,
                                          const std::string& prefix) {
-  const std::string type = core::componentType(object, source, prefix, "ekf", estimatorTypes());
-  if (type == "truth") return std::make_unique<TruthEstimator>(core::readComponentParams<TruthParams>(object, source, prefix));
   checkCar(car, source);
-  if (type == "wheel_odometry") {
-    return std::make_unique<WheelOdometryEstimator>(car, core::readComponentParams<WheelOdometryParams>(object, source, prefix));
-  }
-  if (type == "ekf_jp61") return std::make_unique<EkfEstimator>(car, readEkfParams<EkfJp61Params>(object, source, prefix));
-  return std::make_unique<EkfEstimator>(car, readEkfParams<EkfParams>(object, source, prefix));
+  return estimatorTable().make(object, source, prefix, car);
 }
 
-std::vector<core::ParamDoc> describeEstimators(const std::string& prefix) {
-  std::vector<core::ParamDoc> out;
-  std::string types;
-  for (const auto& t : estimatorTypes()) types += (types.empty() ? "" : ", ") + t;
-  out.push_back({prefix + "type", "string", "", "\"ekf\"", types,
-                 "the estimator: ekf (EKF, wheel twist + gyro), ekf_jp61 (the same with JP61 yaw fusion), wheel_odometry "
-                 "(encoders only), truth (ground truth)"});
-  const auto ekf_rows = core::describeParams<EkfParams>(prefix);
-  appendRows(out, ekf_rows, "ekf, ekf_jp61");
-  // ekf_jp61 shares the keys; list only the defaults that differ.
-  std::vector<core::ParamDoc> jp61_rows;
-  for (const auto& r : core::describeParams<EkfJp61Params>(prefix)) {
-    for (const auto& e : ekf_rows) {
-      if (e.key == r.key && e.default_value != r.default_value) jp61_rows.push_back(r);
-    }
-  }
-  appendRows(out, jp61_rows, "ekf_jp61");
-  appendRows(out, core::describeParams<WheelOdometryParams>(prefix), "wheel_odometry");
-  appendRows(out, core::describeParams<TruthParams>(prefix), "truth");
-  return out;
-}
+std::vector<core::ParamDoc> describeEstimators(const std::string& prefix) { return estimatorTable().describe(prefix); }
 
 core::Json effectiveEstimatorConfig(const core::Json* object, const std::string& source, const std::string& prefix) {
-  const std::string type = core::componentType(object, source, prefix, "ekf", estimatorTypes());
-  core::Json out;
-  if (type == "truth") out = core::toJson(core::readComponentParams<TruthParams>(object, source, prefix));
-  else if (type == "wheel_odometry") out = core::toJson(core::readComponentParams<WheelOdometryParams>(object, source, prefix));
-  else if (type == "ekf_jp61") out = core::toJson(readEkfParams<EkfJp61Params>(object, source, prefix));
-  else out = core::toJson(readEkfParams<EkfParams>(object, source, prefix));
-  // Masks travel through the visitors as JSON text; write them as the arrays users type.
-  for (auto& [key, value] : out.items()) {
-    if (key.ends_with("_config") && value.is_string()) value = core::Json::parse(value.get<std::string>());
-  }
-  out["type"] = type;
-  return out;
+  return estimatorTable().effective(object, source, prefix);
 }
 
 void deliver(Estimator& est, const core::SensorMessage& msg) {

@@ -208,7 +208,7 @@ void BagRecorder::onFinish(const scenario::RunResult& result) {
   if (!writer_) return;
   core::Json info{{"scenario", result.scenario},
                   {"seed", result.seed},
-                  {"status", result.status},
+                  {"status", scenario::runStatusName(result.status)},
                   {"reason", result.reason},
                   {"cmd_latency_s", cmd_latency_s_}};
   if (!result.trajectory.empty()) {

@@ -36,7 +36,7 @@ Json resultJson(const Scenario& s, const RunResult& r) {
   j["seed"] = r.seed;
   j["version"] = version();
   j["config_sha256"] = sha256Hex(configText(s));
-  j["status"] = r.status;
+  j["status"] = runStatusName(r.status);
   j["reason"] = r.reason;
   if (!r.outcome.empty()) {
     j["outcome"] = r.outcome;

@@ -1,20 +1,22 @@
-// The closed loop: a deterministic multi-rate discrete-event loop on simulated time. Physics
-// steps at its rate; sensors sample and deliver with their latencies (sim::Simulator); the
-// estimator is a periodic task that processes the messages delivered since its last tick and
-// publishes an estimate; the controller is a periodic task that reads the latest estimate and
-// publishes a command compute_latency_s later; the driver takes it after the transport latency.
-// A run is a pure function of (scenario, seed, version). A run that goes wrong ends as a
-// failed run with a reason, never a crash.
+// The closed loop: a deterministic multi-rate discrete-event loop on simulated time. After every
+// physics step the runner walks its list of named tasks (scenario/run_tasks.h: physics, sensor
+// delivery, estimator, estimate delivery, localization, tracker or navigator, scorer, observers),
+// each running when its own schedule is due; all mutable run state lives in one RunContext
+// (scenario/run_context.h). Sensors sample and deliver with their latencies (sim::Simulator); the
+// estimator processes the messages delivered since its last tick and publishes an estimate; the
+// controller reads the latest estimate and publishes a command compute_latency_s later; the
+// driver takes it after the transport latency. A run is a pure function of (scenario, seed,
+// version). A run that goes wrong ends as a failed run with a reason, never a crash.
 #pragma once
 
 #include <cstdint>
-#include <functional>
 #include <string>
 #include <vector>
 
 #include "core/path.h"
 #include "scenario/metrics.h"
 #include "scenario/run_observer.h"
+#include "scenario/run_tasks.h"
 #include "scenario/scenario.h"
 
 namespace carbench::scenario {
@@ -33,11 +35,17 @@ struct CriterionResult {
   bool pass = false;
 };
 
+// How a run ended: it ran to its end (whatever its criteria say), or a component failed (the
+// simulation diverged, a non-finite estimate or command, a component threw).
+enum class RunStatus { kOk, kFailed };
+// "ok" | "failed", as written in result.json.
+const char* runStatusName(RunStatus status);
+
 struct RunResult {
   std::string scenario;
   std::int64_t seed = 0;
-  std::string status = "ok";  // "ok" | "failed"
-  std::string reason;
+  RunStatus status = RunStatus::kOk;
+  std::string reason;  // why the run failed (empty when it ran)
   // Goal mode: success | collision | timeout | stuck | no_path, and what happened (empty for path following).
   std::string outcome;
   std::string outcome_reason;
@@ -48,10 +56,9 @@ struct RunResult {
   bool pass = false;
   core::Path path;
   std::vector<TrajectoryRow> trajectory;
-};
 
-// Progress callback: called about once per simulated second with the simulated time.
-using ProgressFn = std::function<void(double sim_time_s, double duration_s)>;
+  bool ok() const { return status == RunStatus::kOk; }
+};
 
 struct RunOptions {
   ProgressFn progress;

@@ -127,6 +127,11 @@ int Simulator::obstacleContacts() const {
   return n;
 }
 
+bool Simulator::motorSaturated() const {
+  const double limit = 0.999 * params_.car.motor.max_torque_nm;
+  return std::abs(data_->ctrl[motor_[0]]) >= limit || std::abs(data_->ctrl[motor_[1]]) >= limit;
+}
+
 void Simulator::deliverLater(core::Nanos stamp, double latency_s, core::SensorMessage msg) {
   outbox_.push(Pending{stamp + core::toNanos(latency_s), seq_++, std::move(msg)});
 }

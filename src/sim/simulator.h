@@ -109,6 +109,8 @@ class Simulator {
   std::array<double, 2> wheelAngles() const;
   // Contacts of the car with anything but the floor (walls, obstacles) right now.
   int obstacleContacts() const;
+  // True when either motor's torque command is at its limit (within 0.1 %) right now.
+  bool motorSaturated() const;
   std::array<double, 2> wheelSpeeds() const;
 
  private:

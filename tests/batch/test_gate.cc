@@ -62,7 +62,7 @@ struct Case {
     scenario::RunResult r;
     r.scenario = id;
     r.seed = 1;
-    r.status = status;
+    r.status = status == "ok" ? scenario::RunStatus::kOk : scenario::RunStatus::kFailed;
     r.reason = reason;
     r.sim_time_s = 10.0;
     r.wall_time_s = wall_time_s;

@@ -110,19 +110,19 @@ TEST(Registry, BadValuesNameTheKey) {
 }
 
 TEST(Registry, DescribeListsEveryType) {
+  // One table: the type row, then every estimator's rows under estimator.<type>.<key>.
   const auto rows = describeEstimators();
-  auto has = [&](const std::string& key, const std::string& tag) {
-    return std::any_of(rows.begin(), rows.end(), [&](const core::ParamDoc& r) {
-      return r.key == key && r.doc.find("[" + tag) != std::string::npos;
-    });
+  auto has = [&](const std::string& key) {
+    return std::any_of(rows.begin(), rows.end(), [&](const core::ParamDoc& r) { return r.key == key; });
   };
   EXPECT_EQ(rows.front().key, "estimator.type");
-  EXPECT_TRUE(has("estimator.process_noise_v", "ekf"));
-  EXPECT_TRUE(has("estimator.odom0_config", "ekf"));
-  EXPECT_TRUE(has("estimator.complementary.stationary_window_s", "ekf"));
-  EXPECT_TRUE(has("estimator.jp61_fusion", "ekf_jp61"));
-  EXPECT_TRUE(has("estimator.wheel_variance_per_m", "wheel_odometry"));
-  EXPECT_TRUE(has("estimator.predict", "truth"));
+  for (const auto& t : estimatorTypes()) EXPECT_NE(rows.front().doc.find(t + " ("), std::string::npos) << t;
+  EXPECT_TRUE(has("estimator.ekf.process_noise_v"));
+  EXPECT_TRUE(has("estimator.ekf.odom0_config"));
+  EXPECT_TRUE(has("estimator.ekf.complementary.stationary_window_s"));
+  EXPECT_TRUE(has("estimator.ekf_jp61.jp61_fusion"));
+  EXPECT_TRUE(has("estimator.wheel_odometry.wheel_variance_per_m"));
+  EXPECT_TRUE(has("estimator.truth.predict"));
   for (const auto& r : rows) {
     EXPECT_FALSE(r.doc.empty()) << r.key;
     if (r.key.ends_with("_config")) {

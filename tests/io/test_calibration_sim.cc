@@ -38,7 +38,7 @@ estimation::CalibrationResult calibratedRun(const fs::path& dir, double left_err
   const std::string bag = (dir / ("fig8_" + std::to_string(left_error) + ".bag")).string();
   BagRecorder recorder(bag);
   const auto run = scenario::runScenario(sc, 1, scenario::RunOptions{{}, {&recorder}});
-  EXPECT_EQ(run.status, "ok") << run.reason;
+  EXPECT_TRUE(run.ok()) << run.reason;
   options->bag = bag;
   options->nominal_radius_m = sc.sim.car.geometry.wheel_radius_m;
   options->nominal_track_m = sc.sim.car.geometry.track_m;

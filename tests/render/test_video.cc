@@ -67,7 +67,7 @@ TEST(Video, Mp4ReadsBackWithFramesSizeRateAndCodec) {
   const std::string out = (dir / "run.mp4").string();
   const auto sc = shortRun();
   const auto r = renderScenario(sc, 1, out, small());
-  ASSERT_EQ(r.result.status, "ok") << r.result.reason;
+  ASSERT_TRUE(r.result.ok()) << r.result.reason;
   ASSERT_TRUE(fs::exists(out));
   EXPECT_FALSE(fs::exists(out + ".tmp"));
   EXPECT_EQ(r.stats.frames, 30u);  // 3 s at 10 fps: frames at 0.0, 0.1, ..., 2.9 s
@@ -123,7 +123,7 @@ TEST(Video, TopCameraShowsTheCarMovingTheWayItDrives) {
   o.overlays = OverlayOptions{false, false, false, false, false, false};
   o.crf = 12;
   const auto r = renderScenario(sc, 1, out, o);
-  ASSERT_EQ(r.result.status, "ok") << r.result.reason;
+  ASSERT_TRUE(r.result.ok()) << r.result.reason;
   const auto frames = decodeVideoRgb(out);
   ASSERT_EQ(frames.size(), 20u);
   const Blob start = blueBlob(frames[2], 320, 240);   // t = 0.4 s, standing
@@ -145,7 +145,7 @@ TEST(Video, RenderingDoesNotChangeTheRun) {
   RenderOptions o = small();
   o.camera = parseCamera("top");
   const auto rendered = renderScenario(sc, 7, (dir / "v.mp4").string(), o);
-  ASSERT_EQ(plain.status, "ok");
+  ASSERT_TRUE(plain.ok());
   EXPECT_EQ(rendered.result.metrics, plain.metrics);  // bit-identical, not just close
   ASSERT_EQ(rendered.result.trajectory.size(), plain.trajectory.size());
   for (std::size_t i = 0; i < plain.trajectory.size(); ++i) {

@@ -41,7 +41,7 @@ TEST_F(NavRunTest, ReachableGoalSucceeds) {
   j["goal"] = {{"x", 4.0}, {"y", 0.0}, {"yaw", 0.0}};  // along the corridor
   const Scenario s = parseScenario(j, "nav.json");
   const RunResult r = runScenario(s, 1);
-  ASSERT_EQ(r.status, "ok") << r.reason;
+  ASSERT_TRUE(r.ok()) << r.reason;
   EXPECT_EQ(r.outcome, "success") << r.outcome_reason;
   EXPECT_EQ(r.metrics.at("nav_success"), 1.0);
   EXPECT_EQ(r.metrics.at("nav_collision") + r.metrics.at("nav_timeout") + r.metrics.at("nav_stuck") + r.metrics.at("nav_no_path"), 0.0);
@@ -62,7 +62,7 @@ TEST_F(NavRunTest, WithoutAStaticMapTheLidarBuildsTheMap) {
   j["goal"] = {{"x", 4.0}, {"y", 0.0}, {"yaw", 0.0}};
   j["planner"]["use_static_map"] = false;
   const RunResult r = runScenario(parseScenario(j, "nav.json"), 1);
-  ASSERT_EQ(r.status, "ok") << r.reason;
+  ASSERT_TRUE(r.ok()) << r.reason;
   EXPECT_EQ(r.outcome, "success") << r.outcome_reason;
   EXPECT_GT(r.metrics.at("min_clearance_m"), 0.05);
   EXPECT_LT(r.metrics.at("min_clearance_m"), 2.0);
@@ -81,7 +81,7 @@ TEST_F(NavRunTest, StaticMapFromAMapFile) {
   }
   j["planner"]["map_file"] = base + ".yaml";
   const RunResult r = runScenario(parseScenario(j, "nav.json"), 1);
-  ASSERT_EQ(r.status, "ok") << r.reason;
+  ASSERT_TRUE(r.ok()) << r.reason;
   EXPECT_EQ(r.outcome, "success") << r.outcome_reason;
   EXPECT_GT(r.metrics.at("min_clearance_m"), 0.1);
   fs::remove(base + ".yaml");

@@ -117,7 +117,7 @@ TEST_F(RunTest, SmokeSuitePassesItsCriteria) {
     const Scenario s = loadScenario(e.file, e.overrides);
     const RunResult r = runScenario(s, s.seed);
     SCOPED_TRACE(s.name);
-    EXPECT_EQ(r.status, "ok") << r.reason;
+    EXPECT_TRUE(r.ok()) << r.reason;
     for (const auto& c : r.criteria) EXPECT_TRUE(c.pass) << c.criterion.metric << " = " << c.actual;
     EXPECT_TRUE(r.pass);
     EXPECT_GT(r.trajectory.size(), 100u);
@@ -148,7 +148,7 @@ TEST_F(RunTest, DivergingSimulationIsAFailedRunWithAReason) {
   j["duration_s"] = 5;
   const Scenario s = parseScenario(j, "diverge.json");
   const RunResult r = runScenario(s, 1);
-  EXPECT_EQ(r.status, "failed");
+  EXPECT_EQ(r.status, RunStatus::kFailed);
   EXPECT_FALSE(r.reason.empty());
   EXPECT_FALSE(r.pass);
   sim::takeMujocoWarnings();

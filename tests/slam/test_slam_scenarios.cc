@@ -20,7 +20,7 @@ namespace {
 std::string dataPath(const std::string& rel) { return std::string(CARBENCH_TEST_DATA_DIR) + "/" + rel; }
 
 void expectPass(const RunResult& r) {
-  EXPECT_EQ(r.status, "ok") << r.reason;
+  EXPECT_TRUE(r.ok()) << r.reason;
   for (const auto& c : r.criteria) EXPECT_TRUE(c.pass) << c.criterion.metric << " = " << c.actual;
 }
 
