@@ -75,6 +75,18 @@ std::string renderHtmlTable(const Table& t) {
   return out + "</tbody></table></div>\n";
 }
 
+std::vector<Cell> textCells(const std::vector<std::string>& texts) {
+  std::vector<Cell> cells;
+  for (const auto& t : texts) cells.push_back({t, "", "", "", ""});
+  return cells;
+}
+
+std::string joinList(const std::vector<std::string>& items, const std::string& separator) {
+  std::string out;
+  for (const auto& item : items) out += (out.empty() ? "" : separator) + item;
+  return out;
+}
+
 std::string markdownCell(const std::string& text) {
   std::string out;
   for (char c : text) {

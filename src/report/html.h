@@ -39,6 +39,11 @@ struct Table {
 };
 
 std::string renderHtmlTable(const Table& table);
+// A table row of plain text cells (no markup, class, sort key or tooltip).
+std::vector<Cell> textCells(const std::vector<std::string>& texts);
+
+// The items joined by `separator`, skipping the separator while the text so far is empty.
+std::string joinList(const std::vector<std::string>& items, const std::string& separator = ", ");
 
 // Escapes | and line breaks for a Markdown table cell.
 std::string markdownCell(const std::string& text);
