@@ -41,16 +41,6 @@ struct Bounds {
   double h() const { return y1 - y0; }
 };
 
-double numberOr(const Json& j, const std::string& key, double fallback) {
-  if (!j.is_object() || !j.contains(key) || !j[key].is_number()) return fallback;
-  return j[key].get<double>();
-}
-
-std::string stringOr(const Json& j, const std::string& key, const std::string& fallback) {
-  if (!j.is_object() || !j.contains(key) || !j[key].is_string()) return fallback;
-  return j[key].get<std::string>();
-}
-
 // Metric -> its criteria, as text ("<= 0.03"), with the verdict.
 struct CriterionView {
   std::string text;
@@ -118,6 +108,333 @@ std::string figure(const std::string& svg, const std::string& caption) {
   return fmt::format("<figure>{}<figcaption>{}</figcaption></figure>\n", svg, escapeXml(caption));
 }
 
+// A metric of the run as table text, "-" when the run lacks it.
+std::string metricText(const Json& metrics, const char* key) {
+  return metrics.contains(key) ? formatMetric(metrics[key]) : "-";
+}
+
+// What the parts of one run's section read: result.json, config.json and what follows from them.
+struct RunView {
+  const batch::CaseRecord& run;
+  std::string name;
+  std::string status;
+  bool pass = false;
+  Json config;                 // null when the folder has none (or it does not load)
+  fs::path config_file;
+  std::string world;           // config.json's world.file, or empty
+  std::map<std::string, std::vector<CriterionView>> criteria;
+  Json metrics;                // an object
+};
+
+// The run's title with its badge, the line of run facts, and why it failed.
+void addRunHeader(const RunView& v, int level, Section& s) {
+  const Json& r = v.run.result;
+  const std::string h = fmt::format("h{}", level);
+  s.html += fmt::format(R"(<section class="run" id="{}">)", escapeXml("run-" + slug(v.name)));
+  s.html += fmt::format("<{0}>{1} {2}</{0}>\n", h, escapeXml(v.name), badge(v.pass));
+  std::string meta = fmt::format("seed {} · status {} · {:.1f} s simulated in {:.2f} s ({:.0f}× real time)", v.run.seed,
+                                 v.status, numberOr(r, "sim_time_s", 0), numberOr(r, "wall_time_s", 0),
+                                 numberOr(r, "real_time_factor", 0));
+  if (r.contains("version")) meta += " · carbench " + formatMetric(r["version"]);
+  if (r.contains("config_sha256") && r["config_sha256"].is_string()) {
+    meta += " · config " + r["config_sha256"].get<std::string>().substr(0, 12);
+  }
+  if (!v.run.folder.empty()) meta += " · " + v.run.folder;
+  s.html += fmt::format(R"(<p class="meta">{}</p>)", escapeXml(meta));
+  if (v.status != "ok") {
+    s.html += fmt::format(R"(<p class="error">The run failed: {}</p>)", escapeXml(stringOr(r, "reason", "no reason given")));
+  }
+}
+
+// config.json beside result.json: the world, the components, the path. Null when there is
+// none; a note in the page when it does not load.
+Json loadConfig(const RunView& v, ReportContext& ctx, Section& s) {
+  if (v.run.folder.empty() || !fs::is_regular_file(v.config_file)) return Json();
+  try {
+    return core::loadJsonFile(v.config_file.string());
+  } catch (const core::ConfigError& e) {
+    ctx.warn(e.what());
+    s.html += fmt::format(R"(<p class="note">config.json could not be read: {}</p>)", escapeXml(e.what()));
+  }
+  return Json();
+}
+
+// The scenario's description and one line of its world and components.
+void addComponents(const RunView& v, Section& s) {
+  const Json& config = v.config;
+  if (!config.is_object()) return;
+  const std::string description = stringOr(config, "description", "");
+  if (!description.empty()) s.html += fmt::format("<p>{}</p>", escapeXml(description));
+  std::string comps = fmt::format("world <b>{}</b>", escapeXml(v.world.empty() ? "?" : v.world));
+  if (config.contains("controller")) comps += fmt::format(" · controller <b>{}</b>", escapeXml(stringOr(config["controller"], "type", "?")));
+  if (config.contains("estimator")) comps += fmt::format(" · estimator <b>{}</b>", escapeXml(stringOr(config["estimator"], "type", "?")));
+  if (config.contains("path")) {
+    const Json& p = config["path"];
+    if (p.contains("target_speed_mps")) comps += fmt::format(" · target speed {} m/s", formatMetric(p["target_speed_mps"]));
+  }
+  if (config.contains("duration_s")) comps += fmt::format(" · duration limit {} s", formatMetric(config["duration_s"]));
+  s.html += fmt::format(R"(<p class="meta">{}</p>)", comps);
+}
+
+// trajectory.csv beside result.json; false (with a note in the page) when there is nothing to plot.
+bool loadTrajectory(const RunView& v, ReportContext& ctx, TrajectoryTable* traj, Section& s) {
+  const fs::path traj_file = fs::path(v.run.folder) / "trajectory.csv";
+  if (v.run.folder.empty() || !fs::is_regular_file(traj_file)) {
+    s.html += R"(<p class="note">No trajectory.csv beside result.json: no plots for this run.</p>)";
+    return false;
+  }
+  try {
+    *traj = readTrajectoryCsv(traj_file.string());
+    const bool have = traj->rows > 0 && traj->has("t") && traj->has("truth_x") && traj->has("truth_y");
+    if (!have) s.html += R"(<p class="note">trajectory.csv has no rows (or lacks t, truth_x, truth_y): no plots.</p>)";
+    return have;
+  } catch (const core::ConfigError& e) {
+    ctx.warn(e.what());
+    s.html += fmt::format(R"(<p class="error">trajectory.csv could not be read: {}</p>)", escapeXml(e.what()));
+  }
+  return false;
+}
+
+// What the plots of one run draw: trajectory columns, the reference path, the world.
+struct RunPlots {
+  const TrajectoryTable& traj;
+  std::vector<double> t, tx, ty, tyaw, ex, ey, eyaw, rx, ry;
+  core::Path path;          // regenerated from config.json; empty when that failed
+  std::vector<double> px, py;  // the reference path as drawn
+  std::vector<Shape> shapes;   // the world's walls and obstacles
+  std::string world_note;      // why the world is not drawn
+  Bounds data;                 // the trajectories and the reference path
+  Bounds all;                  // and the world
+
+  // A column; all NaN when trajectory.csv lacks it.
+  std::vector<double> col(const char* c) const {
+    return traj.has(c) ? traj.column(c) : std::vector<double>(traj.rows, std::numeric_limits<double>::quiet_NaN());
+  }
+};
+
+// The reference path: regenerated from config.json's "path" (the whole path, also the part the
+// car never reached); failing that, the reference points the scorer projected onto.
+void setReferencePath(const RunView& v, ReportContext& ctx, RunPlots& p) {
+  if (v.config.is_object() && v.config.contains("path")) {
+    try {
+      p.path = planning::generatePath(planning::readPathSpec(v.config["path"], v.config_file.string()));
+    } catch (const std::exception& e) {
+      ctx.warn(fmt::format("{}: the reference path could not be regenerated ({}); drawing the projected reference points",
+                           v.config_file.string(), e.what()));
+      p.path = {};
+    }
+  }
+  if (p.path.empty()) {
+    p.px = p.rx;
+    p.py = p.ry;
+    return;
+  }
+  for (const auto& q : p.path.points) {
+    p.px.push_back(q.x);
+    p.py.push_back(q.y);
+  }
+}
+
+// The world's footprints (a note instead when it does not load) and the bounds of everything.
+void setWorld(const RunView& v, ReportContext& ctx, RunPlots& p) {
+  for (std::size_t i = 0; i < p.traj.rows; ++i) {
+    p.data.add(p.tx[i], p.ty[i]);
+    p.data.add(p.ex[i], p.ey[i]);
+  }
+  for (std::size_t i = 0; i < p.px.size(); ++i) p.data.add(p.px[i], p.py[i]);
+  if (!v.world.empty()) {
+    std::string error;
+    if (const auto* fps = ctx.worldFootprintsFor(v.world, &error)) {
+      p.shapes = footprintShapes(*fps);
+    } else {
+      ctx.warn(fmt::format("run {}: world '{}' not drawn: {}", v.name, v.world, error));
+      p.world_note = fmt::format("The world '{}' could not be loaded, so its obstacles are not drawn: {}", v.world, error);
+    }
+  }
+  p.all = p.data;
+  for (const auto& sh : p.shapes) {
+    if (sh.radius > 0) {
+      p.all.add(sh.centre.x - sh.radius, sh.centre.y - sh.radius);
+      p.all.add(sh.centre.x + sh.radius, sh.centre.y + sh.radius);
+    }
+    for (const auto& q : sh.polygon) p.all.add(q.x, q.y);
+  }
+}
+
+RunPlots runPlots(const RunView& v, const TrajectoryTable& traj, ReportContext& ctx) {
+  RunPlots p{traj, traj.column("t"), {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}, {}};
+  p.tx = p.col("truth_x");
+  p.ty = p.col("truth_y");
+  p.tyaw = p.col("truth_yaw");
+  p.ex = p.col("est_x");
+  p.ey = p.col("est_y");
+  p.eyaw = p.col("est_yaw");
+  p.rx = p.col("ref_x");
+  p.ry = p.col("ref_y");
+  setReferencePath(v, ctx, p);
+  setWorld(v, ctx, p);
+  return p;
+}
+
+// A plan view (equal axes) of the world, the reference path and both trajectories.
+PlotSpec planSpec(const RunView& v, const RunPlots& d, ReportContext& ctx, const std::string& title,
+                  const std::string& subtitle) {
+  PlotSpec p;
+  p.id = ctx.nextId(v.name + "-plan");
+  p.title = title;
+  p.subtitle = subtitle;
+  p.x.label = "x [m] (world frame)";
+  p.y.label = "y [m]";
+  p.equal_aspect = true;
+  p.width = 1040;
+  p.max_plot_height = 620;
+  p.shapes = d.shapes;
+  p.shapes_label = d.shapes.empty() ? "" : "walls and obstacles (" + v.world + ")";
+  p.series.push_back({"reference path", d.px, d.py, kReferenceColour, 2.2, "7 4", 0.8, false});
+  p.series.push_back({"true trajectory", d.tx, d.ty, kTruthColour, 1.8, "", 1.0, false});
+  p.series.push_back({"estimated trajectory (" + (v.config.is_object() && v.config.contains("estimator")
+                                                      ? stringOr(v.config["estimator"], "type", "estimator")
+                                                      : std::string("estimator")) + ")",
+                      d.ex, d.ey, kEstimateColour, 1.4, "3 2", 0.95, false});
+  p.markers.push_back({{d.tx.front(), d.ty.front()}, "start", "#2e7d32", "circle"});
+  p.markers.push_back({{d.tx.back(), d.ty.back()}, "end", "#c62828", "square"});
+  return p;
+}
+
+// The whole world, and a close-up when the world is much larger than where the car drove.
+void addPlanViews(const RunView& v, const RunPlots& d, ReportContext& ctx, Section& s) {
+  const std::string errs = fmt::format("lateral RMS {} m, max {} m; estimate off by {} m RMS",
+                                       metricText(v.metrics, "lateral_rms_m"), metricText(v.metrics, "lateral_max_m"),
+                                       metricText(v.metrics, "est_position_rms_m"));
+  s.html += figure(renderPlot(planSpec(v, d, ctx, "Plan view: reference path, true and estimated trajectory",
+                                       fmt::format("Seen from above, equal axes (a metre is as long in x as in y); {}", errs))),
+                   "The whole world and the run. The true trajectory is ground truth from the simulator; the "
+                   "estimated one is what the robot's estimator believed.");
+  if (!d.world_note.empty()) s.html += fmt::format(R"(<p class="note">{}</p>)", escapeXml(d.world_note));
+  const Bounds& data = d.data;
+  if (d.shapes.empty() || data.empty() ||
+      !(d.all.w() > 1.6 * std::max(data.w(), 0.5) || d.all.h() > 1.6 * std::max(data.h(), 0.5))) {
+    return;
+  }
+  PlotSpec close = planSpec(v, d, ctx, "Plan view, close-up of the run", "Equal axes; the same curves, zoomed to where the car drove");
+  const double pad = std::max(0.25, 0.08 * std::max(data.w(), data.h()));
+  close.x.has_min = close.x.has_max = close.y.has_min = close.y.has_max = true;
+  close.x.min = data.x0 - pad;
+  close.x.max = data.x1 + pad;
+  close.y.min = data.y0 - pad;
+  close.y.max = data.y1 + pad;
+  close.max_plot_height = 560;
+  s.html += figure(renderPlot(close), "Zoomed so the gap between the reference path and the trajectories is visible.");
+}
+
+// A plot over the run's simulated time, y axis including zero, with a zero line.
+PlotSpec timeSpec(const RunView& v, const RunPlots& d, ReportContext& ctx, const std::string& what,
+                  const std::string& title, const std::string& subtitle, const std::string& ylabel) {
+  PlotSpec p;
+  p.id = ctx.nextId(v.name + "-" + what);
+  p.title = title;
+  p.subtitle = subtitle;
+  p.x.label = "simulated time [s]";
+  p.x.has_min = p.x.has_max = true;
+  p.x.min = d.t.front();
+  p.x.max = d.t.back() > d.t.front() ? d.t.back() : d.t.front() + 1.0;
+  p.y.label = ylabel;
+  p.y.include_zero = true;
+  p.width = 1040;
+  p.height = 270;
+  p.hlines.push_back({0.0, "", "#888888", ""});
+  return p;
+}
+
+void addLateralPlot(const RunView& v, const RunPlots& d, ReportContext& ctx, Section& s) {
+  PlotSpec p = timeSpec(v, d, ctx, "lateral", "Lateral error over time",
+                        fmt::format("Signed distance of the true position from the path, positive = left of it; RMS {} m, max |e| {} m",
+                                    metricText(v.metrics, "lateral_rms_m"), metricText(v.metrics, "lateral_max_m")),
+                        "lateral error [m]");
+  if (auto it = v.criteria.find("lateral_max_m"); it != v.criteria.end()) {
+    for (const auto& c : it->second) {
+      p.hlines.push_back({c.expected, fmt::format("criterion |e| {}", c.text), "#c62828", "5 4"});
+      p.hlines.push_back({-c.expected, "", "#c62828", "5 4"});
+    }
+  }
+  p.series.push_back({"lateral error (truth)", d.t, d.col("lateral_error"), kTruthColour, 1.5, "", 1.0, false});
+  s.html += figure(renderPlot(p), "The scored part of the run (after the car's start delay).");
+}
+
+void addYawPlot(const RunView& v, const RunPlots& d, ReportContext& ctx, Section& s) {
+  PlotSpec p = timeSpec(v, d, ctx, "yaw", "Yaw error over time",
+                        fmt::format("Heading error to the path (RMS {} rad) and the estimator's yaw error (RMS {} rad)",
+                                    metricText(v.metrics, "yaw_rms_rad"), metricText(v.metrics, "est_yaw_rms_rad")),
+                        "angle [rad]");
+  std::vector<double> est_err(d.traj.rows);
+  for (std::size_t i = 0; i < d.traj.rows; ++i) est_err[i] = core::angleDiff(d.eyaw[i], d.tyaw[i]);
+  if (auto it = v.criteria.find("yaw_max_rad"); it != v.criteria.end()) {
+    for (const auto& c : it->second) p.hlines.push_back({c.expected, fmt::format("criterion {}", c.text), "#c62828", "5 4"});
+  }
+  p.series.push_back({"heading error to the path (true yaw, >= 0)", d.t, d.col("yaw_error"), kTruthColour, 1.5, "", 1.0, false});
+  p.series.push_back({"yaw estimation error (estimated - true)", d.t, est_err, kEstimateColour, 1.3, "", 0.9, false});
+  s.html += figure(renderPlot(p), "Angles in radians (0.1 rad = 5.7 degrees).");
+}
+
+void addOmegaPlot(const RunView& v, const RunPlots& d, ReportContext& ctx, Section& s) {
+  PlotSpec p = timeSpec(v, d, ctx, "omega", "Commanded yaw rate over time",
+                        fmt::format("The controller's omega; std {} rad/s (cmd_jitter_std_rad_s, below 0.15 is healthy), "
+                                    "std of omega - v*kappa {} rad/s",
+                                    metricText(v.metrics, "cmd_jitter_std_rad_s"), metricText(v.metrics, "cmd_jitter_excess_rad_s")),
+                        "yaw rate [rad/s]");
+  if (!d.path.empty() && d.traj.has("cmd_v")) {
+    const auto kappa = referenceCurvature(d.path, d.rx, d.ry);
+    const auto& cmd_v = d.traj.column("cmd_v");
+    std::vector<double> feed(d.traj.rows);
+    for (std::size_t i = 0; i < d.traj.rows; ++i) feed[i] = cmd_v[i] * kappa[i];
+    p.series.push_back({"v * kappa: the yaw rate the path asks for at the commanded speed", d.t, feed, "#888888", 1.6,
+                        "6 3", 1.0, false});
+  }
+  p.series.push_back({"commanded omega", d.t, d.col("cmd_omega"), kTruthColour, 1.3, "", 1.0, false});
+  s.html += figure(renderPlot(p), "Commands as published by the controller (before the driver's queue and the motors).");
+}
+
+// The metric table: criteria first, then the rest in name order.
+void addMetricTable(const RunView& v, int level, Section& s) {
+  Table table;
+  table.headers = {"metric", "value", "unit", "criterion", "verdict", "meaning"};
+  table.numeric = {false, true, false, false, false, false};
+  table.cls = "metrics";
+  std::vector<std::vector<std::string>> md_rows;
+  std::vector<std::string> names;
+  for (const auto& [k, c] : v.criteria) {
+    if (std::find(names.begin(), names.end(), k) == names.end()) names.push_back(k);
+  }
+  for (auto it = v.metrics.begin(); it != v.metrics.end(); ++it) {
+    if (std::find(names.begin(), names.end(), it.key()) == names.end()) names.push_back(it.key());
+  }
+  for (const auto& k : names) {
+    const MetricInfo info = metricInfo(k);
+    const std::string value = metricText(v.metrics, k.c_str());
+    std::vector<std::string> crits;
+    bool all_pass = true, any = false;
+    if (auto it = v.criteria.find(k); it != v.criteria.end()) {
+      for (const auto& c : it->second) {
+        crits.push_back(c.text);
+        all_pass = all_pass && c.pass;
+        any = true;
+      }
+    }
+    const std::string crit = joinList(crits);
+    const std::string verdict = v.criteria.count(k) > 0 ? (all_pass ? "pass" : "FAIL") : "";
+    std::vector<Cell> row = textCells({k, value, info.unit, crit, verdict, info.description});
+    row[4].cls = any ? (all_pass ? "pass" : "fail") : "";
+    row[5].cls = "meaning";
+    table.rows.push_back(std::move(row));
+    table.row_classes.push_back(any ? (all_pass ? "crit-pass" : "crit-fail") : "");
+    md_rows.push_back({k, value, info.unit, crit, any ? (all_pass ? "pass" : "**FAIL**") : ""});
+  }
+  s.html += fmt::format("<{0}>Metrics and criteria</{0}>\n", level == 1 ? "h2" : "h3");
+  s.html += renderHtmlTable(table);
+  s.markdown += markdownTable({"metric", "value", "unit", "criterion", "verdict"}, md_rows, {false, true, false, false, false});
+  s.markdown += "\n";
+}
+
 }  // namespace
 
 std::string formatMetric(const Json& value) {
@@ -145,299 +462,42 @@ const std::vector<Footprint>* ReportContext::worldFootprintsFor(const std::strin
   }
 }
 
+double numberOr(const Json& j, const std::string& key, double fallback) {
+  if (!j.is_object() || !j.contains(key) || !j[key].is_number()) return fallback;
+  return j[key].get<double>();
+}
+
+std::string stringOr(const Json& j, const std::string& key, const std::string& fallback) {
+  if (!j.is_object() || !j.contains(key) || !j[key].is_string()) return fallback;
+  return j[key].get<std::string>();
+}
+
 Section runSection(const batch::CaseRecord& run, ReportContext& ctx, int level) {
   const Json& r = run.result;
-  const std::string name = stringOr(r, "scenario", run.id);
-  const bool pass = r.value("pass", false);
-  const std::string status = stringOr(r, "status", "?");
-  const std::string anchor = "run-" + slug(name);
-  const std::string h = fmt::format("h{}", level);
+  RunView v{run, stringOr(r, "scenario", run.id), stringOr(r, "status", "?"), r.value("pass", false), Json(),
+            fs::path(run.folder) / "config.json", "", criteriaOf(r),
+            r.contains("metrics") && r["metrics"].is_object() ? r["metrics"] : Json::object()};
   Section s;
-  s.html += fmt::format(R"(<section class="run" id="{}">)", escapeXml(anchor));
-  s.html += fmt::format("<{0}>{1} {2}</{0}>\n", h, escapeXml(name), badge(pass));
-  const double sim_s = numberOr(r, "sim_time_s", 0), wall_s = numberOr(r, "wall_time_s", 0);
-  std::string meta = fmt::format("seed {} · status {} · {:.1f} s simulated in {:.2f} s ({:.0f}× real time)", run.seed,
-                                 status, sim_s, wall_s, numberOr(r, "real_time_factor", 0));
-  if (r.contains("version")) meta += " · carbench " + formatMetric(r["version"]);
-  if (r.contains("config_sha256") && r["config_sha256"].is_string()) {
-    meta += " · config " + r["config_sha256"].get<std::string>().substr(0, 12);
-  }
-  if (!run.folder.empty()) meta += " · " + run.folder;
-  s.html += fmt::format(R"(<p class="meta">{}</p>)", escapeXml(meta));
-  if (status != "ok") {
-    s.html += fmt::format(R"(<p class="error">The run failed: {}</p>)", escapeXml(stringOr(r, "reason", "no reason given")));
-  }
-
-  // config.json: the world, the components, the path.
-  Json config;
-  const fs::path folder(run.folder);
-  const fs::path config_file = folder / "config.json";
-  if (!run.folder.empty() && fs::is_regular_file(config_file)) {
-    try {
-      config = core::loadJsonFile(config_file.string());
-    } catch (const core::ConfigError& e) {
-      ctx.warn(e.what());
-      s.html += fmt::format(R"(<p class="note">config.json could not be read: {}</p>)", escapeXml(e.what()));
-    }
-  }
-  const std::string world = config.is_object() && config.contains("world") ? stringOr(config["world"], "file", "") : "";
-  if (config.is_object()) {
-    const std::string description = stringOr(config, "description", "");
-    if (!description.empty()) s.html += fmt::format("<p>{}</p>", escapeXml(description));
-    std::string comps = fmt::format("world <b>{}</b>", escapeXml(world.empty() ? "?" : world));
-    if (config.contains("controller")) comps += fmt::format(" · controller <b>{}</b>", escapeXml(stringOr(config["controller"], "type", "?")));
-    if (config.contains("estimator")) comps += fmt::format(" · estimator <b>{}</b>", escapeXml(stringOr(config["estimator"], "type", "?")));
-    if (config.contains("path")) {
-      const Json& p = config["path"];
-      if (p.contains("target_speed_mps")) comps += fmt::format(" · target speed {} m/s", formatMetric(p["target_speed_mps"]));
-    }
-    if (config.contains("duration_s")) comps += fmt::format(" · duration limit {} s", formatMetric(config["duration_s"]));
-    s.html += fmt::format(R"(<p class="meta">{}</p>)", comps);
-  }
-
-  // trajectory.csv: the plots.
+  addRunHeader(v, level, s);
+  v.config = loadConfig(v, ctx, s);
+  v.world = v.config.is_object() && v.config.contains("world") ? stringOr(v.config["world"], "file", "") : "";
+  addComponents(v, s);
   TrajectoryTable traj;
-  bool have_traj = false;
-  const fs::path traj_file = folder / "trajectory.csv";
-  if (!run.folder.empty() && fs::is_regular_file(traj_file)) {
-    try {
-      traj = readTrajectoryCsv(traj_file.string());
-      have_traj = traj.rows > 0 && traj.has("t") && traj.has("truth_x") && traj.has("truth_y");
-      if (!have_traj) {
-        s.html += R"(<p class="note">trajectory.csv has no rows (or lacks t, truth_x, truth_y): no plots.</p>)";
-      }
-    } catch (const core::ConfigError& e) {
-      ctx.warn(e.what());
-      s.html += fmt::format(R"(<p class="error">trajectory.csv could not be read: {}</p>)", escapeXml(e.what()));
-    }
-  } else {
-    s.html += R"(<p class="note">No trajectory.csv beside result.json: no plots for this run.</p>)";
+  if (loadTrajectory(v, ctx, &traj, s)) {
+    const RunPlots plots = runPlots(v, traj, ctx);
+    addPlanViews(v, plots, ctx, s);
+    addLateralPlot(v, plots, ctx, s);
+    addYawPlot(v, plots, ctx, s);
+    addOmegaPlot(v, plots, ctx, s);
   }
-
-  const auto criteria = criteriaOf(r);
-  const Json metrics = r.contains("metrics") && r["metrics"].is_object() ? r["metrics"] : Json::object();
-
-  if (have_traj) {
-    const auto& t = traj.column("t");
-    auto col = [&](const char* c) -> std::vector<double> {
-      return traj.has(c) ? traj.column(c) : std::vector<double>(traj.rows, std::numeric_limits<double>::quiet_NaN());
-    };
-    const auto tx = col("truth_x"), ty = col("truth_y"), tyaw = col("truth_yaw");
-    const auto ex = col("est_x"), ey = col("est_y"), eyaw = col("est_yaw");
-    const auto rx = col("ref_x"), ry = col("ref_y");
-
-    // The reference path: regenerated from config.json's "path" (the whole path, also the part
-    // the car never reached); failing that, the reference points the scorer projected onto.
-    core::Path path;
-    if (config.is_object() && config.contains("path")) {
-      try {
-        path = planning::generatePath(planning::readPathSpec(config["path"], config_file.string()));
-      } catch (const std::exception& e) {
-        ctx.warn(fmt::format("{}: the reference path could not be regenerated ({}); drawing the projected reference points",
-                             config_file.string(), e.what()));
-        path = {};
-      }
-    }
-    std::vector<double> px, py;
-    if (!path.empty()) {
-      for (const auto& p : path.points) {
-        px.push_back(p.x);
-        py.push_back(p.y);
-      }
-    } else {
-      px = rx;
-      py = ry;
-    }
-
-    Bounds data;
-    for (std::size_t i = 0; i < traj.rows; ++i) {
-      data.add(tx[i], ty[i]);
-      data.add(ex[i], ey[i]);
-    }
-    for (std::size_t i = 0; i < px.size(); ++i) data.add(px[i], py[i]);
-
-    std::vector<Shape> shapes;
-    std::string world_note;
-    if (!world.empty()) {
-      std::string error;
-      if (const auto* fps = ctx.worldFootprintsFor(world, &error)) {
-        shapes = footprintShapes(*fps);
-      } else {
-        ctx.warn(fmt::format("run {}: world '{}' not drawn: {}", name, world, error));
-        world_note = fmt::format("The world '{}' could not be loaded, so its obstacles are not drawn: {}", world, error);
-      }
-    }
-    Bounds all = data;
-    for (const auto& sh : shapes) {
-      if (sh.radius > 0) {
-        all.add(sh.centre.x - sh.radius, sh.centre.y - sh.radius);
-        all.add(sh.centre.x + sh.radius, sh.centre.y + sh.radius);
-      }
-      for (const auto& p : sh.polygon) all.add(p.x, p.y);
-    }
-
-    auto planSpec = [&](const std::string& title, const std::string& subtitle) {
-      PlotSpec p;
-      p.id = ctx.nextId(name + "-plan");
-      p.title = title;
-      p.subtitle = subtitle;
-      p.x.label = "x [m] (world frame)";
-      p.y.label = "y [m]";
-      p.equal_aspect = true;
-      p.width = 1040;
-      p.max_plot_height = 620;
-      p.shapes = shapes;
-      p.shapes_label = shapes.empty() ? "" : "walls and obstacles (" + world + ")";
-      p.series.push_back({"reference path", px, py, kReferenceColour, 2.2, "7 4", 0.8, false});
-      p.series.push_back({"true trajectory", tx, ty, kTruthColour, 1.8, "", 1.0, false});
-      p.series.push_back({"estimated trajectory (" + (config.is_object() && config.contains("estimator")
-                                                          ? stringOr(config["estimator"], "type", "estimator")
-                                                          : std::string("estimator")) + ")",
-                          ex, ey, kEstimateColour, 1.4, "3 2", 0.95, false});
-      p.markers.push_back({{tx.front(), ty.front()}, "start", "#2e7d32", "circle"});
-      p.markers.push_back({{tx.back(), ty.back()}, "end", "#c62828", "square"});
-      return p;
-    };
-    const std::string errs = fmt::format("lateral RMS {} m, max {} m; estimate off by {} m RMS",
-                                         metrics.contains("lateral_rms_m") ? formatMetric(metrics["lateral_rms_m"]) : "-",
-                                         metrics.contains("lateral_max_m") ? formatMetric(metrics["lateral_max_m"]) : "-",
-                                         metrics.contains("est_position_rms_m") ? formatMetric(metrics["est_position_rms_m"]) : "-");
-    s.html += figure(renderPlot(planSpec("Plan view: reference path, true and estimated trajectory",
-                                         fmt::format("Seen from above, equal axes (a metre is as long in x as in y); {}", errs))),
-                     "The whole world and the run. The true trajectory is ground truth from the simulator; the "
-                     "estimated one is what the robot's estimator believed.");
-    if (!world_note.empty()) s.html += fmt::format(R"(<p class="note">{}</p>)", escapeXml(world_note));
-    if (!shapes.empty() && !data.empty() && (all.w() > 1.6 * std::max(data.w(), 0.5) || all.h() > 1.6 * std::max(data.h(), 0.5))) {
-      PlotSpec close = planSpec("Plan view, close-up of the run", "Equal axes; the same curves, zoomed to where the car drove");
-      const double pad = std::max(0.25, 0.08 * std::max(data.w(), data.h()));
-      close.x.has_min = close.x.has_max = close.y.has_min = close.y.has_max = true;
-      close.x.min = data.x0 - pad;
-      close.x.max = data.x1 + pad;
-      close.y.min = data.y0 - pad;
-      close.y.max = data.y1 + pad;
-      close.max_plot_height = 560;
-      s.html += figure(renderPlot(close), "Zoomed so the gap between the reference path and the trajectories is visible.");
-    }
-
-    auto timeSpec = [&](const std::string& what, const std::string& title, const std::string& subtitle,
-                        const std::string& ylabel) {
-      PlotSpec p;
-      p.id = ctx.nextId(name + "-" + what);
-      p.title = title;
-      p.subtitle = subtitle;
-      p.x.label = "simulated time [s]";
-      p.x.has_min = p.x.has_max = true;
-      p.x.min = t.front();
-      p.x.max = t.back() > t.front() ? t.back() : t.front() + 1.0;
-      p.y.label = ylabel;
-      p.y.include_zero = true;
-      p.width = 1040;
-      p.height = 270;
-      return p;
-    };
-
-    // Lateral error.
-    {
-      PlotSpec p = timeSpec("lateral", "Lateral error over time",
-                            fmt::format("Signed distance of the true position from the path, positive = left of it; RMS {} m, max |e| {} m",
-                                        metrics.contains("lateral_rms_m") ? formatMetric(metrics["lateral_rms_m"]) : "-",
-                                        metrics.contains("lateral_max_m") ? formatMetric(metrics["lateral_max_m"]) : "-"),
-                            "lateral error [m]");
-      p.hlines.push_back({0.0, "", "#888888", ""});
-      if (auto it = criteria.find("lateral_max_m"); it != criteria.end()) {
-        for (const auto& c : it->second) {
-          p.hlines.push_back({c.expected, fmt::format("criterion |e| {}", c.text), "#c62828", "5 4"});
-          p.hlines.push_back({-c.expected, "", "#c62828", "5 4"});
-        }
-      }
-      p.series.push_back({"lateral error (truth)", t, col("lateral_error"), kTruthColour, 1.5, "", 1.0, false});
-      s.html += figure(renderPlot(p), "The scored part of the run (after the car's start delay).");
-    }
-    // Yaw error.
-    {
-      PlotSpec p = timeSpec("yaw", "Yaw error over time",
-                            fmt::format("Heading error to the path (RMS {} rad) and the estimator's yaw error (RMS {} rad)",
-                                        metrics.contains("yaw_rms_rad") ? formatMetric(metrics["yaw_rms_rad"]) : "-",
-                                        metrics.contains("est_yaw_rms_rad") ? formatMetric(metrics["est_yaw_rms_rad"]) : "-"),
-                            "angle [rad]");
-      std::vector<double> est_err(traj.rows);
-      for (std::size_t i = 0; i < traj.rows; ++i) est_err[i] = core::angleDiff(eyaw[i], tyaw[i]);
-      p.hlines.push_back({0.0, "", "#888888", ""});
-      if (auto it = criteria.find("yaw_max_rad"); it != criteria.end()) {
-        for (const auto& c : it->second) p.hlines.push_back({c.expected, fmt::format("criterion {}", c.text), "#c62828", "5 4"});
-      }
-      p.series.push_back({"heading error to the path (true yaw, >= 0)", t, col("yaw_error"), kTruthColour, 1.5, "", 1.0, false});
-      p.series.push_back({"yaw estimation error (estimated - true)", t, est_err, kEstimateColour, 1.3, "", 0.9, false});
-      s.html += figure(renderPlot(p), "Angles in radians (0.1 rad = 5.7 degrees).");
-    }
-    // Commanded yaw rate.
-    {
-      PlotSpec p = timeSpec("omega", "Commanded yaw rate over time",
-                            fmt::format("The controller's omega; std {} rad/s (cmd_jitter_std_rad_s, below 0.15 is healthy), "
-                                        "std of omega - v*kappa {} rad/s",
-                                        metrics.contains("cmd_jitter_std_rad_s") ? formatMetric(metrics["cmd_jitter_std_rad_s"]) : "-",
-                                        metrics.contains("cmd_jitter_excess_rad_s") ? formatMetric(metrics["cmd_jitter_excess_rad_s"]) : "-"),
-                            "yaw rate [rad/s]");
-      p.hlines.push_back({0.0, "", "#888888", ""});
-      if (!path.empty() && traj.has("cmd_v")) {
-        const auto kappa = referenceCurvature(path, rx, ry);
-        const auto& v = traj.column("cmd_v");
-        std::vector<double> feed(traj.rows);
-        for (std::size_t i = 0; i < traj.rows; ++i) feed[i] = v[i] * kappa[i];
-        p.series.push_back({"v * kappa: the yaw rate the path asks for at the commanded speed", t, feed, "#888888", 1.6,
-                            "6 3", 1.0, false});
-      }
-      p.series.push_back({"commanded omega", t, col("cmd_omega"), kTruthColour, 1.3, "", 1.0, false});
-      s.html += figure(renderPlot(p), "Commands as published by the controller (before the driver's queue and the motors).");
-    }
-  }
-
-  // The metric table: criteria first, then the rest in name order.
-  Table table;
-  table.headers = {"metric", "value", "unit", "criterion", "verdict", "meaning"};
-  table.numeric = {false, true, false, false, false, false};
-  table.cls = "metrics";
-  std::vector<std::vector<std::string>> md_rows;
-  std::vector<std::string> names;
-  for (const auto& [k, v] : criteria) {
-    if (std::find(names.begin(), names.end(), k) == names.end()) names.push_back(k);
-  }
-  for (auto it = metrics.begin(); it != metrics.end(); ++it) {
-    if (std::find(names.begin(), names.end(), it.key()) == names.end()) names.push_back(it.key());
-  }
-  for (const auto& k : names) {
-    const MetricInfo info = metricInfo(k);
-    const std::string value = metrics.contains(k) ? formatMetric(metrics[k]) : "-";
-    std::string crit, verdict;
-    bool all_pass = true, any = false;
-    if (auto it = criteria.find(k); it != criteria.end()) {
-      for (const auto& c : it->second) {
-        crit += (crit.empty() ? "" : ", ") + c.text;
-        all_pass = all_pass && c.pass;
-        any = true;
-      }
-      verdict = all_pass ? "pass" : "FAIL";
-    }
-    std::vector<Cell> row{{k, "", "", "", ""},
-                          {value, "", "", "", ""},
-                          {info.unit, "", "", "", ""},
-                          {crit, "", "", "", ""},
-                          {verdict, "", any ? (all_pass ? "pass" : "fail") : "", "", ""},
-                          {info.description, "", "meaning", "", ""}};
-    table.rows.push_back(std::move(row));
-    table.row_classes.push_back(any ? (all_pass ? "crit-pass" : "crit-fail") : "");
-    md_rows.push_back({k, value, info.unit, crit, any ? (all_pass ? "pass" : "**FAIL**") : ""});
-  }
-  s.html += fmt::format("<{0}>Metrics and criteria</{0}>\n", level == 1 ? "h2" : "h3");
-  s.html += renderHtmlTable(table);
-  s.html += "</section>\n";
-
-  s.markdown += fmt::format("{} {} (seed {}): {}\n\n", level == 1 ? "#" : "##", name, run.seed, pass ? "PASS" : "FAIL");
-  s.markdown += fmt::format("status {}{}; {:.1f} s simulated in {:.2f} s{}\n\n", status,
-                            status == "ok" ? "" : " (" + stringOr(r, "reason", "") + ")", sim_s, wall_s,
-                            world.empty() ? "" : "; world " + world);
-  s.markdown += markdownTable({"metric", "value", "unit", "criterion", "verdict"}, md_rows, {false, true, false, false, false});
-  s.markdown += "\n";
+  Section table;
+  addMetricTable(v, level, table);
+  s.html += table.html + "</section>\n";
+  s.markdown += fmt::format("{} {} (seed {}): {}\n\n", level == 1 ? "#" : "##", v.name, run.seed, v.pass ? "PASS" : "FAIL");
+  s.markdown += fmt::format("status {}{}; {:.1f} s simulated in {:.2f} s{}\n\n", v.status,
+                            v.status == "ok" ? "" : " (" + stringOr(r, "reason", "") + ")", numberOr(r, "sim_time_s", 0),
+                            numberOr(r, "wall_time_s", 0), v.world.empty() ? "" : "; world " + v.world);
+  s.markdown += table.markdown;
   return s;
 }
 

@@ -52,4 +52,8 @@ Section gateSections(const core::Json& gate, const std::string& file, ReportCont
 // A value for tables: 4 significant digits, "-" for a missing or non-numeric value.
 std::string formatMetric(const core::Json& value);
 
+// j[key] when `j` is an object holding a number (a string) there, else `fallback`.
+double numberOr(const core::Json& j, const std::string& key, double fallback);
+std::string stringOr(const core::Json& j, const std::string& key, const std::string& fallback);
+
 }  // namespace carbench::report
