@@ -56,4 +56,9 @@ std::string formatMetric(const core::Json& value);
 double numberOr(const core::Json& j, const std::string& key, double fallback);
 std::string stringOr(const core::Json& j, const std::string& key, const std::string& fallback);
 
+// A case's metric (result.json "metrics"), NaN when the case lacks it or it is not a number.
+double caseMetric(const batch::CaseRecord& c, const std::string& metric);
+// Whether a case passed its criteria (result.json "pass").
+bool casePass(const batch::CaseRecord& c);
+
 }  // namespace carbench::report

@@ -200,14 +200,6 @@ AxisCategories categorize(const AxisDef& axis, const std::vector<batch::CaseReco
 }
 
 bool caseOk(const batch::CaseRecord& c) { return c.result.value("status", std::string("ok")) == "ok"; }
-bool casePass(const batch::CaseRecord& c) { return c.result.value("pass", false); }
-
-double metricOf(const batch::CaseRecord& c, const std::string& metric) {
-  if (!c.result.contains("metrics") || !c.result["metrics"].is_object()) return kNaN;
-  const Json& m = c.result["metrics"];
-  if (!m.contains(metric) || !m[metric].is_number()) return kNaN;
-  return m[metric].get<double>();
-}
 
 std::string paramsKey(const batch::CaseRecord& c, const std::vector<std::string>& axes) {
   std::string key;
@@ -232,48 +224,43 @@ bool better(double a, double b, bool higher_is_better) {
   return higher_is_better ? a > b : a < b;
 }
 
-}  // namespace
-
-Section sweepSections(const batch::ResultsFolder& f, ReportContext& ctx) {
-  const auto& options = ctx.options();
-  const auto& cases = f.cases;
-  Section s;
-  const std::vector<AxisDef> defs = sweepAxes(f);
-  std::vector<std::string> all_axes;
-  for (const auto& d : defs) all_axes.push_back(d.key);
-
-  // Which metrics exist.
-  std::vector<std::string> metrics;
-  {
-    std::set<std::string> seen;
-    for (const auto& c : cases) {
-      if (!c.result.contains("metrics") || !c.result["metrics"].is_object()) continue;
-      for (auto it = c.result["metrics"].begin(); it != c.result["metrics"].end(); ++it) {
-        if (it.value().is_number()) seen.insert(it.key());
-      }
-    }
-    for (const auto& m : scenario::metricNames()) {
-      if (seen.count(m) > 0) metrics.push_back(m);
-    }
-    for (const auto& m : seen) {
-      if (std::find(metrics.begin(), metrics.end(), m) == metrics.end()) metrics.push_back(m);
+// The numeric metrics the cases have: scenario::metricNames() order first, then the others by name.
+std::vector<std::string> sweepMetrics(const std::vector<batch::CaseRecord>& cases) {
+  std::set<std::string> seen;
+  for (const auto& c : cases) {
+    if (!c.result.contains("metrics") || !c.result["metrics"].is_object()) continue;
+    for (auto it = c.result["metrics"].begin(); it != c.result["metrics"].end(); ++it) {
+      if (it.value().is_number()) seen.insert(it.key());
     }
   }
+  std::vector<std::string> metrics;
+  for (const auto& m : scenario::metricNames()) {
+    if (seen.count(m) > 0) metrics.push_back(m);
+  }
+  for (const auto& m : seen) {
+    if (std::find(metrics.begin(), metrics.end(), m) == metrics.end()) metrics.push_back(m);
+  }
+  return metrics;
+}
+
+// The metric the tables are sorted by (--sort); throws when no case has it.
+std::string sortMetric(const batch::ResultsFolder& f, const ReportOptions& options, const std::vector<std::string>& metrics) {
   const std::string sort = options.sort_metric.empty() ? "lateral_rms_m" : options.sort_metric;
-  if (!cases.empty() && std::find(metrics.begin(), metrics.end(), sort) == metrics.end()) {
-    std::string known;
-    for (const auto& m : metrics) known += (known.empty() ? "" : ", ") + m;
+  if (!f.cases.empty() && std::find(metrics.begin(), metrics.end(), sort) == metrics.end()) {
+    const std::string known = joinList(metrics);
     throw core::ConfigError(fmt::format("report --sort: no case of sweep {} has the metric '{}' (metrics: {})", f.name,
                                         sort, known.empty() ? "none" : known));
   }
-  const bool sort_higher = metricInfo(sort).higher_is_better;
+  return sort;
+}
 
-  // The plotted axes.
+// The plotted axes: --axes (checked), else the first two (sweepAxes lists grid axes first).
+std::vector<std::string> plottedAxes(const batch::ResultsFolder& f, const ReportOptions& options,
+                                     const std::vector<std::string>& all_axes) {
   std::vector<std::string> axes = options.axes;
   for (std::size_t i = 0; i < axes.size(); ++i) {
     if (std::find(all_axes.begin(), all_axes.end(), axes[i]) == all_axes.end()) {
-      std::string known;
-      for (const auto& a : all_axes) known += (known.empty() ? "" : ", ") + a;
+      const std::string known = joinList(all_axes);
       throw core::ConfigError(fmt::format("report --axes: '{}' is not an axis of sweep {} (axes: {})", axes[i], f.name,
                                           known.empty() ? "none" : known));
     }
@@ -283,373 +270,490 @@ Section sweepSections(const batch::ResultsFolder& f, ReportContext& ctx) {
   }
   if (axes.size() > 2) throw core::ConfigError("report --axes: name one or two axes (X,Y)");
   if (axes.empty()) {
-    // The first two grid axes (sweepAxes lists them first), else whatever there is.
     for (std::size_t i = 0; i < all_axes.size() && i < 2; ++i) axes.push_back(all_axes[i]);
   }
+  return axes;
+}
 
-  // Header.
-  std::size_t passed = 0, failed_runs = 0;
+// What every section of one sweep page reads: the cases, their axes and metrics, and the
+// choices of the command line.
+struct SweepView {
+  const batch::ResultsFolder& folder;
+  const std::vector<batch::CaseRecord>& cases;
+  std::vector<AxisDef> defs;
+  std::vector<std::string> all_axes;  // the keys of defs
+  std::vector<AxisCategories> cats;   // one per axis, in the same order
+  std::vector<std::string> metrics;
+  std::string sort;
+  bool sort_higher = false;
+  std::vector<std::string> axes;  // plotted: across (x), then up (y)
+  std::string averaged;           // what a map's cell is the mean over
+
+  const AxisCategories& cat(const std::string& axis) const {
+    return cats[static_cast<std::size_t>(std::find(all_axes.begin(), all_axes.end(), axis) - all_axes.begin())];
+  }
+};
+
+SweepView makeView(const batch::ResultsFolder& f, const ReportOptions& options) {
+  SweepView v{f, f.cases, sweepAxes(f), {}, {}, {}, {}, false, {}, {}};
+  for (const auto& d : v.defs) v.all_axes.push_back(d.key);
+  v.metrics = sweepMetrics(f.cases);
+  v.sort = sortMetric(f, options, v.metrics);
+  v.sort_higher = metricInfo(v.sort).higher_is_better;
+  v.axes = plottedAxes(f, options, v.all_axes);
+  for (const auto& d : v.defs) v.cats.push_back(categorize(d, f.cases));
+  std::vector<std::string> others;
+  for (const auto& a : v.all_axes) {
+    if (std::find(v.axes.begin(), v.axes.end(), a) == v.axes.end()) others.push_back(a);
+  }
+  v.averaged = others.empty() ? "seeds" : "seeds and " + joinList(others);
+  return v;
+}
+
+struct CaseCounts {
+  std::size_t passed = 0, failed_runs = 0, seeds = 0;
+};
+
+CaseCounts countCases(const std::vector<batch::CaseRecord>& cases) {
+  CaseCounts n;
   std::set<std::int64_t> seeds;
   for (const auto& c : cases) {
-    passed += casePass(c) ? 1 : 0;
-    failed_runs += caseOk(c) ? 0 : 1;
+    n.passed += casePass(c) ? 1 : 0;
+    n.failed_runs += caseOk(c) ? 0 : 1;
     seeds.insert(c.seed);
   }
+  n.seeds = seeds.size();
+  return n;
+}
+
+// The line under the title: base scenario, version, case and seed counts, sweep hash, folder.
+std::string metaLine(const batch::ResultsFolder& f, const CaseCounts& n) {
   const Json& meta = f.meta;
   std::string info;
   if (meta.contains("base") && meta["base"].is_string()) info += "base scenario " + meta["base"].get<std::string>() + " · ";
   if (meta.contains("version")) info += "carbench " + formatMetric(meta["version"]) + " · ";
   if (meta.contains("total") && meta["total"].is_number()) {
-    info += fmt::format("{} of {} cases in this folder · ", cases.size(), meta["total"].get<long long>());
+    info += fmt::format("{} of {} cases in this folder · ", f.cases.size(), meta["total"].get<long long>());
   } else {
-    info += fmt::format("{} cases · ", cases.size());
+    info += fmt::format("{} cases · ", f.cases.size());
   }
-  info += fmt::format("{} seed{} · ", seeds.size(), seeds.size() == 1 ? "" : "s");
+  info += fmt::format("{} seed{} · ", n.seeds, n.seeds == 1 ? "" : "s");
   if (meta.contains("sweep_sha256") && meta["sweep_sha256"].is_string()) {
     info += "sweep " + meta["sweep_sha256"].get<std::string>().substr(0, 12) + " · ";
   }
-  info += f.path;
-  s.html += fmt::format(R"(<p class="meta">{}</p>)", escapeXml(info));
-  s.html += fmt::format(R"(<p>{} <b>{} of {}</b> cases pass their criteria{}.</p>)", badge(passed == cases.size() && !cases.empty(), "ALL PASS", "FAILURES"),
-                        passed, cases.size(),
-                        failed_runs > 0 ? fmt::format("; <b>{}</b> runs failed outright (not averaged into the maps)", failed_runs) : "");
-  if (cases.empty()) s.html += R"(<p class="note">cases.jsonl holds no complete case yet.</p>)";
+  return info + f.path;
+}
 
-  std::vector<AxisCategories> cats;
-  for (const auto& d : defs) cats.push_back(categorize(d, cases));
-  auto catOf = [&](const std::string& axis) -> const AxisCategories& {
-    return cats[static_cast<std::size_t>(std::find(all_axes.begin(), all_axes.end(), axis) - all_axes.begin())];
-  };
-  {
-    Table t;
-    t.headers = {"axis", "kind", "values", "in the plots"};
-    t.cls = "axes";
-    for (std::size_t i = 0; i < all_axes.size(); ++i) {
-      const std::string& a = all_axes[i];
-      const auto& c = cats[i];
-      const std::string kind = defs[i].kind == "scenario" ? "base scenario" : defs[i].kind == "param" ? "parameter" : defs[i].kind;
-      std::string vals;
-      for (const auto& l : c.labels) vals += (vals.empty() ? "" : ", ") + l;
-      if (c.binned) {
-        vals = fmt::format("{} sampled values, shown in bins of {} centred on {}", c.distinct,
-                           formatSignificant(c.bin_width, 3), vals);
-      }
-      const bool plotted = std::find(axes.begin(), axes.end(), a) != axes.end();
-      t.rows.push_back({{a, "", "", "", ""}, {kind, "", "", "", ""}, {vals, "", "", "", ""}, {plotted ? (a == axes[0] ? "plotted across (x)" : "plotted up (y)") : "averaged over", "", "", "", ""}});
+// Every axis: its kind, its values, and whether it is plotted or averaged over.
+void addAxesTable(const SweepView& v, Section& s) {
+  Table t;
+  t.headers = {"axis", "kind", "values", "in the plots"};
+  t.cls = "axes";
+  for (std::size_t i = 0; i < v.all_axes.size(); ++i) {
+    const std::string& a = v.all_axes[i];
+    const auto& c = v.cats[i];
+    const std::string& def_kind = v.defs[i].kind;
+    const std::string kind = def_kind == "scenario" ? "base scenario" : def_kind == "param" ? "parameter" : def_kind;
+    std::string vals = joinList(c.labels);
+    if (c.binned) {
+      vals = fmt::format("{} sampled values, shown in bins of {} centred on {}", c.distinct,
+                         formatSignificant(c.bin_width, 3), vals);
     }
-    if (!all_axes.empty()) s.html += "<h2>Axes</h2>\n" + renderHtmlTable(t);
+    const bool plotted = std::find(v.axes.begin(), v.axes.end(), a) != v.axes.end();
+    t.rows.push_back(textCells({a, kind, vals, plotted ? (a == v.axes[0] ? "plotted across (x)" : "plotted up (y)") : "averaged over"}));
   }
-  s.markdown += fmt::format("{} cases, {} pass their criteria, {} runs failed; seeds {}.\n\n", cases.size(), passed,
-                            failed_runs, seeds.size());
-  for (const auto& a : all_axes) {
-    std::string vals;
-    for (const auto& l : catOf(a).labels) vals += (vals.empty() ? "" : ", ") + l;
-    s.markdown += fmt::format("- axis `{}`: {}\n", a, vals);
-  }
+  if (!v.all_axes.empty()) s.html += "<h2>Axes</h2>\n" + renderHtmlTable(t);
+}
+
+// The header: where the cases come from, how many pass, the axes.
+void addOverview(const SweepView& v, Section& s) {
+  const CaseCounts n = countCases(v.cases);
+  const std::size_t total = v.cases.size();
+  s.html += fmt::format(R"(<p class="meta">{}</p>)", escapeXml(metaLine(v.folder, n)));
+  s.html += fmt::format(R"(<p>{} <b>{} of {}</b> cases pass their criteria{}.</p>)",
+                        badge(n.passed == total && total > 0, "ALL PASS", "FAILURES"), n.passed, total,
+                        n.failed_runs > 0 ? fmt::format("; <b>{}</b> runs failed outright (not averaged into the maps)", n.failed_runs) : "");
+  if (v.cases.empty()) s.html += R"(<p class="note">cases.jsonl holds no complete case yet.</p>)";
+  addAxesTable(v, s);
+  s.markdown += fmt::format("{} cases, {} pass their criteria, {} runs failed; seeds {}.\n\n", total, n.passed,
+                            n.failed_runs, n.seeds);
+  for (const auto& a : v.all_axes) s.markdown += fmt::format("- axis `{}`: {}\n", a, joinList(v.cat(a).labels));
   s.markdown += "\n";
+}
+
+// The plotted axes' categories: x across, y up (none for a single plotted axis).
+struct Plane {
+  const AxisCategories& x;
+  const AxisCategories* y;
+  std::size_t nx, ny;
+};
+
+Plane planeOf(const SweepView& v) {
+  const AxisCategories& x = v.cat(v.axes[0]);
+  const AxisCategories* y = v.axes.size() > 1 ? &v.cat(v.axes[1]) : nullptr;
+  return {x, y, x.labels.size(), y != nullptr ? y->labels.size() : 1};
+}
+
+// One metric over the plane, [row][col]: the cases' sum, smallest and largest value, count,
+// failed runs and mean; vmin > vmax when no cell has a value.
+struct MetricGrid {
+  std::vector<std::vector<double>> sum, lo, hi, mean;
+  std::vector<std::vector<int>> n, nfail;
+  double vmin = std::numeric_limits<double>::infinity(), vmax = -std::numeric_limits<double>::infinity();
+};
+
+MetricGrid metricGrid(const SweepView& v, const Plane& pl, const std::string& metric) {
+  const std::size_t nx = pl.nx, ny = pl.ny;
+  MetricGrid g{std::vector<std::vector<double>>(ny, std::vector<double>(nx, 0.0)),
+               std::vector<std::vector<double>>(ny, std::vector<double>(nx, kNaN)),
+               std::vector<std::vector<double>>(ny, std::vector<double>(nx, kNaN)),
+               std::vector<std::vector<double>>(ny, std::vector<double>(nx, kNaN)),
+               std::vector<std::vector<int>>(ny, std::vector<int>(nx, 0)),
+               std::vector<std::vector<int>>(ny, std::vector<int>(nx, 0))};
+  for (std::size_t i = 0; i < v.cases.size(); ++i) {
+    const int xi = pl.x.of_case[i];
+    const int yi = pl.y != nullptr ? pl.y->of_case[i] : 0;
+    if (xi < 0 || yi < 0) continue;
+    if (!caseOk(v.cases[i])) {
+      ++g.nfail[yi][xi];
+      continue;
+    }
+    const double x = caseMetric(v.cases[i], metric);
+    if (!std::isfinite(x)) continue;
+    g.sum[yi][xi] += x;
+    ++g.n[yi][xi];
+    g.lo[yi][xi] = std::isnan(g.lo[yi][xi]) ? x : std::min(g.lo[yi][xi], x);
+    g.hi[yi][xi] = std::isnan(g.hi[yi][xi]) ? x : std::max(g.hi[yi][xi], x);
+  }
+  for (std::size_t r = 0; r < ny; ++r) {
+    for (std::size_t c = 0; c < nx; ++c) {
+      if (g.n[r][c] > 0) {
+        g.mean[r][c] = g.sum[r][c] / g.n[r][c];
+        g.vmin = std::min(g.vmin, g.mean[r][c]);
+        g.vmax = std::max(g.vmax, g.mean[r][c]);
+      }
+    }
+  }
+  return g;
+}
+
+std::string heatMapFigure(const SweepView& v, const Plane& pl, const MetricGrid& g, const std::string& metric,
+                          const std::string& subtitle, ReportContext& ctx) {
+  const AxisCategories& X = pl.x;
+  const AxisCategories& Y = *pl.y;
+  HeatMapSpec h;
+  h.id = ctx.nextId("heat-" + metric);
+  h.title = metric + unitSuffix(metric);
+  h.subtitle = subtitle;
+  h.x_label = X.title();
+  h.y_label = Y.title();
+  h.value_label = metric + unitSuffix(metric);
+  h.x_categories = X.labels;
+  h.y_categories = Y.labels;
+  h.values = g.mean;
+  h.higher_is_better = metricInfo(metric).higher_is_better;
+  h.tooltips.assign(pl.ny, std::vector<std::string>(pl.nx));
+  h.labels.assign(pl.ny, std::vector<std::string>(pl.nx));
+  for (std::size_t r = 0; r < pl.ny; ++r) {
+    for (std::size_t c = 0; c < pl.nx; ++c) {
+      const int n = g.n[r][c], nfail = g.nfail[r][c];
+      h.tooltips[r][c] = fmt::format("{} = {}, {} = {}: {} = {} (mean of {} case{}{}{})", v.axes[0], X.labels[c], v.axes[1],
+                                     Y.labels[r], metric, n > 0 ? formatSignificant(g.mean[r][c], 5) : "no data", n,
+                                     n == 1 ? "" : "s",
+                                     n > 1 ? fmt::format(", min {} max {}", formatSignificant(g.lo[r][c], 4), formatSignificant(g.hi[r][c], 4)) : "",
+                                     nfail > 0 ? fmt::format("; {} failed", nfail) : "");
+      if (nfail > 0) {
+        h.labels[r][c] = n > 0 ? fmt::format("{} ({}✕)", formatSignificant(g.mean[r][c], 3), nfail)
+                               : fmt::format("{} failed", nfail);
+      }
+    }
+  }
+  return fmt::format("<figure>{}</figure>\n", renderHeatMap(h));
+}
+
+std::string linePlotFigure(const Plane& pl, const MetricGrid& g, const std::string& metric, const std::string& subtitle,
+                           ReportContext& ctx) {
+  const AxisCategories& X = pl.x;
+  PlotSpec p;
+  p.id = ctx.nextId("line-" + metric);
+  p.title = metric + unitSuffix(metric);
+  p.subtitle = subtitle;
+  p.x.label = X.title();
+  if (!X.numeric || X.binned) {
+    p.x.categories = X.labels;
+  } else if (pl.nx > 0) {
+    // A little room beyond the first and last value so their markers are not cut.
+    const auto [lo_it, hi_it] = std::minmax_element(X.positions.begin(), X.positions.end());
+    const double span = *hi_it - *lo_it;
+    const double pad = span > 0 ? 0.04 * span : 0.5;
+    p.x.has_min = p.x.has_max = true;
+    p.x.min = *lo_it - pad;
+    p.x.max = *hi_it + pad;
+  }
+  p.y.label = metric + unitSuffix(metric);
+  p.width = 520;
+  p.height = 300;
+  std::vector<double> xs;
+  for (std::size_t c = 0; c < pl.nx; ++c) xs.push_back(X.numeric && !X.binned ? X.positions[c] : static_cast<double>(c));
+  p.series.push_back({"smallest case", xs, g.lo[0], "#9aa7c7", 1.0, "3 3", 1.0, false});
+  p.series.push_back({"largest case", xs, g.hi[0], "#9aa7c7", 1.0, "3 3", 1.0, false});
+  p.series.push_back({"mean", xs, g.mean[0], "#1f5fbf", 2.0, "", 1.0, true});
+  return fmt::format("<figure>{}</figure>\n", renderPlot(p));
+}
+
+// The sort metric as a Markdown grid: rows top to bottom as in the heat map, or one row per value.
+std::string sortGridMarkdown(const SweepView& v, const Plane& pl, const MetricGrid& g) {
+  const auto cell = [&](std::size_t r, std::size_t c) { return g.n[r][c] > 0 ? formatSignificant(g.mean[r][c], 4) : "-"; };
+  std::vector<std::string> headers = {pl.y != nullptr ? fmt::format("{} \\ {}", v.axes[1], v.axes[0]) : v.axes[0]};
+  std::vector<std::vector<std::string>> rows;
+  if (pl.y != nullptr) {
+    headers.insert(headers.end(), pl.x.labels.begin(), pl.x.labels.end());
+    for (std::size_t r = pl.ny; r-- > 0;) {
+      std::vector<std::string> row = {pl.y->labels[r]};
+      for (std::size_t c = 0; c < pl.nx; ++c) row.push_back(cell(r, c));
+      rows.push_back(row);
+    }
+  } else {
+    headers.push_back("mean " + v.sort);
+    for (std::size_t c = 0; c < pl.nx; ++c) rows.push_back({pl.x.labels[c], cell(0, c)});
+  }
+  return fmt::format("## {} (mean over {})\n\n{}\n", v.sort, v.averaged, markdownTable(headers, rows));
+}
+
+// The metrics whose cells all print alike, which the maps leave out.
+std::string constantNote(const std::vector<std::pair<std::string, double>>& constant) {
+  std::string list;
+  for (const auto& [m, x] : constant) {
+    list += fmt::format("{}{} = {}{}", list.empty() ? "" : ", ", m, formatSignificant(x, 4),
+                        metricInfo(m).unit.empty() ? "" : " " + metricInfo(m).unit);
+  }
+  return fmt::format(R"(<p class="note">The same in every cell to 3 significant digits (not plotted): {}.</p>)", escapeXml(list));
+}
+
+// For each metric a heat map over the two plotted axes (a line plot for one), and the sort
+// metric's grid in the Markdown.
+void addMetricMaps(const SweepView& v, ReportContext& ctx, Section& s) {
+  const Plane pl = planeOf(v);
+  s.html += pl.y != nullptr
+                ? fmt::format("<h2>Metrics over {} and {}</h2>\n<p>Each cell is the mean over {} of the cases with those "
+                              "two values (hover a cell for the count); runs that failed are left out of the mean and "
+                              "counted in the cell's label.</p>\n",
+                              escapeXml(v.axes[0]), escapeXml(v.axes[1]), escapeXml(v.averaged))
+                : fmt::format("<h2>Metrics over {}</h2>\n<p>Each point is the mean over {}; the thin lines are the "
+                              "smallest and largest case.</p>\n",
+                              escapeXml(v.axes[0]), escapeXml(v.averaged));
+  std::string maps, md_grid;
+  std::vector<std::pair<std::string, double>> constant;
+  for (const auto& metric : v.metrics) {
+    const MetricGrid g = metricGrid(v, pl, metric);
+    if (g.vmin > g.vmax) continue;  // no value anywhere
+    // A metric whose cells all print alike says nothing as a map: list it instead.
+    if (formatSignificant(g.vmin, 3) == formatSignificant(g.vmax, 3)) {
+      constant.push_back({metric, g.vmin});
+      continue;
+    }
+    const MetricInfo mi = metricInfo(metric);
+    const std::string subtitle = fmt::format("{}{}Mean over {}; {} is better{}.", mi.description,
+                                             mi.description.empty() ? "" : ". ", v.averaged,
+                                             mi.higher_is_better ? "higher" : "lower",
+                                             pl.y != nullptr ? "; best cell outlined" : "");
+    maps += pl.y != nullptr ? heatMapFigure(v, pl, g, metric, subtitle, ctx) : linePlotFigure(pl, g, metric, subtitle, ctx);
+    if (metric == v.sort) md_grid = sortGridMarkdown(v, pl, g);
+  }
+  s.html += "<div class=\"grid2\">\n" + maps + "</div>\n";
+  if (!constant.empty()) s.html += constantNote(constant);
+  s.markdown += md_grid;
+}
+
+// One combination of parameter values: its cases and the mean over them of the sort metric.
+struct Combo {
+  std::size_t first = 0;
+  std::vector<std::size_t> members;
+  double sum = 0.0;
+  int n = 0, pass = 0;
+  double mean() const { return n > 0 ? sum / n : kNaN; }
+};
+
+// The combinations, best mean first.
+std::vector<Combo> bestCombos(const SweepView& v) {
+  std::vector<Combo> combos;
+  std::map<std::string, std::size_t> combo_of;
+  for (std::size_t i = 0; i < v.cases.size(); ++i) {
+    const std::string key = paramsKey(v.cases[i], v.all_axes);
+    auto [it, fresh] = combo_of.emplace(key, combos.size());
+    if (fresh) combos.push_back({i, {}, 0.0, 0, 0});
+    Combo& c = combos[it->second];
+    c.members.push_back(i);
+    c.pass += casePass(v.cases[i]) ? 1 : 0;
+    const double x = caseOk(v.cases[i]) ? caseMetric(v.cases[i], v.sort) : kNaN;
+    if (std::isfinite(x)) {
+      c.sum += x;
+      ++c.n;
+    }
+  }
+  std::stable_sort(combos.begin(), combos.end(),
+                   [&](const Combo& a, const Combo& b) { return better(a.mean(), b.mean(), v.sort_higher); });
+  return combos;
+}
+
+// The first four case ids of a combination, and how many more there are.
+std::string memberIds(const SweepView& v, const Combo& c) {
+  std::string ids;
+  for (std::size_t m = 0; m < c.members.size(); ++m) {
+    if (m == 4) {
+      ids += fmt::format(", … ({} more)", c.members.size() - 4);
+      break;
+    }
+    ids += (ids.empty() ? "" : ", ") + v.cases[c.members[m]].id;
+  }
+  return ids;
+}
+
+// The ten best parameter combinations by the mean over seeds of the sort metric.
+void addBestCombos(const SweepView& v, Section& s) {
+  constexpr std::size_t kBest = 10;
+  const std::vector<Combo> combos = bestCombos(v);
+  Table t;
+  t.headers = {"rank"};
+  t.numeric = {true};
+  for (const auto& a : v.all_axes) {
+    t.headers.push_back(a);
+    t.numeric.push_back(v.cat(a).numeric);
+  }
+  t.headers.insert(t.headers.end(), {"mean " + v.sort + unitSuffix(v.sort), "cases", "pass", "case ids"});
+  t.numeric.insert(t.numeric.end(), {true, true, true, false});
+  std::vector<std::vector<std::string>> md;
+  for (std::size_t k = 0; k < combos.size() && k < kBest; ++k) {
+    const Combo& c = combos[k];
+    std::vector<std::string> mdrow{std::to_string(k + 1)};
+    for (const auto& a : v.all_axes) mdrow.push_back(paramText(v.cases[c.first], a));
+    mdrow.insert(mdrow.end(), {c.n > 0 ? formatSignificant(c.mean(), 4) : "-", std::to_string(c.members.size()),
+                               fmt::format("{} of {}", c.pass, c.members.size())});
+    std::vector<Cell> row = textCells(mdrow);
+    row.back().cls = c.pass == static_cast<int>(c.members.size()) ? "pass" : "fail";
+    row.push_back({memberIds(v, c), "", "", "", ""});
+    t.rows.push_back(std::move(row));
+    md.push_back(std::move(mdrow));
+  }
+  s.html += fmt::format("<h2>Best parameter combinations by {}</h2>\n<p>{} first; each row is the mean over the "
+                        "seeds of one combination of parameter values.</p>\n",
+                        escapeXml(v.sort), v.sort_higher ? "Highest" : "Lowest");
+  s.html += renderHtmlTable(t);
+  std::vector<std::string> mdh = {"rank"};
+  mdh.insert(mdh.end(), v.all_axes.begin(), v.all_axes.end());
+  mdh.insert(mdh.end(), {"mean " + v.sort, "cases", "pass"});
+  std::vector<bool> mdn(mdh.size(), true);
+  s.markdown += fmt::format("## Best parameter combinations by {} ({} first)\n\n{}\n", v.sort,
+                            v.sort_higher ? "highest" : "lowest", markdownTable(mdh, md, mdn));
+}
+
+// The metric columns of the all-cases table: the sort metric, then the usual ones the cases have.
+std::vector<std::string> shownMetrics(const SweepView& v) {
+  std::vector<std::string> shown = {v.sort};
+  for (const char* m : {"lateral_rms_m", "lateral_max_m", "yaw_rms_rad", "cmd_jitter_std_rad_s", "est_position_rms_m", "completed"}) {
+    if (std::find(shown.begin(), shown.end(), m) == shown.end() && std::find(v.metrics.begin(), v.metrics.end(), m) != v.metrics.end()) {
+      shown.push_back(m);
+    }
+  }
+  return shown;
+}
+
+// The all-cases table's header: #, case, the axes, seed, result, the shown metrics.
+Table allCasesTable(const SweepView& v, const std::vector<std::string>& shown) {
+  Table t;
+  t.sortable = true;
+  t.cls = "cases";
+  t.headers = {"#", "case"};
+  t.numeric = {true, false};
+  for (const auto& a : v.all_axes) {
+    t.headers.push_back(a);
+    t.numeric.push_back(v.cat(a).numeric);
+  }
+  t.headers.insert(t.headers.end(), {"seed", "result"});
+  t.numeric.insert(t.numeric.end(), {true, false});
+  for (const auto& m : shown) {
+    t.headers.push_back(m + unitSuffix(m));
+    t.numeric.push_back(true);
+  }
+  t.header_titles.resize(t.headers.size());
+  for (std::size_t i = 0; i < shown.size(); ++i) t.header_titles[t.headers.size() - shown.size() + i] = metricInfo(shown[i]).description;
+  return t;
+}
+
+// Every case, sorted by the sort metric.
+void addAllCases(const SweepView& v, Section& s) {
+  std::vector<std::size_t> order(v.cases.size());
+  std::iota(order.begin(), order.end(), std::size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+    return better(caseMetric(v.cases[a], v.sort), caseMetric(v.cases[b], v.sort), v.sort_higher);
+  });
+  const std::vector<std::string> shown = shownMetrics(v);
+  Table t = allCasesTable(v, shown);
+  std::vector<std::vector<std::string>> md;
+  for (std::size_t k = 0; k < order.size(); ++k) {
+    const auto& c = v.cases[order[k]];
+    const bool ok = caseOk(c), pass = casePass(c);
+    const std::string verdict = !ok ? "run failed" : pass ? "pass" : "FAIL";
+    std::vector<Cell> row{{std::to_string(k + 1), "", "", std::to_string(k + 1), ""}, {c.id, "", "", "", ""}};
+    std::vector<std::string> mdrow{std::to_string(k + 1), c.id};
+    for (const auto& a : v.all_axes) {
+      const std::string x = paramText(c, a);
+      row.push_back({x, "", "", v.cat(a).numeric && x != "-" ? x : "", ""});
+      mdrow.push_back(x);
+    }
+    row.push_back({std::to_string(c.seed), "", "", "", ""});
+    row.push_back({verdict, "", pass ? "pass" : "fail", pass ? "1" : "0", ok ? "" : c.result.value("reason", std::string())});
+    mdrow.push_back(std::to_string(c.seed));
+    mdrow.push_back(pass ? verdict : "**" + verdict + "**");
+    for (const auto& m : shown) {
+      const double x = caseMetric(c, m);
+      row.push_back({std::isfinite(x) ? formatSignificant(x, 4) : "-", "", "", std::isfinite(x) ? formatSignificant(x, 12) : "", ""});
+      mdrow.push_back(std::isfinite(x) ? formatSignificant(x, 4) : "-");
+    }
+    t.rows.push_back(std::move(row));
+    t.row_classes.push_back(pass ? "" : "v-criteria_failed");
+    md.push_back(std::move(mdrow));
+  }
+  s.html += fmt::format("<h2>All cases, sorted by {}</h2>\n<p>{} first (cases without the metric last). With "
+                        "JavaScript on, a click on a column header re-sorts the table.</p>\n",
+                        escapeXml(v.sort), v.sort_higher ? "Highest" : "Lowest");
+  s.html += renderHtmlTable(t);
+  std::vector<std::string> mdh = {"#", "case"};
+  mdh.insert(mdh.end(), v.all_axes.begin(), v.all_axes.end());
+  mdh.insert(mdh.end(), {"seed", "result"});
+  mdh.insert(mdh.end(), shown.begin(), shown.end());
+  std::vector<bool> mdn(mdh.size(), true);
+  mdn[1] = false;
+  s.markdown += fmt::format("## All cases, sorted by {}\n\n{}\n", v.sort, markdownTable(mdh, md, mdn));
+}
+
+}  // namespace
+
+double caseMetric(const batch::CaseRecord& c, const std::string& metric) {
+  if (!c.result.contains("metrics") || !c.result["metrics"].is_object()) return kNaN;
+  const Json& m = c.result["metrics"];
+  if (!m.contains(metric) || !m[metric].is_number()) return kNaN;
+  return m[metric].get<double>();
+}
+
+bool casePass(const batch::CaseRecord& c) { return c.result.value("pass", false); }
+
+Section sweepSections(const batch::ResultsFolder& f, ReportContext& ctx) {
+  const SweepView v = makeView(f, ctx.options());
+  Section s;
+  addOverview(v, s);
   if (hasLeagueAxis(f)) {
     const Section league = leagueSections(f);
     s.html += league.html;
     s.markdown += league.markdown;
   }
-
-  // Heat maps / line plots.
-  std::vector<std::string> others;
-  for (const auto& a : all_axes) {
-    if (std::find(axes.begin(), axes.end(), a) == axes.end()) others.push_back(a);
-  }
-  const std::string averaged = others.empty() ? "seeds" : "seeds and " + [&] {
-    std::string o;
-    for (const auto& a : others) o += (o.empty() ? "" : ", ") + a;
-    return o;
-  }();
-  std::vector<std::pair<std::string, double>> constant;
-  std::string md_grid;
-  if (!axes.empty() && !cases.empty()) {
-    const AxisCategories& X = catOf(axes[0]);
-    const AxisCategories* Y = axes.size() > 1 ? &catOf(axes[1]) : nullptr;
-    const std::size_t nx = X.labels.size(), ny = Y != nullptr ? Y->labels.size() : 1;
-    s.html += axes.size() > 1
-                  ? fmt::format("<h2>Metrics over {} and {}</h2>\n<p>Each cell is the mean over {} of the cases with those "
-                                "two values (hover a cell for the count); runs that failed are left out of the mean and "
-                                "counted in the cell's label.</p>\n",
-                                escapeXml(axes[0]), escapeXml(axes[1]), escapeXml(averaged))
-                  : fmt::format("<h2>Metrics over {}</h2>\n<p>Each point is the mean over {}; the thin lines are the "
-                                "smallest and largest case.</p>\n",
-                                escapeXml(axes[0]), escapeXml(averaged));
-    std::string maps;
-    for (const auto& metric : metrics) {
-      std::vector<std::vector<double>> sum(ny, std::vector<double>(nx, 0.0)), lo(ny, std::vector<double>(nx, kNaN)),
-          hi(ny, std::vector<double>(nx, kNaN));
-      std::vector<std::vector<int>> n(ny, std::vector<int>(nx, 0)), nfail(ny, std::vector<int>(nx, 0));
-      for (std::size_t i = 0; i < cases.size(); ++i) {
-        const int xi = X.of_case[i];
-        const int yi = Y != nullptr ? Y->of_case[i] : 0;
-        if (xi < 0 || yi < 0) continue;
-        if (!caseOk(cases[i])) {
-          ++nfail[yi][xi];
-          continue;
-        }
-        const double v = metricOf(cases[i], metric);
-        if (!std::isfinite(v)) continue;
-        sum[yi][xi] += v;
-        ++n[yi][xi];
-        lo[yi][xi] = std::isnan(lo[yi][xi]) ? v : std::min(lo[yi][xi], v);
-        hi[yi][xi] = std::isnan(hi[yi][xi]) ? v : std::max(hi[yi][xi], v);
-      }
-      std::vector<std::vector<double>> mean(ny, std::vector<double>(nx, kNaN));
-      double vmin = std::numeric_limits<double>::infinity(), vmax = -vmin;
-      for (std::size_t r = 0; r < ny; ++r) {
-        for (std::size_t c = 0; c < nx; ++c) {
-          if (n[r][c] > 0) {
-            mean[r][c] = sum[r][c] / n[r][c];
-            vmin = std::min(vmin, mean[r][c]);
-            vmax = std::max(vmax, mean[r][c]);
-          }
-        }
-      }
-      if (vmin > vmax) continue;  // no value anywhere
-      // A metric whose cells all print alike says nothing as a map: list it instead.
-      if (formatSignificant(vmin, 3) == formatSignificant(vmax, 3)) {
-        constant.push_back({metric, vmin});
-        continue;
-      }
-      const MetricInfo mi = metricInfo(metric);
-      const std::string title = metric + unitSuffix(metric);
-      const std::string subtitle = fmt::format("{}{}Mean over {}; {} is better{}.", mi.description,
-                                               mi.description.empty() ? "" : ". ", averaged,
-                                               mi.higher_is_better ? "higher" : "lower",
-                                               Y != nullptr ? "; best cell outlined" : "");
-      if (Y != nullptr) {
-        HeatMapSpec h;
-        h.id = ctx.nextId("heat-" + metric);
-        h.title = title;
-        h.subtitle = subtitle;
-        h.x_label = X.title();
-        h.y_label = Y->title();
-        h.value_label = metric + unitSuffix(metric);
-        h.x_categories = X.labels;
-        h.y_categories = Y->labels;
-        h.values = mean;
-        h.higher_is_better = mi.higher_is_better;
-        h.tooltips.assign(ny, std::vector<std::string>(nx));
-        h.labels.assign(ny, std::vector<std::string>(nx));
-        for (std::size_t r = 0; r < ny; ++r) {
-          for (std::size_t c = 0; c < nx; ++c) {
-            h.tooltips[r][c] = fmt::format("{} = {}, {} = {}: {} = {} (mean of {} case{}{}{})", axes[0], X.labels[c], axes[1],
-                                           Y->labels[r], metric, n[r][c] > 0 ? formatSignificant(mean[r][c], 5) : "no data",
-                                           n[r][c], n[r][c] == 1 ? "" : "s",
-                                           n[r][c] > 1 ? fmt::format(", min {} max {}", formatSignificant(lo[r][c], 4), formatSignificant(hi[r][c], 4)) : "",
-                                           nfail[r][c] > 0 ? fmt::format("; {} failed", nfail[r][c]) : "");
-            if (nfail[r][c] > 0) {
-              h.labels[r][c] = n[r][c] > 0 ? fmt::format("{} ({}✕)", formatSignificant(mean[r][c], 3), nfail[r][c])
-                                           : fmt::format("{} failed", nfail[r][c]);
-            }
-          }
-        }
-        maps += fmt::format("<figure>{}</figure>\n", renderHeatMap(h));
-      } else {
-        PlotSpec p;
-        p.id = ctx.nextId("line-" + metric);
-        p.title = title;
-        p.subtitle = subtitle;
-        p.x.label = X.title();
-        if (!X.numeric || X.binned) {
-          p.x.categories = X.labels;
-        } else if (nx > 0) {
-          // A little room beyond the first and last value so their markers are not cut.
-          const auto [lo_it, hi_it] = std::minmax_element(X.positions.begin(), X.positions.end());
-          const double span = *hi_it - *lo_it;
-          const double pad = span > 0 ? 0.04 * span : 0.5;
-          p.x.has_min = p.x.has_max = true;
-          p.x.min = *lo_it - pad;
-          p.x.max = *hi_it + pad;
-        }
-        p.y.label = metric + unitSuffix(metric);
-        p.width = 520;
-        p.height = 300;
-        std::vector<double> xs, m0, l0, h0;
-        for (std::size_t c = 0; c < nx; ++c) {
-          xs.push_back(X.numeric && !X.binned ? X.positions[c] : static_cast<double>(c));
-          m0.push_back(mean[0][c]);
-          l0.push_back(lo[0][c]);
-          h0.push_back(hi[0][c]);
-        }
-        p.series.push_back({"smallest case", xs, l0, "#9aa7c7", 1.0, "3 3", 1.0, false});
-        p.series.push_back({"largest case", xs, h0, "#9aa7c7", 1.0, "3 3", 1.0, false});
-        p.series.push_back({"mean", xs, m0, "#1f5fbf", 2.0, "", 1.0, true});
-        maps += fmt::format("<figure>{}</figure>\n", renderPlot(p));
-      }
-      if (metric == sort) {
-        // The sort metric as a Markdown grid too.
-        std::vector<std::string> headers = {Y != nullptr ? fmt::format("{} \\ {}", axes[1], axes[0]) : axes[0]};
-        std::vector<std::vector<std::string>> rows;
-        if (Y != nullptr) {
-          headers.insert(headers.end(), X.labels.begin(), X.labels.end());
-          for (std::size_t r = ny; r-- > 0;) {
-            std::vector<std::string> row = {Y->labels[r]};
-            for (std::size_t c = 0; c < nx; ++c) row.push_back(n[r][c] > 0 ? formatSignificant(mean[r][c], 4) : "-");
-            rows.push_back(row);
-          }
-        } else {
-          headers.push_back("mean " + metric);
-          for (std::size_t c = 0; c < nx; ++c) rows.push_back({X.labels[c], n[0][c] > 0 ? formatSignificant(mean[0][c], 4) : "-"});
-        }
-        md_grid = fmt::format("## {} (mean over {})\n\n{}\n", sort, averaged, markdownTable(headers, rows));
-      }
-    }
-    s.html += "<div class=\"grid2\">\n" + maps + "</div>\n";
-    if (!constant.empty()) {
-      std::string list;
-      for (const auto& [m, v] : constant) list += fmt::format("{}{} = {}{}", list.empty() ? "" : ", ", m, formatSignificant(v, 4), metricInfo(m).unit.empty() ? "" : " " + metricInfo(m).unit);
-      s.html += fmt::format(R"(<p class="note">The same in every cell to 3 significant digits (not plotted): {}.</p>)", escapeXml(list));
-    }
-  } else if (all_axes.empty() && !cases.empty()) {
+  if (!v.axes.empty() && !v.cases.empty()) {
+    addMetricMaps(v, ctx, s);
+  } else if (v.all_axes.empty() && !v.cases.empty()) {
     s.html += R"(<p class="note">The cases carry no parameters (a sweep over seeds only): no maps, only the tables.</p>)";
   }
-  s.markdown += md_grid;
-
-  // Best parameter combinations (mean over seeds of the sort metric).
-  struct Combo {
-    std::size_t first = 0;
-    std::vector<std::size_t> members;
-    double sum = 0.0;
-    int n = 0, pass = 0;
-    double mean() const { return n > 0 ? sum / n : kNaN; }
-  };
-  std::vector<Combo> combos;
-  std::map<std::string, std::size_t> combo_of;
-  for (std::size_t i = 0; i < cases.size(); ++i) {
-    const std::string key = paramsKey(cases[i], all_axes);
-    auto [it, fresh] = combo_of.emplace(key, combos.size());
-    if (fresh) combos.push_back({i, {}, 0.0, 0, 0});
-    Combo& c = combos[it->second];
-    c.members.push_back(i);
-    c.pass += casePass(cases[i]) ? 1 : 0;
-    const double v = caseOk(cases[i]) ? metricOf(cases[i], sort) : kNaN;
-    if (std::isfinite(v)) {
-      c.sum += v;
-      ++c.n;
-    }
-  }
-  std::stable_sort(combos.begin(), combos.end(), [&](const Combo& a, const Combo& b) { return better(a.mean(), b.mean(), sort_higher); });
-  {
-    constexpr std::size_t kBest = 10;
-    Table t;
-    t.headers = {"rank"};
-    t.numeric = {true};
-    for (const auto& a : all_axes) {
-      t.headers.push_back(a);
-      t.numeric.push_back(catOf(a).numeric);
-    }
-    t.headers.insert(t.headers.end(), {"mean " + sort + unitSuffix(sort), "cases", "pass", "case ids"});
-    t.numeric.insert(t.numeric.end(), {true, true, true, false});
-    std::vector<std::vector<std::string>> md;
-    for (std::size_t k = 0; k < combos.size() && k < kBest; ++k) {
-      const Combo& c = combos[k];
-      std::vector<Cell> row{{std::to_string(k + 1), "", "", "", ""}};
-      std::vector<std::string> mdrow{std::to_string(k + 1)};
-      for (const auto& a : all_axes) {
-        row.push_back({paramText(cases[c.first], a), "", "", "", ""});
-        mdrow.push_back(paramText(cases[c.first], a));
-      }
-      std::string ids;
-      for (std::size_t m = 0; m < c.members.size(); ++m) {
-        if (m == 4) {
-          ids += fmt::format(", … ({} more)", c.members.size() - 4);
-          break;
-        }
-        ids += (ids.empty() ? "" : ", ") + cases[c.members[m]].id;
-      }
-      const std::string mean = c.n > 0 ? formatSignificant(c.mean(), 4) : "-";
-      const std::string pass = fmt::format("{} of {}", c.pass, c.members.size());
-      row.push_back({mean, "", "", "", ""});
-      row.push_back({std::to_string(c.members.size()), "", "", "", ""});
-      row.push_back({pass, "", c.pass == static_cast<int>(c.members.size()) ? "pass" : "fail", "", ""});
-      row.push_back({ids, "", "", "", ""});
-      mdrow.insert(mdrow.end(), {mean, std::to_string(c.members.size()), pass});
-      t.rows.push_back(std::move(row));
-      md.push_back(std::move(mdrow));
-    }
-    s.html += fmt::format("<h2>Best parameter combinations by {}</h2>\n<p>{} first; each row is the mean over the "
-                          "seeds of one combination of parameter values.</p>\n",
-                          escapeXml(sort), sort_higher ? "Highest" : "Lowest");
-    s.html += renderHtmlTable(t);
-    std::vector<std::string> mdh = {"rank"};
-    mdh.insert(mdh.end(), all_axes.begin(), all_axes.end());
-    mdh.insert(mdh.end(), {"mean " + sort, "cases", "pass"});
-    std::vector<bool> mdn(mdh.size(), true);
-    s.markdown += fmt::format("## Best parameter combinations by {} ({} first)\n\n{}\n", sort,
-                              sort_higher ? "highest" : "lowest", markdownTable(mdh, md, mdn));
-  }
-
-  // Every case, sorted by the metric.
-  {
-    std::vector<std::size_t> order(cases.size());
-    std::iota(order.begin(), order.end(), std::size_t{0});
-    std::stable_sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-      return better(metricOf(cases[a], sort), metricOf(cases[b], sort), sort_higher);
-    });
-    std::vector<std::string> shown = {sort};
-    for (const char* m : {"lateral_rms_m", "lateral_max_m", "yaw_rms_rad", "cmd_jitter_std_rad_s", "est_position_rms_m", "completed"}) {
-      if (std::find(shown.begin(), shown.end(), m) == shown.end() && std::find(metrics.begin(), metrics.end(), m) != metrics.end()) {
-        shown.push_back(m);
-      }
-    }
-    Table t;
-    t.sortable = true;
-    t.cls = "cases";
-    t.headers = {"#", "case"};
-    t.numeric = {true, false};
-    for (const auto& a : all_axes) {
-      t.headers.push_back(a);
-      t.numeric.push_back(catOf(a).numeric);
-    }
-    t.headers.insert(t.headers.end(), {"seed", "result"});
-    t.numeric.insert(t.numeric.end(), {true, false});
-    for (const auto& m : shown) {
-      t.headers.push_back(m + unitSuffix(m));
-      t.numeric.push_back(true);
-    }
-    t.header_titles.resize(t.headers.size());
-    for (std::size_t i = 0; i < shown.size(); ++i) t.header_titles[t.headers.size() - shown.size() + i] = metricInfo(shown[i]).description;
-    std::vector<std::vector<std::string>> md;
-    for (std::size_t k = 0; k < order.size(); ++k) {
-      const auto& c = cases[order[k]];
-      const bool ok = caseOk(c), pass = casePass(c);
-      const std::string verdict = !ok ? "run failed" : pass ? "pass" : "FAIL";
-      std::vector<Cell> row{{std::to_string(k + 1), "", "", std::to_string(k + 1), ""}, {c.id, "", "", "", ""}};
-      std::vector<std::string> mdrow{std::to_string(k + 1), c.id};
-      for (const auto& a : all_axes) {
-        const std::string v = paramText(c, a);
-        row.push_back({v, "", "", catOf(a).numeric && v != "-" ? v : "", ""});
-        mdrow.push_back(v);
-      }
-      row.push_back({std::to_string(c.seed), "", "", "", ""});
-      row.push_back({verdict, "", pass ? "pass" : "fail", pass ? "1" : "0", ok ? "" : c.result.value("reason", std::string())});
-      mdrow.push_back(std::to_string(c.seed));
-      mdrow.push_back(pass ? verdict : "**" + verdict + "**");
-      for (const auto& m : shown) {
-        const double v = metricOf(c, m);
-        row.push_back({std::isfinite(v) ? formatSignificant(v, 4) : "-", "", "", std::isfinite(v) ? formatSignificant(v, 12) : "", ""});
-        mdrow.push_back(std::isfinite(v) ? formatSignificant(v, 4) : "-");
-      }
-      t.rows.push_back(std::move(row));
-      t.row_classes.push_back(pass ? "" : "v-criteria_failed");
-      md.push_back(std::move(mdrow));
-    }
-    s.html += fmt::format("<h2>All cases, sorted by {}</h2>\n<p>{} first (cases without the metric last). With "
-                          "JavaScript on, a click on a column header re-sorts the table.</p>\n",
-                          escapeXml(sort), sort_higher ? "Highest" : "Lowest");
-    s.html += renderHtmlTable(t);
-    std::vector<std::string> mdh = {"#", "case"};
-    mdh.insert(mdh.end(), all_axes.begin(), all_axes.end());
-    mdh.insert(mdh.end(), {"seed", "result"});
-    mdh.insert(mdh.end(), shown.begin(), shown.end());
-    std::vector<bool> mdn(mdh.size(), true);
-    mdn[1] = false;
-    s.markdown += fmt::format("## All cases, sorted by {}\n\n{}\n", sort, markdownTable(mdh, md, mdn));
-  }
+  addBestCombos(v, s);
+  addAllCases(v, s);
   return s;
 }
 
