@@ -1,5 +1,6 @@
 // The page of a tuning folder: parameters and bounds, the objective over the evaluations (with
 // the best so far), the best parameters against the start, and every evaluation.
+#include <algorithm>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -13,65 +14,64 @@ namespace carbench::report {
 
 using core::Json;
 
-Section tuneSections(const Json& tune, const std::string& file, ReportContext& ctx) {
-  if (!tune.is_object() || !tune.contains("evaluations") || !tune["evaluations"].is_array() || !tune.contains("params")) {
-    throw core::ConfigError(fmt::format("{}: not a tune.json (no evaluations or params)", file));
-  }
-  Section s;
-  const Json& params = tune["params"];
-  const Json& evals = tune["evaluations"];
-  const Json& best = tune["best"];
-  const Json& start = tune["start"];
-  auto num = [](const Json& j, const char* k) { return j.is_object() && j.contains(k) && j[k].is_number() ? j[k].get<double>() : NAN; };
+namespace {
 
-  std::string cases;
-  for (const auto& c : tune.value("cases", Json::array())) cases += (cases.empty() ? "" : ", ") + c.get<std::string>();
+double num(const Json& j, const char* key) { return numberOr(j, key, NAN); }
+
+// A plain text table in HTML and in Markdown.
+void addTable(const std::string& title, const std::vector<std::string>& headers,
+              const std::vector<std::vector<std::string>>& rows, bool sortable, Section& s) {
+  Table t;
+  t.headers = headers;
+  t.sortable = sortable;
+  for (const auto& row : rows) t.rows.push_back(textCells(row));
+  s.html += "<h2>" + title + "</h2>\n" + renderHtmlTable(t);
+  s.markdown += "## " + title + "\n\n" + markdownTable(headers, rows) + "\n";
+}
+
+void addSummary(const Json& tune, Section& s) {
+  const Json& best = tune["best"];
+  std::vector<std::string> cases;
+  for (const auto& c : tune.value("cases", Json::array())) cases.push_back(c.get<std::string>());
   const std::string summary = fmt::format(
       "{} evaluations over {} case(s) ({}); stop: {}. Objective {} at the start, {} at the best (evaluation {}).",
-      evals.size(), tune.value("cases", Json::array()).size(), cases, tune.value("stop_reason", std::string("?")),
-      formatSignificant(num(start, "objective"), 5), formatSignificant(num(best, "objective"), 5),
-      best.is_object() ? best.value("index", -1) : -1);
+      tune["evaluations"].size(), tune.value("cases", Json::array()).size(), joinList(cases),
+      tune.value("stop_reason", std::string("?")), formatSignificant(num(tune["start"], "objective"), 5),
+      formatSignificant(num(best, "objective"), 5), best.is_object() ? best.value("index", -1) : -1);
   s.html += "<p>" + escapeXml(summary) + "</p>\n";
   s.markdown += summary + "\n\n";
+}
 
-  // Parameters: bounds, start, best.
-  std::vector<std::string> h{"parameter", "unit", "bounds", "from", "start", "best"};
-  std::vector<std::vector<std::string>> md;
-  Table t;
-  t.headers = h;
-  for (const auto& p : params) {
+// Parameters: bounds, start, best.
+void addParameters(const Json& tune, Section& s) {
+  const Json& best = tune["best"];
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& p : tune["params"]) {
     const std::string key = p.value("key", std::string());
     const double b = best.is_object() && best["params"].contains(key) ? best["params"][key].get<double>() : NAN;
-    std::vector<std::string> row{key, p.value("unit", std::string()),
-                                 fmt::format("[{}, {}]", formatSignificant(num(p, "lo"), 6), formatSignificant(num(p, "hi"), 6)),
-                                 p.value("bounds_from", std::string()), formatSignificant(num(p, "start"), 6), formatSignificant(b, 6)};
-    std::vector<Cell> cells;
-    for (const auto& x : row) cells.push_back({x, "", "", "", ""});
-    t.rows.push_back(cells);
-    md.push_back(row);
+    rows.push_back({key, p.value("unit", std::string()),
+                    fmt::format("[{}, {}]", formatSignificant(num(p, "lo"), 6), formatSignificant(num(p, "hi"), 6)),
+                    p.value("bounds_from", std::string()), formatSignificant(num(p, "start"), 6), formatSignificant(b, 6)});
   }
-  s.html += "<h2>Parameters</h2>\n" + renderHtmlTable(t);
-  s.markdown += "## Parameters\n\n" + markdownTable(h, md) + "\n";
+  addTable("Parameters", {"parameter", "unit", "bounds", "from", "start", "best"}, rows, false, s);
+}
 
-  std::vector<std::string> mh{"", "objective", "lateral_rms_m", "cmd_jitter_std_rad_s", "failed criteria", "failed runs"};
-  auto metricsRow = [&](const std::string& label, const Json& e) {
-    return std::vector<std::string>{label, formatSignificant(num(e, "objective"), 5), formatSignificant(num(e, "lateral_rms_m"), 4),
-                                    formatSignificant(num(e, "cmd_jitter_std_rad_s"), 4),
-                                    e.is_object() ? std::to_string(e.value("failed_criteria", 0)) : "-",
-                                    e.is_object() ? std::to_string(e.value("failed_runs", 0)) : "-"};
-  };
-  const std::vector<std::vector<std::string>> cmp{metricsRow("start", start), metricsRow("best", best)};
-  Table c;
-  c.headers = mh;
-  for (const auto& row : cmp) {
-    std::vector<Cell> cells;
-    for (const auto& x : row) cells.push_back({x, "", "", "", ""});
-    c.rows.push_back(cells);
-  }
-  s.html += "<h2>Start and best</h2>\n" + renderHtmlTable(c);
-  s.markdown += "## Start and best\n\n" + markdownTable(mh, cmp) + "\n";
+// The columns every evaluation has, after its label.
+const std::vector<std::string>& metricHeaders() {
+  static const std::vector<std::string> h{"", "objective", "lateral_rms_m", "cmd_jitter_std_rad_s", "failed criteria",
+                                          "failed runs"};
+  return h;
+}
 
-  // The search: objective of every evaluation and the best so far.
+std::vector<std::string> metricsRow(const std::string& label, const Json& e) {
+  return {label, formatSignificant(num(e, "objective"), 5), formatSignificant(num(e, "lateral_rms_m"), 4),
+          formatSignificant(num(e, "cmd_jitter_std_rad_s"), 4),
+          e.is_object() ? std::to_string(e.value("failed_criteria", 0)) : "-",
+          e.is_object() ? std::to_string(e.value("failed_runs", 0)) : "-"};
+}
+
+// The search: objective of every evaluation and the best so far.
+void addSearchPlot(const Json& evals, ReportContext& ctx, Section& s) {
   Series all{"objective", {}, {}, "#1f77b4", 1.2, "", 0.8, true};
   Series so_far{"best so far", {}, {}, "#d62728", 2.0, "", 1.0, false};
   double b = INFINITY;
@@ -90,16 +90,15 @@ Section tuneSections(const Json& tune, const std::string& file, ReportContext& c
   plot.y.label = "objective [m]";
   plot.series = {all, so_far};
   s.html += "<h2>Search</h2>\n" + renderPlot(plot);
+}
 
-  // Every evaluation.
-  std::vector<std::string> eh{"#"};
-  for (const auto& p : params) eh.push_back(p.value("key", std::string()));
-  for (std::size_t i = 1; i < mh.size(); ++i) eh.push_back(mh[i]);
-  std::vector<std::vector<std::string>> emd;
-  Table et;
-  et.headers = eh;
-  et.sortable = true;
-  for (const auto& e : evals) {
+void addEvaluations(const Json& tune, Section& s) {
+  const Json& params = tune["params"];
+  std::vector<std::string> headers{"#"};
+  for (const auto& p : params) headers.push_back(p.value("key", std::string()));
+  headers.insert(headers.end(), metricHeaders().begin() + 1, metricHeaders().end());
+  std::vector<std::vector<std::string>> rows;
+  for (const auto& e : tune["evaluations"]) {
     std::vector<std::string> row{std::to_string(e.value("index", 0))};
     for (const auto& p : params) {
       const std::string key = p.value("key", std::string());
@@ -107,13 +106,23 @@ Section tuneSections(const Json& tune, const std::string& file, ReportContext& c
     }
     const auto m = metricsRow("", e);
     row.insert(row.end(), m.begin() + 1, m.end());
-    std::vector<Cell> cells;
-    for (const auto& x : row) cells.push_back({x, "", "", "", ""});
-    et.rows.push_back(cells);
-    emd.push_back(row);
+    rows.push_back(std::move(row));
   }
-  s.html += "<h2>Every evaluation</h2>\n" + renderHtmlTable(et);
-  s.markdown += "## Every evaluation\n\n" + markdownTable(eh, emd) + "\n";
+  addTable("Every evaluation", headers, rows, true, s);
+}
+
+}  // namespace
+
+Section tuneSections(const Json& tune, const std::string& file, ReportContext& ctx) {
+  if (!tune.is_object() || !tune.contains("evaluations") || !tune["evaluations"].is_array() || !tune.contains("params")) {
+    throw core::ConfigError(fmt::format("{}: not a tune.json (no evaluations or params)", file));
+  }
+  Section s;
+  addSummary(tune, s);
+  addParameters(tune, s);
+  addTable("Start and best", metricHeaders(), {metricsRow("start", tune["start"]), metricsRow("best", tune["best"])}, false, s);
+  addSearchPlot(tune["evaluations"], ctx, s);
+  addEvaluations(tune, s);
   return s;
 }
 
