@@ -74,14 +74,8 @@ std::string limitText(const Json& row) {
   return op + formatSignificant(t["limit"].get<double>(), 5);
 }
 
-}  // namespace
-
-Section gateSections(const Json& gate, const std::string& file, ReportContext& /*ctx*/) {
-  if (!gate.is_object() || !gate.contains("rows") || !gate["rows"].is_array()) {
-    throw core::ConfigError(fmt::format("{}: not a gate result (needs a \"rows\" array)", file));
-  }
-  Section s;
-  const bool pass = gate.value("pass", false);
+// The rows of gate.json, regressions first (the order within one verdict kept).
+std::vector<const Json*> sortedRows(const Json& gate, const std::string& file) {
   std::vector<const Json*> rows;
   for (const auto& r : gate["rows"]) {
     if (!r.is_object()) throw core::ConfigError(fmt::format("{}: every row must be an object", file));
@@ -89,9 +83,14 @@ Section gateSections(const Json& gate, const std::string& file, ReportContext& /
   }
   std::stable_sort(rows.begin(), rows.end(),
                    [](const Json* a, const Json* b) { return rank(textOf(*a, "verdict")) < rank(textOf(*b, "verdict")); });
+  return rows;
+}
+
+// The verdict badge, what was compared against what, and how many rows got each verdict.
+void addVerdict(const Json& gate, const std::vector<const Json*>& rows, Section& s) {
+  const bool pass = gate.value("pass", false);
   std::map<std::string, int> counts;
   for (const auto* r : rows) ++counts[textOf(*r, "verdict")];
-
   s.html += fmt::format(R"(<p><span class="badge big {}">{}</span></p>)", pass ? "pass" : "fail",
                         pass ? "GATE PASSED" : "GATE FAILED");
   s.html += fmt::format(R"(<p class="meta">current <b>{}</b> against baseline <b>{}</b>{}</p>)",
@@ -106,59 +105,76 @@ Section gateSections(const Json& gate, const std::string& file, ReportContext& /
   s.html += fmt::format("<p>{} rows compared — {}</p>\n", rows.size(), escapeXml(summary));
   s.markdown += fmt::format("**{}** — current `{}` against baseline `{}`\n\n{} rows: {}\n\n", pass ? "GATE PASSED" : "GATE FAILED",
                             textOf(gate, "current"), textOf(gate, "baseline"), rows.size(), summary);
-  if (gate.contains("warnings") && gate["warnings"].is_array() && !gate["warnings"].empty()) {
-    s.html += "<h2>Warnings</h2>\n<ul class=\"warnings\">";
-    s.markdown += "Warnings:\n\n";
-    for (const auto& w : gate["warnings"]) {
-      const std::string text = w.is_string() ? w.get<std::string>() : w.dump();
-      s.html += "<li>" + escapeXml(text) + "</li>";
-      s.markdown += "- " + markdownCell(text) + "\n";
-    }
-    s.html += "</ul>\n";
-    s.markdown += "\n";
-  }
+}
 
-  auto section = [&](const std::string& title, const std::string& explain, int lo, int hi) {
-    Table t;
-    t.headers = {"case", "metric", "baseline", "current", "change", "allowed", "tolerance", "verdict", "details"};
-    t.numeric = {false, false, true, true, true, true, false, false, false};
-    t.cls = "gate";
-    t.sortable = true;
-    std::vector<std::vector<std::string>> md;
-    for (const auto* r : rows) {
-      const std::string verdict = textOf(*r, "verdict");
-      const int k = rank(verdict);
-      if (k < lo || k > hi) continue;
-      std::string case_id = textOf(*r, "case");
-      const std::string group = textOf(*r, "group");
-      const std::string metric = textOf(*r, "metric");
-      t.rows.push_back({{case_id, "", "", "", group.empty() ? "" : "group " + group},
-                        {metric == "*" ? "(whole case)" : metric, "", "", "", metric == "*" ? "" : metricInfo(metric).description},
-                        {numberText(*r, "baseline"), "", "", "", ""},
-                        {numberText(*r, "current"), "", "", "", ""},
-                        {deltaText(*r), "", "", r->contains("delta") && (*r)["delta"].is_number() ? formatSignificant((*r)["delta"].get<double>(), 12) : "", ""},
-                        {limitText(*r), "", "", "", ""},
-                        {toleranceText(*r), "", "", "", ""},
-                        {verdict, "", "verdict", std::to_string(k), ""},
-                        {textOf(*r, "message"), "", "", "", ""}});
-      t.row_classes.push_back("v-" + verdict);
-      md.push_back({case_id, metric, numberText(*r, "baseline"), numberText(*r, "current"), deltaText(*r), limitText(*r),
-                    k <= 2 ? "**" + verdict + "**" : verdict});
-    }
-    if (t.rows.empty()) return;
-    s.html += fmt::format("<h2>{} ({})</h2>\n<p>{}</p>\n", escapeXml(title), t.rows.size(), escapeXml(explain));
-    s.html += renderHtmlTable(t);
-    s.markdown += fmt::format("## {} ({})\n\n{}\n",
-                              title, t.rows.size(),
-                              markdownTable({"case", "metric", "baseline", "current", "change", "allowed", "verdict"}, md,
-                                            {false, false, true, true, true, true, false}));
-  };
-  section("Regressions, failed criteria and missing results",
-          "These fail the gate: a metric moved beyond its tolerance in the bad direction, a case failed its own "
-          "criteria, or a case or metric is in only one of the two folders.",
-          0, 2);
-  section("Improvements", "Metrics that moved beyond their tolerance in the good direction (consider a new baseline).", 3, 3);
-  section("Within tolerance", "Everything else that was compared.", 4, 4);
+void addWarnings(const Json& gate, Section& s) {
+  if (!gate.contains("warnings") || !gate["warnings"].is_array() || gate["warnings"].empty()) return;
+  s.html += "<h2>Warnings</h2>\n<ul class=\"warnings\">";
+  s.markdown += "Warnings:\n\n";
+  for (const auto& w : gate["warnings"]) {
+    const std::string text = w.is_string() ? w.get<std::string>() : w.dump();
+    s.html += "<li>" + escapeXml(text) + "</li>";
+    s.markdown += "- " + markdownCell(text) + "\n";
+  }
+  s.html += "</ul>\n";
+  s.markdown += "\n";
+}
+
+// One table of the rows whose verdict rank is in [lo, hi]; nothing when there are none.
+void addRowTable(const std::vector<const Json*>& rows, const std::string& title, const std::string& explain, int lo,
+                 int hi, Section& s) {
+  Table t;
+  t.headers = {"case", "metric", "baseline", "current", "change", "allowed", "tolerance", "verdict", "details"};
+  t.numeric = {false, false, true, true, true, true, false, false, false};
+  t.cls = "gate";
+  t.sortable = true;
+  std::vector<std::vector<std::string>> md;
+  for (const auto* r : rows) {
+    const std::string verdict = textOf(*r, "verdict");
+    const int k = rank(verdict);
+    if (k < lo || k > hi) continue;
+    std::string case_id = textOf(*r, "case");
+    const std::string group = textOf(*r, "group");
+    const std::string metric = textOf(*r, "metric");
+    t.rows.push_back({{case_id, "", "", "", group.empty() ? "" : "group " + group},
+                      {metric == "*" ? "(whole case)" : metric, "", "", "", metric == "*" ? "" : metricInfo(metric).description},
+                      {numberText(*r, "baseline"), "", "", "", ""},
+                      {numberText(*r, "current"), "", "", "", ""},
+                      {deltaText(*r), "", "", r->contains("delta") && (*r)["delta"].is_number() ? formatSignificant((*r)["delta"].get<double>(), 12) : "", ""},
+                      {limitText(*r), "", "", "", ""},
+                      {toleranceText(*r), "", "", "", ""},
+                      {verdict, "", "verdict", std::to_string(k), ""},
+                      {textOf(*r, "message"), "", "", "", ""}});
+    t.row_classes.push_back("v-" + verdict);
+    md.push_back({case_id, metric, numberText(*r, "baseline"), numberText(*r, "current"), deltaText(*r), limitText(*r),
+                  k <= 2 ? "**" + verdict + "**" : verdict});
+  }
+  if (t.rows.empty()) return;
+  s.html += fmt::format("<h2>{} ({})</h2>\n<p>{}</p>\n", escapeXml(title), t.rows.size(), escapeXml(explain));
+  s.html += renderHtmlTable(t);
+  s.markdown += fmt::format("## {} ({})\n\n{}\n",
+                            title, t.rows.size(),
+                            markdownTable({"case", "metric", "baseline", "current", "change", "allowed", "verdict"}, md,
+                                          {false, false, true, true, true, true, false}));
+}
+
+}  // namespace
+
+Section gateSections(const Json& gate, const std::string& file, ReportContext& /*ctx*/) {
+  if (!gate.is_object() || !gate.contains("rows") || !gate["rows"].is_array()) {
+    throw core::ConfigError(fmt::format("{}: not a gate result (needs a \"rows\" array)", file));
+  }
+  Section s;
+  const std::vector<const Json*> rows = sortedRows(gate, file);
+  addVerdict(gate, rows, s);
+  addWarnings(gate, s);
+  addRowTable(rows, "Regressions, failed criteria and missing results",
+              "These fail the gate: a metric moved beyond its tolerance in the bad direction, a case failed its own "
+              "criteria, or a case or metric is in only one of the two folders.",
+              0, 2, s);
+  addRowTable(rows, "Improvements", "Metrics that moved beyond their tolerance in the good direction (consider a new baseline).",
+              3, 3, s);
+  addRowTable(rows, "Within tolerance", "Everything else that was compared.", 4, 4, s);
   if (rows.empty()) s.html += R"(<p class="note">gate.json has no rows: nothing was compared.</p>)";
   return s;
 }
