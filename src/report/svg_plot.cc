@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <limits>
+#include <tuple>
 
 #include <fmt/format.h>
 
@@ -226,6 +227,416 @@ double maxTickLabelWidth(const Ticks& ticks, const Axis& axis) {
   return w;
 }
 
+// Legend entries, in drawing order.
+std::vector<LegendItem> legendItems(const PlotSpec& spec) {
+  std::vector<LegendItem> legend;
+  for (const auto& b : spec.bands) {
+    if (!b.label.empty()) legend.push_back({"band", b.label, b.color, "", "", 1});
+  }
+  if (!spec.shapes.empty() && !spec.shapes_label.empty()) {
+    legend.push_back({"patch", spec.shapes_label, spec.shapes.front().fill, spec.shapes.front().stroke, "", 1});
+  }
+  for (const auto& h : spec.hlines) {
+    if (!h.label.empty()) legend.push_back({"line", h.label, h.color, h.dash, "", 1.2});
+  }
+  for (const auto& s : spec.series) {
+    if (!s.label.empty()) legend.push_back({"line", s.label, s.color, s.dash, "", s.width});
+  }
+  for (const auto& m : spec.markers) {
+    if (!m.label.empty()) legend.push_back({"marker", m.label, m.color, "", m.symbol, 1});
+  }
+  return legend;
+}
+
+// The x and y ranges of everything drawn: series, shapes, markers and (y only) reference lines.
+std::pair<Range, Range> dataRanges(const PlotSpec& spec) {
+  Range xr, yr;
+  for (const auto& s : spec.series) {
+    const std::size_t n = std::min(s.x.size(), s.y.size());
+    for (std::size_t i = 0; i < n; ++i) {
+      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) {
+        xr.add(s.x[i]);
+        yr.add(s.y[i]);
+      }
+    }
+  }
+  for (const auto& sh : spec.shapes) {
+    if (sh.radius > 0) {
+      xr.add(sh.centre.x - sh.radius);
+      xr.add(sh.centre.x + sh.radius);
+      yr.add(sh.centre.y - sh.radius);
+      yr.add(sh.centre.y + sh.radius);
+    }
+    for (const auto& p : sh.polygon) {
+      xr.add(p.x);
+      yr.add(p.y);
+    }
+  }
+  for (const auto& m : spec.markers) {
+    xr.add(m.at.x);
+    yr.add(m.at.y);
+  }
+  for (const auto& h : spec.hlines) yr.add(h.y);
+  return {xr, yr};
+}
+
+// Where a plot's parts go: the figure's size, the plot area with its ranges, the ticks.
+struct PlotLayout {
+  double width = 0, height = 0;
+  Frame f;
+  Ticks xt, yt;
+};
+
+constexpr double kPlotMarginRight = 24;
+constexpr double kPlotMarginBottom = 50;
+
+// Equal axes: fit the x range to the width, then grow whichever range is needed so that one
+// data unit is the same number of pixels on both axes; ticks share one step.
+void fitEqualAspect(const PlotSpec& spec, PlotLayout& l) {
+  Frame& f = l.f;
+  const Ticks guess = niceTicks(f.y.lo, f.y.hi, 8);
+  f.left = std::max(56.0, maxTickLabelWidth(guess, spec.y) + 34);
+  f.width = l.width - f.left - kPlotMarginRight;
+  double s = f.width / f.x.span();
+  double plot_h = f.y.span() * s;
+  if (plot_h > spec.max_plot_height) {
+    s = spec.max_plot_height / f.y.span();
+    plot_h = spec.max_plot_height;
+    const double grow = (f.width / s - f.x.span()) / 2;
+    f.x.lo -= grow;
+    f.x.hi += grow;
+  } else if (plot_h < spec.min_plot_height) {
+    plot_h = spec.min_plot_height;
+    const double grow = (plot_h / s - f.y.span()) / 2;
+    f.y.lo -= grow;
+    f.y.hi += grow;
+  }
+  f.height = plot_h;
+  f.sx = f.sy = s;
+  const double step = niceStep(std::max(f.x.span(), f.y.span()), static_cast<int>(std::max(f.width, f.height) / 85));
+  l.xt = ticksWithStep(f.x.lo, f.x.hi, step);
+  l.yt = ticksWithStep(f.y.lo, f.y.hi, step);
+  l.height = f.top + f.height + kPlotMarginBottom;
+}
+
+// Free axes: the plot area fills the figure's height, each axis scaled on its own.
+void fitFreeAxes(const PlotSpec& spec, PlotLayout& l) {
+  Frame& f = l.f;
+  f.height = std::max(60.0, l.height - f.top - kPlotMarginBottom);
+  l.yt = niceTicks(f.y.lo, f.y.hi, std::max(4, static_cast<int>(f.height / 40)));
+  f.left = std::max(56.0, maxTickLabelWidth(l.yt, spec.y) + 34);
+  f.width = l.width - f.left - kPlotMarginRight;
+  l.xt = niceTicks(f.x.lo, f.x.hi, std::max(2, static_cast<int>(f.width / 90)));
+  f.sx = f.width / f.x.span();
+  f.sy = f.height / f.y.span();
+}
+
+PlotLayout layoutPlot(const PlotSpec& spec, double head_h) {
+  const auto [xr, yr] = dataRanges(spec);
+  PlotLayout l;
+  l.width = std::max(spec.width, 240);
+  l.height = std::max(spec.height, 160);
+  l.f.x = resolveRange(xr, spec.x, spec.equal_aspect ? 0.03 : 0.0);
+  l.f.y = resolveRange(yr, spec.y, spec.equal_aspect ? 0.03 : 0.06);
+  l.f.top = head_h;
+  if (spec.equal_aspect) {
+    fitEqualAspect(spec, l);
+  } else {
+    fitFreeAxes(spec, l);
+  }
+  return l;
+}
+
+// The <svg> element's opening with the data attributes, a white background and the clip path.
+std::string plotOpening(const PlotSpec& spec, const PlotLayout& l, const std::string& clip) {
+  const Frame& f = l.f;
+  std::string out = fmt::format(
+      R"(<svg xmlns="http://www.w3.org/2000/svg" class="plot"{} width="{}" height="{}" viewBox="0 0 {} {}" font-family="{}" )"
+      R"(data-x-min="{}" data-x-max="{}" data-y-min="{}" data-y-max="{}" data-px-per-x="{}" data-px-per-y="{}" role="img">)",
+      spec.id.empty() ? "" : fmt::format(R"( id="{}")", escapeXml(spec.id)), px(l.width), px(l.height), px(l.width),
+      px(l.height), kFont, formatSignificant(f.x.lo, 8), formatSignificant(f.x.hi, 8), formatSignificant(f.y.lo, 8),
+      formatSignificant(f.y.hi, 8), formatSignificant(f.sx, 8), formatSignificant(f.sy, 8));
+  out += fmt::format("<title>{}</title>", escapeXml(spec.title));
+  out += fmt::format(R"(<rect x="0" y="0" width="{}" height="{}" fill="#ffffff"/>)", px(l.width), px(l.height));
+  out += fmt::format(R"(<defs><clipPath id="{}"><rect x="{}" y="{}" width="{}" height="{}"/></clipPath></defs>)",
+                     escapeXml(clip), px(f.left), px(f.top), px(f.width), px(f.height));
+  return out;
+}
+
+std::string bandsSvg(const PlotSpec& spec, const Frame& f, const std::string& clipped) {
+  std::string out = fmt::format(R"(<g class="bands" {}>)", clipped);
+  for (const auto& b : spec.bands) {
+    const double x0 = std::clamp(f.mapX(std::min(b.x0, b.x1)), f.left, f.left + f.width);
+    const double x1 = std::clamp(f.mapX(std::max(b.x0, b.x1)), f.left, f.left + f.width);
+    out += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="{}"><title>{}</title></rect>)", px(x0),
+                       px(f.top), px(x1 - x0), px(f.height), b.color, escapeXml(b.label));
+  }
+  return out + "</g>";
+}
+
+// Grid lines at the ticks of numeric axes.
+std::string gridSvg(const PlotSpec& spec, const PlotLayout& l) {
+  const Frame& f = l.f;
+  std::string out = R"(<g class="grid" stroke="#e3e3e3" stroke-width="1">)";
+  if (spec.x.categories.empty()) {
+    for (double v : l.xt.values) {
+      out += fmt::format(R"(<line x1="{0}" y1="{1}" x2="{0}" y2="{2}"/>)", px(f.mapX(v)), px(f.top), px(f.top + f.height));
+    }
+  }
+  if (spec.y.categories.empty()) {
+    for (double v : l.yt.values) {
+      out += fmt::format(R"(<line x1="{1}" y1="{0}" x2="{2}" y2="{0}"/>)", px(f.mapY(v)), px(f.left), px(f.left + f.width));
+    }
+  }
+  return out + "</g>";
+}
+
+std::string shapesSvg(const PlotSpec& spec, const Frame& f, const std::string& clipped) {
+  if (spec.shapes.empty()) return "";
+  std::string out = fmt::format(R"(<g class="shapes" {} stroke-width="1">)", clipped);
+  for (const auto& sh : spec.shapes) {
+    const std::string tip = sh.tooltip.empty() ? "" : fmt::format("<title>{}</title>", escapeXml(sh.tooltip));
+    if (sh.radius > 0) {
+      out += fmt::format(R"(<circle class="shape" cx="{}" cy="{}" r="{}" fill="{}" stroke="{}">{}</circle>)",
+                         px(f.mapX(sh.centre.x)), px(f.mapY(sh.centre.y)), px(std::max(0.5, sh.radius * f.sx)),
+                         sh.fill, sh.stroke, tip);
+    } else if (sh.polygon.size() >= 3) {
+      std::string pts;
+      for (const auto& p : sh.polygon) pts += fmt::format("{},{} ", px(f.mapX(p.x)), px(f.mapY(p.y)));
+      pts.pop_back();
+      out += fmt::format(R"(<polygon class="shape" points="{}" fill="{}" stroke="{}">{}</polygon>)", pts, sh.fill,
+                         sh.stroke, tip);
+    }
+  }
+  return out + "</g>";
+}
+
+std::string hlinesSvg(const PlotSpec& spec, const Frame& f, const std::string& clipped) {
+  std::string out;
+  for (const auto& h : spec.hlines) {
+    const double y = f.mapY(h.y);
+    out += fmt::format(R"(<line class="hline" x1="{}" y1="{}" x2="{}" y2="{}" stroke="{}" stroke-width="1.2"{} {}/>)",
+                       px(f.left), px(y), px(f.left + f.width), px(y), h.color,
+                       h.dash.empty() ? "" : fmt::format(R"( stroke-dasharray="{}")", h.dash), clipped);
+  }
+  return out;
+}
+
+// One series: a polyline per run of finite points, then its dots (if it has markers).
+std::string seriesSvg(const Series& s, std::size_t index, const Frame& f) {
+  std::string out, pts, dots;
+  std::size_t count = 0;
+  auto flush = [&] {
+    if (count > 0) {
+      out += fmt::format(
+          R"(<polyline class="series" data-series="{}" data-label="{}" data-points="{}" stroke="{}" stroke-width="{}"{}{} points="{}"/>)",
+          index, escapeXml(s.label), count, s.color, formatFixed(s.width, 1),
+          s.dash.empty() ? "" : fmt::format(R"( stroke-dasharray="{}")", s.dash),
+          s.opacity < 1.0 ? fmt::format(R"( stroke-opacity="{}")", formatFixed(s.opacity, 2)) : "", pts);
+    }
+    pts.clear();
+    count = 0;
+  };
+  const std::size_t n = std::min(s.x.size(), s.y.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
+      flush();
+      continue;
+    }
+    if (count > 0) pts += ' ';
+    pts += fmt::format("{},{}", px(f.mapX(s.x[i])), px(f.mapY(s.y[i])));
+    ++count;
+    if (s.markers) {
+      dots += fmt::format(R"(<circle cx="{}" cy="{}" r="3.2" fill="{}" stroke="#ffffff" stroke-width="0.8"/>)",
+                          px(f.mapX(s.x[i])), px(f.mapY(s.y[i])), s.color);
+    }
+  }
+  flush();
+  return out + dots;
+}
+
+std::string dataSvg(const PlotSpec& spec, const Frame& f, const std::string& clipped) {
+  std::string out = fmt::format(R"(<g class="data" {} fill="none" stroke-linejoin="round" stroke-linecap="round">)", clipped);
+  for (std::size_t si = 0; si < spec.series.size(); ++si) out += seriesSvg(spec.series[si], si, f);
+  return out + "</g>";
+}
+
+std::string markersSvg(const PlotSpec& spec, const Frame& f) {
+  std::string out = R"(<g class="markers">)";
+  for (const auto& m : spec.markers) out += markerSvg(m.symbol, f.mapX(m.at.x), f.mapY(m.at.y), 5.5, m.color);
+  return out + "</g>";
+}
+
+// Where a heat map's parts go: the value range, the colour bar's ticks, the margins, the cells.
+struct HeatLayout {
+  std::size_t rows = 0, cols = 0;
+  Range vr;         // the values' range
+  Ticks bar_ticks;  // on the colour bar
+  double tick_w = 0;      // the widest colour bar tick label
+  double ml = 0;          // left margin (the rows' labels)
+  double cw = 0, ch = 0;  // one cell
+  double total_w = 0, height = 0;
+  double top = 0;  // the grid's top edge
+  double grid_h = 0, bar_h = 0;
+  std::string head_svg;
+
+  // A cell's top-left corner.
+  double cellX(std::size_t c) const { return ml + cw * static_cast<double>(c); }
+  double cellY(std::size_t r) const { return top + grid_h - ch * static_cast<double>(r + 1); }
+  // Where a value sits on the colour scale, 0 (low) to 1 (high).
+  double scaled(double v) const { return vr.span() > 0 ? (v - vr.lo) / vr.span() : 0.5; }
+  std::string barLabel(double v) const {
+    return vr.span() > 0 ? formatFixed(v, bar_ticks.decimals) : formatSignificant(v, 4);
+  }
+};
+
+constexpr double kBarGap = 24;    // between the grid and the colour bar
+constexpr double kBarWidth = 16;
+
+HeatLayout layoutHeatMap(const HeatMapSpec& spec) {
+  HeatLayout l;
+  l.rows = spec.y_categories.size();
+  l.cols = spec.x_categories.size();
+  for (std::size_t r = 0; r < l.rows && r < spec.values.size(); ++r) {
+    for (std::size_t c = 0; c < l.cols && c < spec.values[r].size(); ++c) l.vr.add(spec.values[r][c]);
+  }
+  double ylab_w = 0;
+  for (const auto& c : spec.y_categories) ylab_w = std::max(ylab_w, textWidth(c, 11));
+  // Colour bar ticks first: their labels decide the right margin.
+  if (!l.vr.empty()) {
+    if (l.vr.span() > 0) {
+      l.bar_ticks = niceTicks(l.vr.lo, l.vr.hi, 5);
+    } else {
+      l.bar_ticks.values = {l.vr.lo};
+    }
+  }
+  for (double v : l.bar_ticks.values) l.tick_w = std::max(l.tick_w, textWidth(l.barLabel(v), 11));
+  l.ml = std::max(48.0, ylab_w + 18);
+  const double mr = kBarGap + kBarWidth + 7 + l.tick_w + 34;  // colour bar, its ticks and its rotated label
+  const double avail = std::max(120.0, spec.width - l.ml - mr);
+  l.cw = std::clamp(avail / static_cast<double>(std::max<std::size_t>(1, l.cols)), 38.0, 120.0);
+  l.ch = std::clamp(l.cw * 0.55, 26.0, 44.0);
+  l.total_w = std::max(l.ml + l.cw * static_cast<double>(l.cols) + mr, static_cast<double>(spec.width));
+  double head_h = 0;
+  std::tie(l.head_svg, head_h) = header(spec.title, spec.subtitle, {}, l.total_w, 12);
+  l.top = head_h + 22;  // room for the rows' name above the grid
+  l.grid_h = l.ch * static_cast<double>(l.rows);
+  l.bar_h = std::max(l.grid_h, 140.0);
+  const double mb = 52;
+  l.height = l.top + std::max(l.grid_h, l.bar_h) + mb;
+  return l;
+}
+
+// The <svg> element's opening with the data attributes, a white background and the hatch pattern.
+std::string heatMapOpening(const HeatMapSpec& spec, const HeatLayout& l, const std::string& hatch) {
+  std::string out = fmt::format(
+      R"(<svg xmlns="http://www.w3.org/2000/svg" class="heatmap"{} width="{}" height="{}" viewBox="0 0 {} {}" font-family="{}" data-rows="{}" data-cols="{}" data-v-min="{}" data-v-max="{}" role="img">)",
+      spec.id.empty() ? "" : fmt::format(R"( id="{}")", escapeXml(spec.id)), px(l.total_w), px(l.height), px(l.total_w),
+      px(l.height), kFont, l.rows, l.cols, l.vr.empty() ? "nan" : formatSignificant(l.vr.lo, 8),
+      l.vr.empty() ? "nan" : formatSignificant(l.vr.hi, 8));
+  out += fmt::format("<title>{}</title>", escapeXml(spec.title));
+  out += fmt::format(R"(<rect x="0" y="0" width="{}" height="{}" fill="#ffffff"/>)", px(l.total_w), px(l.height));
+  out += fmt::format(
+      R"~(<defs><pattern id="{}" width="6" height="6" patternUnits="userSpaceOnUse" patternTransform="rotate(45)"><rect width="6" height="6" fill="#eeeeee"/><line x1="0" y1="0" x2="0" y2="6" stroke="#cccccc" stroke-width="2"/></pattern></defs>)~",
+      escapeXml(hatch));
+  return out;
+}
+
+// One cell: its coloured rectangle with the tooltip, and its value printed when it fits.
+std::string heatCell(const HeatMapSpec& spec, const HeatLayout& l, const std::string& hatch, std::size_t r, std::size_t c) {
+  const double v = r < spec.values.size() && c < spec.values[r].size() ? spec.values[r][c]
+                                                                       : std::numeric_limits<double>::quiet_NaN();
+  const double x = l.cellX(c), y = l.cellY(r), cw = l.cw, ch = l.ch;
+  const bool has = std::isfinite(v);
+  std::string tip = r < spec.tooltips.size() && c < spec.tooltips[r].size() ? spec.tooltips[r][c] : "";
+  if (tip.empty()) {
+    tip = fmt::format("{} = {}, {} = {}: {}", spec.x_label, spec.x_categories[c], spec.y_label, spec.y_categories[r],
+                      has ? formatSignificant(v, 5) : "no data");
+  }
+  const std::string fill = !has ? fmt::format("url(#{})", escapeXml(hatch)) : l.vr.empty() ? viridis(0.5) : viridis(l.scaled(v));
+  std::string out = fmt::format(
+      R"(<rect class="cell" data-row="{}" data-col="{}" data-value="{}" x="{}" y="{}" width="{}" height="{}" fill="{}" stroke="#ffffff" stroke-width="1"><title>{}</title></rect>)",
+      r, c, has ? formatSignificant(v, 8) : "nan", px(x), px(y), px(cw), px(ch), fill, escapeXml(tip));
+  if (cw < 34) return out;
+  const std::string ink = !has ? "#777777" : l.scaled(v) > 0.62 ? "#111111" : "#ffffff";
+  // Narrow cells get shorter text.
+  const bool wide = cw >= 56;
+  std::string label = r < spec.labels.size() && c < spec.labels[r].size() ? spec.labels[r][c] : "";
+  if (label.empty()) label = has ? formatSignificant(v, wide ? 3 : 2) : (wide ? "no data" : "–");
+  out += fmt::format(R"(<text x="{}" y="{}" fill="{}" pointer-events="none">{}</text>)", px(x + cw / 2),
+                     px(y + ch / 2 + 4), ink, escapeXml(truncateText(label, cw - 4, 11)));
+  return out;
+}
+
+// A thick outline around every cell holding the best value.
+std::string bestOutline(const HeatMapSpec& spec, const HeatLayout& l) {
+  if (!spec.outline_best || l.vr.empty() || !(l.vr.span() > 0)) return "";
+  std::string out;
+  const double best = spec.higher_is_better ? l.vr.hi : l.vr.lo;
+  for (std::size_t r = 0; r < l.rows && r < spec.values.size(); ++r) {
+    for (std::size_t c = 0; c < l.cols && c < spec.values[r].size(); ++c) {
+      if (spec.values[r][c] != best) continue;
+      out += fmt::format(
+          R"(<rect class="best" data-row="{}" data-col="{}" x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#e8283a" stroke-width="3"/>)",
+          r, c, px(l.cellX(c) + 1.5), px(l.cellY(r) + 1.5), px(l.cw - 3), px(l.ch - 3));
+    }
+  }
+  return out;
+}
+
+// Axes: categories under the columns and beside the rows.
+std::string heatMapAxes(const HeatMapSpec& spec, const HeatLayout& l) {
+  const double grid_w = l.cw * static_cast<double>(l.cols);
+  std::string out = R"(<g class="axis x" font-size="11" fill="#333" text-anchor="middle">)";
+  for (std::size_t c = 0; c < l.cols; ++c) {
+    out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(l.ml + l.cw * (static_cast<double>(c) + 0.5)),
+                       px(l.top + l.grid_h + 16), escapeXml(truncateText(spec.x_categories[c], l.cw - 2, 11)));
+  }
+  out += fmt::format(R"(<text class="label" x="{}" y="{}" font-size="12">{}</text></g>)", px(l.ml + grid_w / 2),
+                     px(l.top + l.grid_h + 36), escapeXml(spec.x_label));
+  out += R"(<g class="axis y" font-size="11" fill="#333" text-anchor="end">)";
+  for (std::size_t r = 0; r < l.rows; ++r) {
+    out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(l.ml - 6),
+                       px(l.top + l.grid_h - l.ch * (static_cast<double>(r) + 0.5) + 4), escapeXml(spec.y_categories[r]));
+  }
+  // Parameter names are long: the rows' name goes above the grid, horizontally.
+  out += fmt::format(R"(<text class="label" x="12" y="{}" font-size="12" text-anchor="start">↑ {}</text></g>)",
+                     px(l.top - 8), escapeXml(truncateText(spec.y_label, l.ml + grid_w - 40, 12)));
+  return out;
+}
+
+// The colour bar beside the grid: the scale, its ticks, which end is better, the value's name.
+std::string colourBar(const HeatMapSpec& spec, const HeatLayout& l) {
+  const double bx = l.ml + l.cw * static_cast<double>(l.cols) + kBarGap, bw = kBarWidth, top = l.top, bar_h = l.bar_h;
+  std::string out = R"(<g class="colorbar" font-size="11" fill="#333">)";
+  constexpr int kSteps = 48;
+  for (int i = 0; i < kSteps; ++i) {
+    const double t0 = static_cast<double>(i) / kSteps;
+    out += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="{}"/>)", px(bx),
+                       px(top + bar_h * (1.0 - t0 - 1.0 / kSteps)), px(bw), px(bar_h / kSteps + 0.6),
+                       viridis(t0 + 0.5 / kSteps));
+  }
+  out += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#444"/>)", px(bx), px(top), px(bw),
+                     px(bar_h));
+  for (double v : l.bar_ticks.values) {
+    const double y = top + bar_h * (1.0 - l.scaled(v));
+    out += fmt::format(R"(<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="#333"/>)", px(bx + bw), px(y), px(bx + bw + 4),
+                       px(y));
+    out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(bx + bw + 7), px(y + 4), l.barLabel(v));
+  }
+  const std::string good = spec.higher_is_better ? "better" : "worse";
+  const std::string bad = spec.higher_is_better ? "worse" : "better";
+  out += fmt::format(R"(<text x="{}" y="{}" font-size="10" fill="#555" text-anchor="middle">high ({})</text>)",
+                     px(bx + bw / 2), px(top - 4), good);
+  out += fmt::format(R"(<text x="{}" y="{}" font-size="10" fill="#555" text-anchor="middle">low ({})</text>)",
+                     px(bx + bw / 2), px(top + bar_h + 13), bad);
+  const double lx = bx + bw + 7 + l.tick_w + 16;
+  out += fmt::format(
+      R"~(<text class="label" x="{0}" y="{1}" font-size="12" text-anchor="middle" transform="rotate(-90 {0} {1})">{2}</text>)~",
+      px(lx), px(top + bar_h / 2), escapeXml(truncateText(spec.value_label, bar_h + 20, 12)));
+  return out + "</g>";
+}
+
 }  // namespace
 
 std::string escapeXml(std::string_view text) {
@@ -314,360 +725,46 @@ std::string viridis(double t) {
 }
 
 std::string renderPlot(const PlotSpec& spec) {
-  // Legend entries, in drawing order.
-  std::vector<LegendItem> legend;
-  for (const auto& b : spec.bands) {
-    if (!b.label.empty()) legend.push_back({"band", b.label, b.color, "", "", 1});
-  }
-  if (!spec.shapes.empty() && !spec.shapes_label.empty()) {
-    legend.push_back({"patch", spec.shapes_label, spec.shapes.front().fill, spec.shapes.front().stroke, "", 1});
-  }
-  for (const auto& h : spec.hlines) {
-    if (!h.label.empty()) legend.push_back({"line", h.label, h.color, h.dash, "", 1.2});
-  }
-  for (const auto& s : spec.series) {
-    if (!s.label.empty()) legend.push_back({"line", s.label, s.color, s.dash, "", s.width});
-  }
-  for (const auto& m : spec.markers) {
-    if (!m.label.empty()) legend.push_back({"marker", m.label, m.color, "", m.symbol, 1});
-  }
-
-  // Data ranges.
-  Range xr, yr;
-  for (const auto& s : spec.series) {
-    const std::size_t n = std::min(s.x.size(), s.y.size());
-    for (std::size_t i = 0; i < n; ++i) {
-      if (std::isfinite(s.x[i]) && std::isfinite(s.y[i])) {
-        xr.add(s.x[i]);
-        yr.add(s.y[i]);
-      }
-    }
-  }
-  for (const auto& sh : spec.shapes) {
-    if (sh.radius > 0) {
-      xr.add(sh.centre.x - sh.radius);
-      xr.add(sh.centre.x + sh.radius);
-      yr.add(sh.centre.y - sh.radius);
-      yr.add(sh.centre.y + sh.radius);
-    }
-    for (const auto& p : sh.polygon) {
-      xr.add(p.x);
-      yr.add(p.y);
-    }
-  }
-  for (const auto& m : spec.markers) {
-    xr.add(m.at.x);
-    yr.add(m.at.y);
-  }
-  for (const auto& h : spec.hlines) yr.add(h.y);
-
   const double width = std::max(spec.width, 240);
-  auto [head_svg, head_h] = header(spec.title, spec.subtitle, legend, width, 12);
-  Frame f;
-  f.x = resolveRange(xr, spec.x, spec.equal_aspect ? 0.03 : 0.0);
-  f.y = resolveRange(yr, spec.y, spec.equal_aspect ? 0.03 : 0.06);
-  const double mr = 24;
-  const double mb = 50;
-  double ml = 70;
-  f.top = head_h;
-  Ticks xt, yt;
-  double height = std::max(spec.height, 160);
-  if (spec.equal_aspect) {
-    // Fit the x range to the width, then grow whichever range is needed so that one data
-    // unit is the same number of pixels on both axes; ticks share one step.
-    const Ticks guess = niceTicks(f.y.lo, f.y.hi, 8);
-    ml = std::max(56.0, maxTickLabelWidth(guess, spec.y) + 34);
-    f.width = width - ml - mr;
-    double s = f.width / f.x.span();
-    double plot_h = f.y.span() * s;
-    if (plot_h > spec.max_plot_height) {
-      s = spec.max_plot_height / f.y.span();
-      plot_h = spec.max_plot_height;
-      const double grow = (f.width / s - f.x.span()) / 2;
-      f.x.lo -= grow;
-      f.x.hi += grow;
-    } else if (plot_h < spec.min_plot_height) {
-      plot_h = spec.min_plot_height;
-      const double grow = (plot_h / s - f.y.span()) / 2;
-      f.y.lo -= grow;
-      f.y.hi += grow;
-    }
-    f.height = plot_h;
-    f.sx = f.sy = s;
-    const double step = niceStep(std::max(f.x.span(), f.y.span()), static_cast<int>(std::max(f.width, f.height) / 85));
-    xt = ticksWithStep(f.x.lo, f.x.hi, step);
-    yt = ticksWithStep(f.y.lo, f.y.hi, step);
-    height = f.top + f.height + mb;
-  } else {
-    f.height = std::max(60.0, height - f.top - mb);
-    yt = niceTicks(f.y.lo, f.y.hi, std::max(4, static_cast<int>(f.height / 40)));
-    ml = std::max(56.0, maxTickLabelWidth(yt, spec.y) + 34);
-    f.width = width - ml - mr;
-    xt = niceTicks(f.x.lo, f.x.hi, std::max(2, static_cast<int>(f.width / 90)));
-    f.sx = f.width / f.x.span();
-    f.sy = f.height / f.y.span();
-  }
-  f.left = ml;
-
+  const auto [head_svg, head_h] = header(spec.title, spec.subtitle, legendItems(spec), width, 12);
+  const PlotLayout l = layoutPlot(spec, head_h);
+  const Frame& f = l.f;
   const std::string clip = spec.id.empty() ? "plot-clip" : spec.id + "-clip";
-  std::string out = fmt::format(
-      R"(<svg xmlns="http://www.w3.org/2000/svg" class="plot"{} width="{}" height="{}" viewBox="0 0 {} {}" font-family="{}" )"
-      R"(data-x-min="{}" data-x-max="{}" data-y-min="{}" data-y-max="{}" data-px-per-x="{}" data-px-per-y="{}" role="img">)",
-      spec.id.empty() ? "" : fmt::format(R"( id="{}")", escapeXml(spec.id)), px(width), px(height), px(width), px(height),
-      kFont, formatSignificant(f.x.lo, 8), formatSignificant(f.x.hi, 8), formatSignificant(f.y.lo, 8),
-      formatSignificant(f.y.hi, 8), formatSignificant(f.sx, 8), formatSignificant(f.sy, 8));
-  out += fmt::format("<title>{}</title>", escapeXml(spec.title));
-  out += fmt::format(R"(<rect x="0" y="0" width="{}" height="{}" fill="#ffffff"/>)", px(width), px(height));
-  out += fmt::format(R"(<defs><clipPath id="{}"><rect x="{}" y="{}" width="{}" height="{}"/></clipPath></defs>)",
-                     escapeXml(clip), px(f.left), px(f.top), px(f.width), px(f.height));
+  const std::string clipped = fmt::format(R"~(clip-path="url(#{})")~", escapeXml(clip));
+  std::string out = plotOpening(spec, l, clip);
   out += head_svg;
   out += fmt::format(R"(<rect class="plot-area" x="{}" y="{}" width="{}" height="{}" fill="#fcfcfc"/>)", px(f.left),
                      px(f.top), px(f.width), px(f.height));
-  const std::string clipped = fmt::format(R"~(clip-path="url(#{})")~", escapeXml(clip));
-
-  out += fmt::format(R"(<g class="bands" {}>)", clipped);
-  for (const auto& b : spec.bands) {
-    const double x0 = std::clamp(f.mapX(std::min(b.x0, b.x1)), f.left, f.left + f.width);
-    const double x1 = std::clamp(f.mapX(std::max(b.x0, b.x1)), f.left, f.left + f.width);
-    out += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="{}"><title>{}</title></rect>)", px(x0),
-                       px(f.top), px(x1 - x0), px(f.height), b.color, escapeXml(b.label));
-  }
-  out += "</g>";
-
-  // Grid.
-  out += R"(<g class="grid" stroke="#e3e3e3" stroke-width="1">)";
-  if (spec.x.categories.empty()) {
-    for (double v : xt.values) {
-      out += fmt::format(R"(<line x1="{0}" y1="{1}" x2="{0}" y2="{2}"/>)", px(f.mapX(v)), px(f.top), px(f.top + f.height));
-    }
-  }
-  if (spec.y.categories.empty()) {
-    for (double v : yt.values) {
-      out += fmt::format(R"(<line x1="{1}" y1="{0}" x2="{2}" y2="{0}"/>)", px(f.mapY(v)), px(f.left), px(f.left + f.width));
-    }
-  }
-  out += "</g>";
-
-  if (!spec.shapes.empty()) {
-    out += fmt::format(R"(<g class="shapes" {} stroke-width="1">)", clipped);
-    for (const auto& sh : spec.shapes) {
-      const std::string tip = sh.tooltip.empty() ? "" : fmt::format("<title>{}</title>", escapeXml(sh.tooltip));
-      if (sh.radius > 0) {
-        out += fmt::format(R"(<circle class="shape" cx="{}" cy="{}" r="{}" fill="{}" stroke="{}">{}</circle>)",
-                           px(f.mapX(sh.centre.x)), px(f.mapY(sh.centre.y)), px(std::max(0.5, sh.radius * f.sx)),
-                           sh.fill, sh.stroke, tip);
-      } else if (sh.polygon.size() >= 3) {
-        std::string pts;
-        for (const auto& p : sh.polygon) pts += fmt::format("{},{} ", px(f.mapX(p.x)), px(f.mapY(p.y)));
-        pts.pop_back();
-        out += fmt::format(R"(<polygon class="shape" points="{}" fill="{}" stroke="{}">{}</polygon>)", pts, sh.fill,
-                           sh.stroke, tip);
-      }
-    }
-    out += "</g>";
-  }
-
-  for (const auto& h : spec.hlines) {
-    const double y = f.mapY(h.y);
-    out += fmt::format(R"(<line class="hline" x1="{}" y1="{}" x2="{}" y2="{}" stroke="{}" stroke-width="1.2"{} {}/>)",
-                       px(f.left), px(y), px(f.left + f.width), px(y), h.color,
-                       h.dash.empty() ? "" : fmt::format(R"( stroke-dasharray="{}")", h.dash), clipped);
-  }
-
-  out += fmt::format(R"(<g class="data" {} fill="none" stroke-linejoin="round" stroke-linecap="round">)", clipped);
-  for (std::size_t si = 0; si < spec.series.size(); ++si) {
-    const auto& s = spec.series[si];
-    const std::size_t n = std::min(s.x.size(), s.y.size());
-    std::string pts;
-    std::size_t count = 0;
-    std::string dots;
-    auto flush = [&] {
-      if (count > 0) {
-        out += fmt::format(
-            R"(<polyline class="series" data-series="{}" data-label="{}" data-points="{}" stroke="{}" stroke-width="{}"{}{} points="{}"/>)",
-            si, escapeXml(s.label), count, s.color, formatFixed(s.width, 1),
-            s.dash.empty() ? "" : fmt::format(R"( stroke-dasharray="{}")", s.dash),
-            s.opacity < 1.0 ? fmt::format(R"( stroke-opacity="{}")", formatFixed(s.opacity, 2)) : "", pts);
-      }
-      pts.clear();
-      count = 0;
-    };
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!std::isfinite(s.x[i]) || !std::isfinite(s.y[i])) {
-        flush();
-        continue;
-      }
-      if (count > 0) pts += ' ';
-      pts += fmt::format("{},{}", px(f.mapX(s.x[i])), px(f.mapY(s.y[i])));
-      ++count;
-      if (s.markers) {
-        dots += fmt::format(R"(<circle cx="{}" cy="{}" r="3.2" fill="{}" stroke="#ffffff" stroke-width="0.8"/>)",
-                            px(f.mapX(s.x[i])), px(f.mapY(s.y[i])), s.color);
-      }
-    }
-    flush();
-    out += dots;
-  }
-  out += "</g>";
-
-  out += R"(<g class="markers">)";
-  for (const auto& m : spec.markers) {
-    out += markerSvg(m.symbol, f.mapX(m.at.x), f.mapY(m.at.y), 5.5, m.color);
-  }
-  out += "</g>";
-
+  out += bandsSvg(spec, f, clipped);
+  out += gridSvg(spec, l);
+  out += shapesSvg(spec, f, clipped);
+  out += hlinesSvg(spec, f, clipped);
+  out += dataSvg(spec, f, clipped);
+  out += markersSvg(spec, f);
   out += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#444" stroke-width="1"/>)",
                      px(f.left), px(f.top), px(f.width), px(f.height));
-  out += axisTicksX(f, xt, spec.x);
-  out += axisTicksY(f, yt, spec.y, 16);
+  out += axisTicksX(f, l.xt, spec.x);
+  out += axisTicksY(f, l.yt, spec.y, 16);
   out += "</svg>";
   return out;
 }
 
 std::string renderHeatMap(const HeatMapSpec& spec) {
-  const std::size_t rows = spec.y_categories.size();
-  const std::size_t cols = spec.x_categories.size();
-  Range vr;
-  for (std::size_t r = 0; r < rows && r < spec.values.size(); ++r) {
-    for (std::size_t c = 0; c < cols && c < spec.values[r].size(); ++c) vr.add(spec.values[r][c]);
-  }
-  double ylab_w = 0;
-  for (const auto& c : spec.y_categories) ylab_w = std::max(ylab_w, textWidth(c, 11));
-  // Colour bar ticks first: their labels decide the right margin.
-  Ticks bar_ticks;
-  if (!vr.empty()) {
-    if (vr.span() > 0) {
-      bar_ticks = niceTicks(vr.lo, vr.hi, 5);
-    } else {
-      bar_ticks.values = {vr.lo};
-    }
-  }
-  auto barLabel = [&](double v) { return vr.span() > 0 ? formatFixed(v, bar_ticks.decimals) : formatSignificant(v, 4); };
-  double tick_w = 0;
-  for (double v : bar_ticks.values) tick_w = std::max(tick_w, textWidth(barLabel(v), 11));
-  const double ml = std::max(48.0, ylab_w + 18);
-  const double bar_gap = 24, bw = 16;
-  const double mr = bar_gap + bw + 7 + tick_w + 34;  // colour bar, its ticks and its rotated label
-  const double avail = std::max(120.0, spec.width - ml - mr);
-  const double cw = std::clamp(avail / static_cast<double>(std::max<std::size_t>(1, cols)), 38.0, 120.0);
-  const double ch = std::clamp(cw * 0.55, 26.0, 44.0);
-  const double total_w = std::max(ml + cw * static_cast<double>(cols) + mr, static_cast<double>(spec.width));
-  auto [head_svg, head_h] = header(spec.title, spec.subtitle, {}, total_w, 12);
-  const double top = head_h + 22;  // room for the rows' name above the grid
-  const double grid_h = ch * static_cast<double>(rows);
-  const double bar_h = std::max(grid_h, 140.0);
-  const double mb = 52;
-  const double height = top + std::max(grid_h, bar_h) + mb;
-
-  std::string out = fmt::format(
-      R"(<svg xmlns="http://www.w3.org/2000/svg" class="heatmap"{} width="{}" height="{}" viewBox="0 0 {} {}" font-family="{}" data-rows="{}" data-cols="{}" data-v-min="{}" data-v-max="{}" role="img">)",
-      spec.id.empty() ? "" : fmt::format(R"( id="{}")", escapeXml(spec.id)), px(total_w), px(height), px(total_w),
-      px(height), kFont, rows, cols, vr.empty() ? "nan" : formatSignificant(vr.lo, 8),
-      vr.empty() ? "nan" : formatSignificant(vr.hi, 8));
-  out += fmt::format("<title>{}</title>", escapeXml(spec.title));
-  out += fmt::format(R"(<rect x="0" y="0" width="{}" height="{}" fill="#ffffff"/>)", px(total_w), px(height));
+  const HeatLayout l = layoutHeatMap(spec);
   const std::string hatch = (spec.id.empty() ? std::string("heatmap") : spec.id) + "-nodata";
-  out += fmt::format(
-      R"~(<defs><pattern id="{}" width="6" height="6" patternUnits="userSpaceOnUse" patternTransform="rotate(45)"><rect width="6" height="6" fill="#eeeeee"/><line x1="0" y1="0" x2="0" y2="6" stroke="#cccccc" stroke-width="2"/></pattern></defs>)~",
-      escapeXml(hatch));
-  out += head_svg;
-
-  auto colourAt = [&](double v) {
-    if (vr.empty()) return viridis(0.5);
-    return viridis(vr.span() > 0 ? (v - vr.lo) / vr.span() : 0.5);
-  };
+  std::string out = heatMapOpening(spec, l, hatch);
+  out += l.head_svg;
   out += R"(<g class="cells" font-size="11" text-anchor="middle">)";
-  for (std::size_t r = 0; r < rows; ++r) {
-    for (std::size_t c = 0; c < cols; ++c) {
-      const double v = r < spec.values.size() && c < spec.values[r].size() ? spec.values[r][c]
-                                                                           : std::numeric_limits<double>::quiet_NaN();
-      const double x = ml + cw * static_cast<double>(c);
-      const double y = top + grid_h - ch * static_cast<double>(r + 1);
-      const bool has = std::isfinite(v);
-      std::string tip = r < spec.tooltips.size() && c < spec.tooltips[r].size() ? spec.tooltips[r][c] : "";
-      if (tip.empty()) {
-        tip = fmt::format("{} = {}, {} = {}: {}", spec.x_label, spec.x_categories[c], spec.y_label, spec.y_categories[r],
-                          has ? formatSignificant(v, 5) : "no data");
-      }
-      const std::string fill = has ? colourAt(v) : fmt::format("url(#{})", escapeXml(hatch));
-      out += fmt::format(
-          R"(<rect class="cell" data-row="{}" data-col="{}" data-value="{}" x="{}" y="{}" width="{}" height="{}" fill="{}" stroke="#ffffff" stroke-width="1"><title>{}</title></rect>)",
-          r, c, has ? formatSignificant(v, 8) : "nan", px(x), px(y), px(cw), px(ch), fill, escapeXml(tip));
-      if (cw >= 34) {
-        const double t = vr.span() > 0 ? (v - vr.lo) / vr.span() : 0.5;
-        const std::string ink = !has ? "#777777" : t > 0.62 ? "#111111" : "#ffffff";
-        // Narrow cells get shorter text.
-        const bool wide = cw >= 56;
-        std::string label = r < spec.labels.size() && c < spec.labels[r].size() ? spec.labels[r][c] : "";
-        if (label.empty()) label = has ? formatSignificant(v, wide ? 3 : 2) : (wide ? "no data" : "–");
-        out += fmt::format(R"(<text x="{}" y="{}" fill="{}" pointer-events="none">{}</text>)", px(x + cw / 2),
-                           px(y + ch / 2 + 4), ink, escapeXml(truncateText(label, cw - 4, 11)));
-      }
-    }
+  for (std::size_t r = 0; r < l.rows; ++r) {
+    for (std::size_t c = 0; c < l.cols; ++c) out += heatCell(spec, l, hatch, r, c);
   }
   out += "</g>";
-  out += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#444"/>)", px(ml), px(top),
-                     px(cw * static_cast<double>(cols)), px(grid_h));
-  if (spec.outline_best && !vr.empty() && vr.span() > 0) {
-    const double best = spec.higher_is_better ? vr.hi : vr.lo;
-    for (std::size_t r = 0; r < rows && r < spec.values.size(); ++r) {
-      for (std::size_t c = 0; c < cols && c < spec.values[r].size(); ++c) {
-        if (spec.values[r][c] != best) continue;
-        out += fmt::format(
-            R"(<rect class="best" data-row="{}" data-col="{}" x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#e8283a" stroke-width="3"/>)",
-            r, c, px(ml + cw * static_cast<double>(c) + 1.5), px(top + grid_h - ch * static_cast<double>(r + 1) + 1.5),
-            px(cw - 3), px(ch - 3));
-      }
-    }
-  }
-
-  // Axes: categories under the columns and beside the rows.
-  out += R"(<g class="axis x" font-size="11" fill="#333" text-anchor="middle">)";
-  for (std::size_t c = 0; c < cols; ++c) {
-    out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(ml + cw * (static_cast<double>(c) + 0.5)),
-                       px(top + grid_h + 16), escapeXml(truncateText(spec.x_categories[c], cw - 2, 11)));
-  }
-  out += fmt::format(R"(<text class="label" x="{}" y="{}" font-size="12">{}</text></g>)",
-                     px(ml + cw * static_cast<double>(cols) / 2), px(top + grid_h + 36), escapeXml(spec.x_label));
-  out += R"(<g class="axis y" font-size="11" fill="#333" text-anchor="end">)";
-  for (std::size_t r = 0; r < rows; ++r) {
-    out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(ml - 6),
-                       px(top + grid_h - ch * (static_cast<double>(r) + 0.5) + 4), escapeXml(spec.y_categories[r]));
-  }
-  // Parameter names are long: the rows' name goes above the grid, horizontally.
-  out += fmt::format(R"(<text class="label" x="12" y="{}" font-size="12" text-anchor="start">↑ {}</text></g>)",
-                     px(top - 8), escapeXml(truncateText(spec.y_label, ml + cw * static_cast<double>(cols) - 40, 12)));
-
-  // Colour bar.
-  const double bx = ml + cw * static_cast<double>(cols) + bar_gap;
-  out += R"(<g class="colorbar" font-size="11" fill="#333">)";
-  constexpr int kSteps = 48;
-  for (int i = 0; i < kSteps; ++i) {
-    const double t0 = static_cast<double>(i) / kSteps;
-    out += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="{}"/>)", px(bx),
-                       px(top + bar_h * (1.0 - t0 - 1.0 / kSteps)), px(bw), px(bar_h / kSteps + 0.6),
-                       viridis(t0 + 0.5 / kSteps));
-  }
-  out += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#444"/>)", px(bx), px(top), px(bw),
-                     px(bar_h));
-  for (double v : bar_ticks.values) {
-    const double t = vr.span() > 0 ? (v - vr.lo) / vr.span() : 0.5;
-    const double y = top + bar_h * (1.0 - t);
-    out += fmt::format(R"(<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="#333"/>)", px(bx + bw), px(y), px(bx + bw + 4),
-                       px(y));
-    out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(bx + bw + 7), px(y + 4), barLabel(v));
-  }
-  const std::string good = spec.higher_is_better ? "better" : "worse";
-  const std::string bad = spec.higher_is_better ? "worse" : "better";
-  out += fmt::format(R"(<text x="{}" y="{}" font-size="10" fill="#555" text-anchor="middle">high ({})</text>)",
-                     px(bx + bw / 2), px(top - 4), good);
-  out += fmt::format(R"(<text x="{}" y="{}" font-size="10" fill="#555" text-anchor="middle">low ({})</text>)",
-                     px(bx + bw / 2), px(top + bar_h + 13), bad);
-  const double lx = bx + bw + 7 + tick_w + 16;
-  out += fmt::format(
-      R"~(<text class="label" x="{0}" y="{1}" font-size="12" text-anchor="middle" transform="rotate(-90 {0} {1})">{2}</text>)~",
-      px(lx), px(top + bar_h / 2), escapeXml(truncateText(spec.value_label, bar_h + 20, 12)));
-  out += "</g></svg>";
+  out += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#444"/>)", px(l.ml), px(l.top),
+                     px(l.cw * static_cast<double>(l.cols)), px(l.grid_h));
+  out += bestOutline(spec, l);
+  out += heatMapAxes(spec, l);
+  out += colourBar(spec, l);
+  out += "</svg>";
   return out;
 }
 
