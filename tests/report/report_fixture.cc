@@ -30,6 +30,17 @@ TempRoot& tempRoot() {
   return t;
 }
 
+// Where the next `<tag` at or after `pos` starts (not a longer tag name such as `<tagx`), or npos.
+std::size_t findOpen(const std::string& text, const std::string& tag, std::size_t pos) {
+  const std::string open = "<" + tag;
+  while ((pos = text.find(open, pos)) != std::string::npos) {
+    const char next = pos + open.size() < text.size() ? text[pos + open.size()] : '\0';
+    if (next == ' ' || next == '>' || next == '/') return pos;
+    pos += open.size();
+  }
+  return std::string::npos;
+}
+
 }  // namespace
 
 fs::path freshDir(const std::string& name) {
@@ -66,15 +77,8 @@ std::string readFile(const fs::path& p) {
 
 std::vector<std::string> elements(const std::string& text, const std::string& tag) {
   std::vector<std::string> out;
-  const std::string open = "<" + tag;
   const std::string close = "</" + tag + ">";
-  std::size_t pos = 0;
-  while ((pos = text.find(open, pos)) != std::string::npos) {
-    const char next = pos + open.size() < text.size() ? text[pos + open.size()] : '\0';
-    if (next != ' ' && next != '>' && next != '/') {
-      pos += open.size();
-      continue;
-    }
+  for (std::size_t pos = findOpen(text, tag, 0); pos != std::string::npos; pos = findOpen(text, tag, pos)) {
     const std::size_t end = text.find(close, pos);
     if (end == std::string::npos) break;
     out.push_back(text.substr(pos, end + close.size() - pos));
@@ -85,14 +89,7 @@ std::vector<std::string> elements(const std::string& text, const std::string& ta
 
 std::vector<std::string> openTags(const std::string& text, const std::string& tag, const std::string& contains) {
   std::vector<std::string> out;
-  const std::string open = "<" + tag;
-  std::size_t pos = 0;
-  while ((pos = text.find(open, pos)) != std::string::npos) {
-    const char next = pos + open.size() < text.size() ? text[pos + open.size()] : '\0';
-    if (next != ' ' && next != '>' && next != '/') {
-      pos += open.size();
-      continue;
-    }
+  for (std::size_t pos = findOpen(text, tag, 0); pos != std::string::npos; pos = findOpen(text, tag, pos)) {
     const std::size_t end = text.find('>', pos);
     if (end == std::string::npos) break;
     std::string t = text.substr(pos, end + 1 - pos);
