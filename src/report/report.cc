@@ -23,6 +23,62 @@ std::string footer(const std::string& dir) {
                      escapeXml(dir), escapeXml(scenario::version()));
 }
 
+// The gate.json of a gate folder, or `p` itself when it is a gate.json; empty otherwise.
+fs::path gateFileOf(const fs::path& p) {
+  if (fs::is_regular_file(p) && p.filename() == "gate.json") return p;
+  if (fs::is_directory(p) && fs::is_regular_file(p / "gate.json")) return p / "gate.json";
+  return {};
+}
+
+// The page is the section under an h1 of the report's title.
+void setTitledBody(const Section& s, Report& rep, std::string& body) {
+  body = fmt::format("<h1>{}</h1>\n{}", escapeXml(rep.title), s.html);
+  rep.markdown = fmt::format("# {}\n\n{}", rep.title, s.markdown);
+}
+
+std::string titleOr(const ReportOptions& options, const std::string& fallback) {
+  return options.title.empty() ? fallback : options.title;
+}
+
+// A run, suite or sweep folder.
+void buildResultsPage(const std::string& dir, ReportContext& ctx, Report& rep, std::string& body) {
+  const ReportOptions& options = ctx.options();
+  const batch::ResultsFolder f = batch::loadResultsFolder(dir);
+  rep.kind = f.kind;
+  if (f.kind != "sweep" && !options.axes.empty()) ctx.warn("--axes applies to sweep folders only; ignored");
+  if (f.kind == "run") {
+    rep.title = titleOr(options, fmt::format("Run report: {}", f.name));
+    const Section s = runSection(f.cases.front(), ctx, 1);
+    // The run's own heading is the page's h1.
+    body = s.html;
+    rep.markdown = s.markdown;
+  } else if (f.kind == "suite") {
+    rep.title = titleOr(options, fmt::format("Suite report: {}", f.name));
+    std::string toc;
+    for (const auto& c : f.cases) {
+      toc += fmt::format(R"(<a href="#run-{}">{}</a>)", escapeXml(slug(c.id)), escapeXml(c.id));
+    }
+    const Section s = suiteSections(f, ctx);
+    body = fmt::format("<h1>{}</h1>\n<p class=\"meta\">{}{}</p>\n<nav class=\"toc\">{}</nav>\n{}", escapeXml(rep.title),
+                       f.meta.contains("version") ? "carbench " + escapeXml(formatMetric(f.meta["version"])) + " · " : "",
+                       escapeXml(f.path), toc, s.html);
+    rep.markdown = fmt::format("# {}\n\n{}", rep.title, s.markdown);
+  } else {
+    rep.title = titleOr(options, fmt::format("Sweep report: {}", f.name));
+    setTitledBody(sweepSections(f, ctx), rep, body);
+  }
+}
+
+// What the report left out, at the end of the page and of the summary.
+void addNotes(Report& rep, std::string& body) {
+  if (rep.warnings.empty()) return;
+  std::string list;
+  for (const auto& w : rep.warnings) list += "<li>" + escapeXml(w) + "</li>";
+  body += fmt::format("<h2>Report notes</h2>\n<ul class=\"notes\">{}</ul>\n", list);
+  rep.markdown += "\nReport notes:\n\n";
+  for (const auto& w : rep.warnings) rep.markdown += "- " + markdownCell(w) + "\n";
+}
+
 }  // namespace
 
 Report buildReport(const std::string& dir, const ReportOptions& options) {
@@ -30,65 +86,24 @@ Report buildReport(const std::string& dir, const ReportOptions& options) {
   Report rep;
   std::string body;
   const fs::path p(dir);
-  // A gate folder (or the gate.json file itself).
-  fs::path gate_file;
-  if (fs::is_regular_file(p) && p.filename() == "gate.json") {
-    gate_file = p;
-  } else if (fs::is_directory(p) && fs::is_regular_file(p / "gate.json")) {
-    gate_file = p / "gate.json";
-  }
+  const fs::path gate_file = gateFileOf(p);
   if (fs::is_directory(p) && fs::is_regular_file(p / "tune.json")) {
     // A tuning folder (carbench tune --out DIR).
     const Json tune = core::loadJsonFile((p / "tune.json").string());
     rep.kind = "tune";
-    rep.title = options.title.empty() ? fmt::format("Tuning report: {}", p.filename().string()) : options.title;
-    const Section s = tuneSections(tune, (p / "tune.json").string(), ctx);
-    body = fmt::format("<h1>{}</h1>\n{}", escapeXml(rep.title), s.html);
-    rep.markdown = fmt::format("# {}\n\n{}", rep.title, s.markdown);
+    rep.title = titleOr(options, fmt::format("Tuning report: {}", p.filename().string()));
+    setTitledBody(tuneSections(tune, (p / "tune.json").string(), ctx), rep, body);
   } else if (!gate_file.empty()) {
     const Json gate = core::loadJsonFile(gate_file.string());
     rep.kind = "gate";
-    std::string name = gate.is_object() ? gate.value("name", std::string()) : std::string();
-    rep.title = options.title.empty() ? (name.empty() ? "Regression gate" : "Regression gate: " + name) : options.title;
-    const Section s = gateSections(gate, gate_file.string(), ctx);
-    body = fmt::format("<h1>{}</h1>\n{}", escapeXml(rep.title), s.html);
-    rep.markdown = fmt::format("# {}\n\n{}", rep.title, s.markdown);
+    const std::string name = gate.is_object() ? gate.value("name", std::string()) : std::string();
+    rep.title = titleOr(options, name.empty() ? "Regression gate" : "Regression gate: " + name);
+    setTitledBody(gateSections(gate, gate_file.string(), ctx), rep, body);
   } else {
-    const batch::ResultsFolder f = batch::loadResultsFolder(dir);
-    rep.kind = f.kind;
-    if (f.kind != "sweep" && !options.axes.empty()) ctx.warn("--axes applies to sweep folders only; ignored");
-    if (f.kind == "run") {
-      rep.title = options.title.empty() ? fmt::format("Run report: {}", f.name) : options.title;
-      const Section s = runSection(f.cases.front(), ctx, 1);
-      // The run's own heading is the page's h1.
-      body = s.html;
-      rep.markdown = s.markdown;
-    } else if (f.kind == "suite") {
-      rep.title = options.title.empty() ? fmt::format("Suite report: {}", f.name) : options.title;
-      std::string toc;
-      for (const auto& c : f.cases) {
-        toc += fmt::format(R"(<a href="#run-{}">{}</a>)", escapeXml(slug(c.id)), escapeXml(c.id));
-      }
-      const Section s = suiteSections(f, ctx);
-      body = fmt::format("<h1>{}</h1>\n<p class=\"meta\">{}{}</p>\n<nav class=\"toc\">{}</nav>\n{}", escapeXml(rep.title),
-                         f.meta.contains("version") ? "carbench " + escapeXml(formatMetric(f.meta["version"])) + " · " : "",
-                         escapeXml(f.path), toc, s.html);
-      rep.markdown = fmt::format("# {}\n\n{}", rep.title, s.markdown);
-    } else {
-      rep.title = options.title.empty() ? fmt::format("Sweep report: {}", f.name) : options.title;
-      const Section s = sweepSections(f, ctx);
-      body = fmt::format("<h1>{}</h1>\n{}", escapeXml(rep.title), s.html);
-      rep.markdown = fmt::format("# {}\n\n{}", rep.title, s.markdown);
-    }
+    buildResultsPage(dir, ctx, rep, body);
   }
   rep.warnings = ctx.warnings();
-  if (!rep.warnings.empty()) {
-    std::string list;
-    for (const auto& w : rep.warnings) list += "<li>" + escapeXml(w) + "</li>";
-    body += fmt::format("<h2>Report notes</h2>\n<ul class=\"notes\">{}</ul>\n", list);
-    rep.markdown += "\nReport notes:\n\n";
-    for (const auto& w : rep.warnings) rep.markdown += "- " + markdownCell(w) + "\n";
-  }
+  addNotes(rep, body);
   body += footer(dir);
   rep.html = htmlDocument(rep.title, body);
   return rep;
