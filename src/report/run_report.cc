@@ -113,6 +113,11 @@ std::string metricText(const Json& metrics, const char* key) {
   return metrics.contains(key) ? formatMetric(metrics[key]) : "-";
 }
 
+// result.json's "metrics" object (an empty one when it has none).
+Json metricsOf(const Json& result) {
+  return result.contains("metrics") && result["metrics"].is_object() ? result["metrics"] : Json::object();
+}
+
 // What the parts of one run's section read: result.json, config.json and what follows from them.
 struct RunView {
   const batch::CaseRecord& run;
@@ -435,6 +440,72 @@ void addMetricTable(const RunView& v, int level, Section& s) {
   s.markdown += "\n";
 }
 
+// The metric columns of the suite summary.
+const std::vector<std::string>& summaryMetrics() {
+  static const std::vector<std::string> m = {"lateral_rms_m", "lateral_max_m", "yaw_rms_rad", "cmd_jitter_std_rad_s",
+                                             "est_position_rms_m", "completed"};
+  return m;
+}
+
+// Why a scenario of a suite failed: the run's failure, then every failed criterion.
+std::string failedText(const Json& r, const Json& metrics) {
+  std::string failed;
+  if (stringOr(r, "status", "ok") != "ok") failed = "run failed: " + stringOr(r, "reason", "");
+  for (const auto& [metric, views] : criteriaOf(r)) {
+    for (const auto& c : views) {
+      if (!c.pass) {
+        failed += fmt::format("{}{} {} (actual {})", failed.empty() ? "" : "; ", metric, c.text, metricText(metrics, metric.c_str()));
+      }
+    }
+  }
+  return failed;
+}
+
+// One table row per scenario: verdict, the summary metrics, why it failed.
+void addSuiteSummary(const batch::ResultsFolder& suite, Section& s) {
+  const std::vector<std::string>& cols = summaryMetrics();
+  Table t;
+  t.headers = {"scenario", "result"};
+  t.numeric = {false, false};
+  for (const auto& c : cols) {
+    const auto info = metricInfo(c);
+    t.headers.push_back(info.unit.empty() ? c : fmt::format("{} [{}]", c, info.unit));
+    t.header_titles.resize(t.headers.size());
+    t.header_titles.back() = info.description;
+    t.numeric.push_back(true);
+  }
+  t.headers.push_back("failed criteria / reason");
+  t.numeric.push_back(false);
+  t.sortable = true;
+  t.cls = "summary";
+  std::vector<std::vector<std::string>> md;
+  for (const auto& c : suite.cases) {
+    const bool pass = casePass(c);
+    const std::string name = stringOr(c.result, "scenario", c.id);
+    std::vector<Cell> row;
+    row.push_back({name, fmt::format(R"(<a href="#run-{}">{}</a>)", escapeXml(slug(name)), escapeXml(name)), "", name, ""});
+    row.push_back({pass ? "pass" : "FAIL", "", pass ? "pass" : "fail", pass ? "1" : "0", ""});
+    std::vector<std::string> mdrow = {name, pass ? "pass" : "**FAIL**"};
+    const Json metrics = metricsOf(c.result);
+    for (const auto& m : cols) {
+      const bool has = metrics.contains(m) && metrics[m].is_number();
+      row.push_back({has ? formatMetric(metrics[m]) : "-", "", "", has ? formatSignificant(metrics[m].get<double>(), 10) : "", ""});
+      mdrow.push_back(has ? formatMetric(metrics[m]) : "-");
+    }
+    const std::string failed = failedText(c.result, metrics);
+    row.push_back({failed, "", "", "", ""});
+    mdrow.push_back(failed);
+    t.rows.push_back(std::move(row));
+    t.row_classes.push_back(pass ? "" : "v-regressed");
+    md.push_back(std::move(mdrow));
+  }
+  std::vector<std::string> md_headers = {"scenario", "result"};
+  md_headers.insert(md_headers.end(), cols.begin(), cols.end());
+  md_headers.push_back("failed criteria / reason");
+  s.html += "<h2>Summary</h2>\n" + renderHtmlTable(t);
+  s.markdown += markdownTable(md_headers, md, {false, false, true, true, true, true, true, true, false}) + "\n";
+}
+
 }  // namespace
 
 std::string formatMetric(const Json& value) {
@@ -476,7 +547,7 @@ Section runSection(const batch::CaseRecord& run, ReportContext& ctx, int level) 
   const Json& r = run.result;
   RunView v{run, stringOr(r, "scenario", run.id), stringOr(r, "status", "?"), r.value("pass", false), Json(),
             fs::path(run.folder) / "config.json", "", criteriaOf(r),
-            r.contains("metrics") && r["metrics"].is_object() ? r["metrics"] : Json::object()};
+            metricsOf(r)};
   Section s;
   addRunHeader(v, level, s);
   v.config = loadConfig(v, ctx, s);
@@ -504,63 +575,11 @@ Section runSection(const batch::CaseRecord& run, ReportContext& ctx, int level) 
 Section suiteSections(const batch::ResultsFolder& suite, ReportContext& ctx) {
   Section s;
   std::size_t passed = 0;
-  for (const auto& c : suite.cases) passed += c.result.value("pass", false) ? 1 : 0;
-  const bool all = passed == suite.cases.size();
+  for (const auto& c : suite.cases) passed += casePass(c) ? 1 : 0;
   s.html += fmt::format(R"(<p>{} <b>{} of {}</b> scenarios pass their criteria.</p>)",
-                        badge(all, "ALL PASS", "FAILURES"), passed, suite.cases.size());
-  const std::vector<std::string> cols = {"lateral_rms_m", "lateral_max_m", "yaw_rms_rad", "cmd_jitter_std_rad_s",
-                                         "est_position_rms_m", "completed"};
-  Table t;
-  t.headers = {"scenario", "result"};
-  t.numeric = {false, false};
-  for (const auto& c : cols) {
-    const auto info = metricInfo(c);
-    t.headers.push_back(info.unit.empty() ? c : fmt::format("{} [{}]", c, info.unit));
-    t.header_titles.resize(t.headers.size());
-    t.header_titles.back() = info.description;
-    t.numeric.push_back(true);
-  }
-  t.headers.push_back("failed criteria / reason");
-  t.numeric.push_back(false);
-  t.sortable = true;
-  t.cls = "summary";
-  std::vector<std::vector<std::string>> md;
-  std::vector<std::string> md_headers = {"scenario", "result"};
-  md_headers.insert(md_headers.end(), cols.begin(), cols.end());
-  md_headers.push_back("failed criteria / reason");
-  for (const auto& c : suite.cases) {
-    const Json& r = c.result;
-    const bool pass = r.value("pass", false);
-    const std::string name = stringOr(r, "scenario", c.id);
-    std::vector<Cell> row;
-    row.push_back({name, fmt::format(R"(<a href="#run-{}">{}</a>)", escapeXml(slug(name)), escapeXml(name)), "", name, ""});
-    row.push_back({pass ? "pass" : "FAIL", "", pass ? "pass" : "fail", pass ? "1" : "0", ""});
-    std::vector<std::string> mdrow = {name, pass ? "pass" : "**FAIL**"};
-    const Json metrics = r.contains("metrics") && r["metrics"].is_object() ? r["metrics"] : Json::object();
-    for (const auto& m : cols) {
-      const bool has = metrics.contains(m) && metrics[m].is_number();
-      row.push_back({has ? formatMetric(metrics[m]) : "-", "", "", has ? formatSignificant(metrics[m].get<double>(), 10) : "", ""});
-      mdrow.push_back(has ? formatMetric(metrics[m]) : "-");
-    }
-    std::string failed;
-    if (stringOr(r, "status", "ok") != "ok") failed = "run failed: " + stringOr(r, "reason", "");
-    for (const auto& [metric, views] : criteriaOf(r)) {
-      for (const auto& v : views) {
-        if (!v.pass) {
-          const std::string actual = metrics.contains(metric) ? formatMetric(metrics[metric]) : "-";
-          failed += fmt::format("{}{} {} (actual {})", failed.empty() ? "" : "; ", metric, v.text, actual);
-        }
-      }
-    }
-    row.push_back({failed, "", "", "", ""});
-    mdrow.push_back(failed);
-    t.rows.push_back(std::move(row));
-    t.row_classes.push_back(pass ? "" : "v-regressed");
-    md.push_back(std::move(mdrow));
-  }
-  s.html += "<h2>Summary</h2>\n" + renderHtmlTable(t);
+                        badge(passed == suite.cases.size(), "ALL PASS", "FAILURES"), passed, suite.cases.size());
   s.markdown += fmt::format("{} of {} scenarios pass their criteria.\n\n", passed, suite.cases.size());
-  s.markdown += markdownTable(md_headers, md, {false, false, true, true, true, true, true, true, false}) + "\n";
+  addSuiteSummary(suite, s);
   for (const auto& c : suite.cases) {
     Section run = runSection(c, ctx, 2);
     s.html += run.html;
