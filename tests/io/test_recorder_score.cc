@@ -75,7 +75,7 @@ scenario::RunResult* RecordedRun::recorded_ = nullptr;
 std::map<std::string, std::size_t>* RecordedRun::counts_ = nullptr;
 
 TEST_F(RecordedRun, RecordingDoesNotChangeTheRun) {
-  ASSERT_EQ(plain_->status, "ok") << plain_->reason;
+  ASSERT_TRUE(plain_->ok()) << plain_->reason;
   EXPECT_EQ(plain_->metrics, recorded_->metrics);  // bit-identical
   EXPECT_EQ(plain_->trajectory.size(), recorded_->trajectory.size());
   EXPECT_EQ(plain_->metrics.at("completed"), 1.0);
