@@ -23,25 +23,22 @@ find_package(spdlog REQUIRED)
 # Where the shipped assets live; compiled in so tests and the CLI find them from any folder.
 set(CARBENCH_SOURCE_DIR ${CMAKE_CURRENT_SOURCE_DIR})
 
+# Every module is built: rendering, SLAM and ROS bag support are not optional (their packages come
+# from scripts/install-deps.sh; a missing one stops the configuration with its name).
 add_subdirectory(src/core)
 add_subdirectory(src/sim)
 # The robot stack: these link carbench::core only and never see MuJoCo.
-foreach(stack_module planning control estimation slam)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${stack_module}/CMakeLists.txt)
-    add_subdirectory(src/${stack_module})
-  endif()
-endforeach()
-if(TARGET carbench_planning AND TARGET carbench_control AND TARGET carbench_estimation)
-  add_subdirectory(src/scenario)
-  add_subdirectory(src/batch)
-  # Optional consumers of the runner: each module sits in its own folder.
-  foreach(output_module report render io)
-    if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${output_module}/CMakeLists.txt)
-      add_subdirectory(src/${output_module})
-    endif()
-  endforeach()
-  add_subdirectory(src/app)
-endif()
+add_subdirectory(src/planning)
+add_subdirectory(src/control)
+add_subdirectory(src/estimation)
+add_subdirectory(src/slam)
+# The closed loop, then its consumers, each in its own folder.
+add_subdirectory(src/scenario)
+add_subdirectory(src/batch)
+add_subdirectory(src/report)
+add_subdirectory(src/render)
+add_subdirectory(src/io)
+add_subdirectory(src/app)
 
 if(CARBENCH_BUILD_TESTS)
   enable_testing()

@@ -1,13 +1,7 @@
-# carbench_add_bench(NAME DEPS ...): one Google Benchmark program bench/NAME.cc, built when its
-# module exists; it finds the shipped assets through CARBENCH_BENCH_DATA_DIR.
+# carbench_add_bench(NAME DEPS ...): one Google Benchmark program bench/NAME.cc; it finds the
+# shipped assets through CARBENCH_BENCH_DATA_DIR.
 function(carbench_add_bench name)
   cmake_parse_arguments(ARG "" "" "DEPS" ${ARGN})
-  foreach(dep ${ARG_DEPS})
-    string(REPLACE "::" "_" dep_target ${dep})
-    if(NOT TARGET ${dep_target})
-      return()
-    endif()
-  endforeach()
   add_executable(${name} ${name}.cc)
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} benchmark::benchmark)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src)

@@ -25,7 +25,7 @@ PACKAGES=(
   libyaml-cpp-dev libpng-dev
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev
   parallel
-  # ROS 1 bags (src/io, optional): rosbag_storage, the message headers, and what its headers include
+  # ROS 1 bags (src/io, required): rosbag_storage, the message headers, and what its headers include
   librosbag-storage-dev libroscpp-core-dev libconsole-bridge-dev pluginlib-dev
   libgeometry-msgs-dev libsensor-msgs-dev libnav-msgs-dev libtf2-msgs-dev libros-rosgraph-msgs-dev libstd-msgs-dev
   libament-index-cpp-dev librcutils-dev libboost-system-dev

@@ -11,6 +11,18 @@ function(carbench_add_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "CARBENCH_DATA_DIR=${CARBENCH_SOURCE_DIR}")
 endfunction()
 
+# carbench_add_cli_test(NAME SCRIPT [TIMEOUT s]): a cmake -P script (SCRIPT, relative to this
+# folder) that drives the carbench command; it gets -DCARBENCH, -DSOURCE_DIR and -DBINARY_DIR.
+function(carbench_add_cli_test name script)
+  cmake_parse_arguments(ARG "" "TIMEOUT" "" ${ARGN})
+  add_test(NAME ${name}
+           COMMAND ${CMAKE_COMMAND} -DCARBENCH=$<TARGET_FILE:carbench> -DSOURCE_DIR=${CARBENCH_SOURCE_DIR}
+                   -DBINARY_DIR=${CMAKE_CURRENT_BINARY_DIR} -P ${PROJECT_SOURCE_DIR}/tests/${script})
+  if(ARG_TIMEOUT)
+    set_tests_properties(${name} PROPERTIES TIMEOUT ${ARG_TIMEOUT})
+  endif()
+endfunction()
+
 carbench_add_test(test_core
   SOURCES core/test_angles.cc core/test_random.cc core/test_params.cc core/test_time.cc core/test_map_io.cc
   DEPS carbench::core)
@@ -22,23 +34,8 @@ carbench_add_test(test_sim
           sim/test_world_map.cc sim/test_world_gen.cc
   DEPS carbench::sim)
 
-foreach(stack_module planning control estimation slam)
-  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${stack_module}/CMakeLists.txt)
-    add_subdirectory(${stack_module})
-  endif()
+foreach(module planning control estimation slam scenario batch report render io)
+  add_subdirectory(${module})
 endforeach()
 
-if(TARGET carbench_scenario)
-  add_subdirectory(scenario)
-  add_subdirectory(batch)
-endif()
-foreach(output_module report render io)
-  if(TARGET carbench_${output_module} AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${output_module}/CMakeLists.txt)
-    add_subdirectory(${output_module})
-  endif()
-endforeach()
-
-if(TARGET carbench)
-add_test(NAME cli_smoke COMMAND ${CMAKE_COMMAND} -DCARBENCH=$<TARGET_FILE:carbench> -DSOURCE_DIR=${CARBENCH_SOURCE_DIR}
-         -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_smoke.cmake)
-endif()
+carbench_add_cli_test(cli_smoke app/cli_smoke.cmake)

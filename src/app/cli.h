@@ -7,6 +7,10 @@
 
 #include <CLI/CLI.hpp>
 
+namespace carbench::scenario {
+struct RunResult;
+}  // namespace carbench::scenario
+
 namespace carbench::app {
 
 struct Command {
@@ -18,6 +22,15 @@ std::vector<Command>& commands();
 
 // Fails early (before a long run) when `path` cannot be written as a file.
 void checkWritable(const std::string& path);
+// Creates the output folder `path` (and its parents); throws core::ConfigError naming --out.
+void createOutFolder(const std::string& path);
+// "NAME (seed N): ran" (or FAILED: reason), the first line of what run and render print.
+void printRunStatus(const scenario::RunResult& r);
+// Every metric of `r`, then every criterion with its verdict, one indented line each.
+void printMetricsAndCriteria(const scenario::RunResult& r);
+// Splits "a,b,c" on commas, trimming blanks. An empty item throws core::ConfigError
+// "OPTION 'TEXT': an empty ITEM".
+std::vector<std::string> splitList(const std::string& text, const std::string& option, const std::string& item = "item");
 
 void addSimCommands(CLI::App& app);       // drive, model, check, params
 void addScenarioCommands(CLI::App& app);  // run, validate, list

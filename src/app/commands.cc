@@ -1,12 +1,14 @@
 #include "app/commands.h"
 
 #include <filesystem>
+#include <sstream>
 
 #include <fmt/format.h>
 
 #include "app/cli.h"
 #include "app/video_options.h"
 #include "core/error.h"
+#include "scenario/runner.h"
 
 namespace carbench::app {
 
@@ -25,19 +27,46 @@ void checkWritable(const std::string& path) {
   if (fs::is_directory(target)) throw core::ConfigError(fmt::format("{}: is a folder, expected a file name", path));
 }
 
+void createOutFolder(const std::string& path) {
+  std::error_code ec;
+  fs::create_directories(path, ec);
+  if (!fs::is_directory(path)) throw core::ConfigError(fmt::format("--out {}: cannot create the folder", path));
+}
+
+void printRunStatus(const scenario::RunResult& r) {
+  fmt::print("{} (seed {}): {}{}\n", r.scenario, r.seed, r.status == "ok" ? "ran" : "FAILED", r.reason.empty() ? "" : ": " + r.reason);
+}
+
+void printMetricsAndCriteria(const scenario::RunResult& r) {
+  for (const auto& [k, v] : r.metrics) fmt::print("  {:<26} {:.4f}\n", k, v);
+  for (const auto& c : r.criteria) {
+    fmt::print("  criterion {} {} {:g}: actual {:.4f} -> {}\n", c.criterion.metric, c.criterion.op == "max" ? "<=" : ">=",
+               c.criterion.expected, c.actual, c.pass ? "pass" : "FAIL");
+  }
+}
+
+std::vector<std::string> splitList(const std::string& text, const std::string& option, const std::string& item) {
+  std::vector<std::string> out;
+  std::string part;
+  std::stringstream in(text);
+  while (std::getline(in, part, ',')) {
+    while (!part.empty() && part.front() == ' ') part.erase(0, 1);
+    while (!part.empty() && part.back() == ' ') part.pop_back();
+    if (part.empty()) throw core::ConfigError(fmt::format("{} '{}': an empty {}", option, text, item));
+    out.push_back(part);
+  }
+  return out;
+}
+
 void registerCommands(CLI::App& app) {
   addScenarioCommands(app);
   addSweepCommands(app);
   addGateCommands(app);
   addReportCommands(app);
-#ifdef CARBENCH_WITH_RENDER
   addRenderCommands(app);
-#endif
   addTuneCommands(app);
   addSimCommands(app);
-#ifdef CARBENCH_WITH_SLAM
   addSlamCommands(app);
-#endif
   addRosCommands(app);
   addWorldCommands(app);
 }

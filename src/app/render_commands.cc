@@ -104,8 +104,7 @@ void clearLine(bool quiet) {
 
 void printSummary(const render::RenderedRun& r, const std::string& out, const render::RenderOptions& o) {
   const auto& s = r.stats;
-  fmt::print("{} (seed {}): {}{}\n", r.result.scenario, r.result.seed, r.result.status == "ok" ? "ran" : "FAILED",
-             r.result.reason.empty() ? "" : ": " + r.result.reason);
+  printRunStatus(r.result);
   for (const char* k : {"lateral_rms_m", "yaw_rms_rad", "cmd_jitter_std_rad_s"}) {
     if (auto it = r.result.metrics.find(k); it != r.result.metrics.end()) fmt::print("  {:<26} {:.4f}\n", k, it->second);
   }

@@ -1,6 +1,5 @@
 // carbench report: an HTML page with plots and a Markdown summary for a results folder.
 #include <memory>
-#include <sstream>
 
 #include <fmt/format.h>
 
@@ -21,15 +20,7 @@ struct ReportOptions {
 };
 
 std::vector<std::string> splitAxes(const std::string& text) {
-  std::vector<std::string> out;
-  std::string item;
-  std::stringstream in(text);
-  while (std::getline(in, item, ',')) {
-    while (!item.empty() && item.front() == ' ') item.erase(0, 1);
-    while (!item.empty() && item.back() == ' ') item.pop_back();
-    if (item.empty()) throw core::ConfigError(fmt::format("--axes '{}': an empty axis name", text));
-    out.push_back(item);
-  }
+  std::vector<std::string> out = splitList(text, "--axes", "axis name");
   if (out.empty() || out.size() > 2) throw core::ConfigError(fmt::format("--axes '{}': name one or two axes, X,Y", text));
   return out;
 }

@@ -1,4 +1,4 @@
-// ROS interoperability: import-urdf, map export / mjcf; score, tum, calibrate (ROS 1 bags; need src/io).
+// ROS interoperability: import-urdf, map export / mjcf; score, tum, calibrate, replay (ROS 1 bags, src/io).
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -8,30 +8,27 @@
 #include <fmt/format.h>
 
 #include "app/cli.h"
+#include "core/angles.h"
 #include "core/error.h"
 #include "core/files.h"
-#include "scenario/results.h"
 #include "core/map_io.h"
-#include "scenario/scenario.h"
-#include "sim/map_world.h"
-#include "sim/urdf_import.h"
-#include "sim/world.h"
-#include "sim/world_map.h"
-#ifdef CARBENCH_WITH_IO
 #include "io/bag_calibration.h"
 #include "io/bag_recorder.h"
 #include "io/bag_replay.h"
 #include "io/bag_score.h"
 #include "io/ros_bag.h"
 #include "io/tum.h"
-#endif
+#include "scenario/results.h"
+#include "scenario/scenario.h"
+#include "sim/map_world.h"
+#include "sim/urdf_import.h"
+#include "sim/world.h"
+#include "sim/world_map.h"
 
 namespace carbench::app {
 namespace {
 
 namespace fs = std::filesystem;
-
-#ifdef CARBENCH_WITH_IO
 
 void addScore(CLI::App& app) {
   auto o = std::make_shared<io::BagScoreOptions>();
@@ -65,11 +62,7 @@ void addScore(CLI::App& app) {
     scenario::writeRunFolder(dir, s.scenario, s.result);
     fmt::print("{}: {} samples scored{}\n", opts.bag, s.result.trajectory.size(),
                s.truth_from_odometry ? " (no ground truth in the bag: the odometry topic is the truth)" : "");
-    for (const auto& [k, v] : s.result.metrics) fmt::print("  {:<26} {:.4f}\n", k, v);
-    for (const auto& c : s.result.criteria) {
-      fmt::print("  criterion {} {} {:g}: actual {:.4f} -> {}\n", c.criterion.metric, c.criterion.op == "max" ? "<=" : ">=",
-                 c.criterion.expected, c.actual, c.pass ? "pass" : "FAIL");
-    }
+    printMetricsAndCriteria(s.result);
     fmt::print("  files in {}\n", dir);
     return s.result.pass ? 0 : 1;
   }});
@@ -119,9 +112,7 @@ void addTum(CLI::App& app) {
       "A bag gives one TOPIC.tum per topic (slashes become underscores: ground_truth_odom.tum ...);\n"
       "a run folder gives truth.tum and estimate.tum. Then e.g.: evo_ape tum ground_truth_odom.tum odometry_filtered.tum");
   commands().push_back({cmd, [input, out, topic_list] {
-    std::error_code ec;
-    fs::create_directories(*out, ec);
-    if (!fs::is_directory(*out)) throw core::ConfigError(fmt::format("--out {}: cannot create the folder", *out));
+    createOutFolder(*out);
     if (fs::is_directory(*input)) {
       const auto rows = readTrajectoryCsv((fs::path(*input) / "trajectory.csv").string());
       io::writeTum((fs::path(*out) / "truth.tum").string(), io::tumFromTrajectory(rows, false));
@@ -186,7 +177,7 @@ void addCalibrate(CLI::App& app) {
     if (!out->empty()) checkWritable(*out);
     const auto r = io::calibrateFromBag(opts);
     fmt::print("{}: {} windows, residual rms {:.2f} mm / {:.3f} deg, {}\n", opts.bag, r.windows, r.rms_xy_m * 1e3,
-               r.rms_yaw_rad * 180.0 / M_PI, r.converged ? "converged" : "NOT converged");
+               core::radToDeg(r.rms_yaw_rad), r.converged ? "converged" : "NOT converged");
     fmt::print("  {:<18} {:>12} {:>12} {:>12}\n", "parameter", "estimate mm", "- nominal mm", "std mm");
     const double nominal[3] = {opts.nominal_radius_m, opts.nominal_radius_m, opts.nominal_track_m};
     const double value[3] = {r.left_radius_m, r.right_radius_m, r.track_m};
@@ -222,11 +213,7 @@ void addReplay(CLI::App& app) {
       "Example: carbench replay --bag run.bag --scenario scenarios/standard_track.json --set estimator.type=ekf_jp61");
   commands().push_back({cmd, [o, scenario_file, sets, out] {
     const auto sc = scenario::loadScenario(*scenario_file, *sets);
-    if (!out->empty()) {
-      std::error_code ec;
-      fs::create_directories(*out, ec);
-      if (!fs::is_directory(*out)) throw core::ConfigError(fmt::format("--out {}: cannot create the folder", *out));
-    }
+    if (!out->empty()) createOutFolder(*out);
     const io::ReplayResult r = io::replayBag(sc, *o);
     if (r.estimates.empty()) throw core::ConfigError(fmt::format("{}: no estimate was produced", o->bag));
     const auto& last = r.estimates.back();
@@ -255,8 +242,6 @@ void addReplay(CLI::App& app) {
     return 0;
   }});
 }
-
-#endif  // CARBENCH_WITH_IO
 
 struct MapOptions {
   std::string world;
@@ -344,12 +329,10 @@ void addImportUrdf(CLI::App& app) {
 void addRosCommands(CLI::App& app) {
   addMap(app);
   addImportUrdf(app);
-#ifdef CARBENCH_WITH_IO
   addScore(app);
   addTum(app);
   addCalibrate(app);
   addReplay(app);
-#endif
 }
 
 }  // namespace carbench::app

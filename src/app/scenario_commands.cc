@@ -16,9 +16,7 @@
 #include "scenario/runner.h"
 #include "scenario/scenario.h"
 #include "sim/world.h"
-#ifdef CARBENCH_WITH_IO
 #include "io/bag_recorder.h"
-#endif
 
 namespace carbench::app {
 namespace {
@@ -31,10 +29,8 @@ struct RunOptions {
   std::int64_t seed = -1;
   std::vector<std::string> sets;
   bool quiet = false;
-#ifdef CARBENCH_WITH_RENDER
   std::shared_ptr<VideoRequest> video;
-#endif
-  std::string bag;  // --bag FILE.bag (ROS 1 bag of the run; needs src/io)
+  std::string bag;  // --bag FILE.bag (ROS 1 bag of the run)
 };
 
 // A live line on a terminal; nothing when stderr is a file or --quiet.
@@ -51,13 +47,8 @@ void clearProgress(bool quiet) {
 }
 
 void printResult(const scenario::RunResult& r, const std::string& dir) {
-  fmt::print("{} (seed {}): {}{}\n", r.scenario, r.seed, r.status == "ok" ? "ran" : "FAILED",
-             r.reason.empty() ? "" : ": " + r.reason);
-  for (const auto& [k, v] : r.metrics) fmt::print("  {:<26} {:.4f}\n", k, v);
-  for (const auto& c : r.criteria) {
-    fmt::print("  criterion {} {} {:g}: actual {:.4f} -> {}\n", c.criterion.metric, c.criterion.op == "max" ? "<=" : ">=",
-               c.criterion.expected, c.actual, c.pass ? "pass" : "FAIL");
-  }
+  printRunStatus(r);
+  printMetricsAndCriteria(r);
   fmt::print("  {:.1f} s simulated in {:.2f} s ({:.0f}x real time); files in {}\n", r.sim_time_s, r.wall_time_s,
              r.wall_time_s > 0 ? r.sim_time_s / r.wall_time_s : 0.0, dir);
   fmt::print("  {}\n", r.pass ? "PASS" : "FAIL");
@@ -73,20 +64,14 @@ int runOne(const RunOptions& o) {
   const std::int64_t seed = o.seed >= 0 ? o.seed : sc.seed;
   const std::string dir = o.out.empty() ? fmt::format("results/{}/seed_{}", sc.name, seed) : o.out;
   scenario::RunOptions run_options{progressLine(sc.name, o.quiet), {}};
-#ifdef CARBENCH_WITH_IO
   std::unique_ptr<io::BagRecorder> recorder;
   if (!o.bag.empty()) {
     checkWritable(o.bag);
     recorder = std::make_unique<io::BagRecorder>(o.bag);
     run_options.observers.push_back(recorder.get());
   }
-#endif
-#ifdef CARBENCH_WITH_RENDER
   const auto result = wantsVideo(*o.video) ? runWithVideo(*o.video, sc, seed, run_options)
                                            : scenario::runScenario(sc, seed, run_options);
-#else
-  const auto result = scenario::runScenario(sc, seed, run_options);
-#endif
   clearProgress(o.quiet);
   scenario::writeRunFolder(dir, sc, result);
   if (!o.quiet) printResult(result, dir);
@@ -94,9 +79,7 @@ int runOne(const RunOptions& o) {
 }
 
 int runSuite(const RunOptions& o) {
-#ifdef CARBENCH_WITH_RENDER
   if (wantsVideo(*o.video)) throw core::ConfigError("--video: renders one scenario; use it with a scenario file, not a suite");
-#endif
   if (!o.bag.empty()) throw core::ConfigError(fmt::format("{}: --bag records one scenario, not a suite", o.file));
   const scenario::Suite suite = scenario::loadSuite(o.file);
   if (suite.isLeague()) {
@@ -147,12 +130,8 @@ void addRun(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "seed of every noise stream (default: the scenario's)")->check(CLI::Range(INT64_C(0), INT64_MAX));
   cmd->add_option("--set", o->sets, "override a scenario key, e.g. --set controller.lookahead_gain=0.5 (repeatable)");
   cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code tells pass (0) / fail (1) / bad input (2)");
-#ifdef CARBENCH_WITH_RENDER
   o->video = addVideoOptions(cmd, false);
-#endif
-#ifdef CARBENCH_WITH_IO
   cmd->add_option("--bag", o->bag, "also record the run as a ROS 1 bag (topics: see README, ROS interoperability)");
-#endif
   cmd->footer(
       "Writes DIR/result.json, DIR/trajectory.csv and DIR/config.json (the resolved configuration).\n"
       "Examples:\n"

@@ -114,31 +114,85 @@ struct DriveOptions {
   std::string out;
 };
 
-int runDrive(const DriveOptions& o) {
-  if (!o.out.empty()) checkWritable(o.out);
-  const auto params = o.config.simParams();
-  sim::Simulator simulator(params, o.seed, o.config.config_file.empty() ? "--set" : o.config.config_file);
-  const auto start_truth = simulator.truth();
-  core::PeriodicSchedule command_schedule(o.command_rate, 0.0);
-  std::map<std::string, int> counts;
-  std::string csv = "t,x,y,z,yaw,vx,wz,wheel_left,wheel_right\n";
-  // Wheel odometry from the encoders with the nominal geometry, as a stack would do it.
-  core::Pose2 odom;
-  std::optional<core::WheelEncoders> last_enc;
-  std::optional<double> jp61_first;
-  double jp61_last = 0.0;
-  // True yaw, unwrapped, at the stamps of the JP61's first and last reading: ground truth
-  // arrives without latency, so the truth for a reading's stamp is already in `truth_history`.
-  double truth_yaw = start_truth.pose.yaw, truth_unwrapped = 0.0, truth_at_first_jp61 = 0.0, truth_at_last_jp61 = 0.0;
-  std::deque<std::pair<double, double>> truth_history;  // (stamp, unwrapped yaw)
-  auto truthAt = [&](double stamp) {
-    for (auto it = truth_history.rbegin(); it != truth_history.rend(); ++it) {
+// What the sensors of an open-loop drive saw: message counts, wheel odometry from the encoders
+// with the nominal geometry (as a stack would do it), the JP61's yaw change against the truth,
+// and the ground-truth trajectory as CSV.
+class DriveLog {
+ public:
+  DriveLog(double start_yaw, double wheel_radius_m, double track_m)
+      : truth_yaw_(start_yaw), wheel_radius_m_(wheel_radius_m), track_m_(track_m) {}
+
+  void add(const core::SensorMessage& msg) {
+    std::visit([this](const auto& m) { onMessage(m); }, msg);
+  }
+  void print(const sim::Simulator& simulator) const;
+  const std::string& csv() const { return csv_; }
+
+ private:
+  void onMessage(const core::LaserScan&) { ++counts_["lidar scans"]; }
+  void onMessage(const core::Imu&) { ++counts_["imu samples"]; }
+  void onMessage(const core::YawAngle& m) {
+    ++counts_["jp61 readings"];
+    if (!jp61_first_) {
+      jp61_first_ = m.yaw;
+      truth_at_first_jp61_ = truthAt(m.stamp);
+    }
+    jp61_last_ = m.yaw;
+    truth_at_last_jp61_ = truthAt(m.stamp);
+  }
+  void onMessage(const core::WheelEncoders& m) {
+    ++counts_["encoder samples"];
+    if (last_enc_) {
+      const double dl = (m.position[0] - last_enc_->position[0]) * wheel_radius_m_;
+      const double dr = (m.position[1] - last_enc_->position[1]) * wheel_radius_m_;
+      const double ds = (dl + dr) / 2, dth = (dr - dl) / track_m_;
+      odom_ = odom_.compose({ds * std::cos(dth / 2), ds * std::sin(dth / 2), dth});
+    }
+    last_enc_ = m;
+  }
+  void onMessage(const core::GroundTruth& m) {
+    ++counts_["ground truth samples"];
+    truth_unwrapped_ += core::angleDiff(m.pose.yaw, truth_yaw_);
+    truth_yaw_ = m.pose.yaw;
+    truth_history_.emplace_back(m.stamp, truth_unwrapped_);
+    if (truth_history_.size() > 100) truth_history_.pop_front();
+    csv_ += fmt::format("{:.4f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.5f},{:.5f}\n", m.stamp, m.pose.x, m.pose.y,
+                        m.position.z(), m.pose.yaw, m.linear_velocity.x(), m.angular_velocity.z(), m.wheel_speed[0],
+                        m.wheel_speed[1]);
+  }
+  // The unwrapped true yaw at `stamp`: ground truth arrives without latency, so the truth for a
+  // reading's stamp is already in the history.
+  double truthAt(double stamp) const {
+    for (auto it = truth_history_.rbegin(); it != truth_history_.rend(); ++it) {
       if (it->first <= stamp + 1e-9) return it->second;
     }
-    return truth_history.empty() ? 0.0 : truth_history.front().second;
-  };
-  const double r = params.car.geometry.wheel_radius_m, b = params.car.geometry.track_m;
-  const auto wall_start = std::chrono::steady_clock::now();  // throughput report only
+    return truth_history_.empty() ? 0.0 : truth_history_.front().second;
+  }
+
+  std::map<std::string, int> counts_;
+  std::string csv_ = "t,x,y,z,yaw,vx,wz,wheel_left,wheel_right\n";
+  core::Pose2 odom_;
+  std::optional<core::WheelEncoders> last_enc_;
+  std::optional<double> jp61_first_;
+  double jp61_last_ = 0.0;
+  double truth_yaw_, truth_unwrapped_ = 0.0, truth_at_first_jp61_ = 0.0, truth_at_last_jp61_ = 0.0;
+  std::deque<std::pair<double, double>> truth_history_;  // (stamp, unwrapped yaw)
+  double wheel_radius_m_, track_m_;
+};
+
+void DriveLog::print(const sim::Simulator& simulator) const {
+  fmt::print("  wheel odometry: x {:+.4f} m, y {:+.4f} m, yaw {:+.4f} rad (nominal geometry)\n", odom_.x, odom_.y, odom_.yaw);
+  if (jp61_first_) {
+    const double jp = jp61_last_ - *jp61_first_, truth = truth_at_last_jp61_ - truth_at_first_jp61_;
+    fmt::print("  jp61 yaw change {:+.5f} rad, truth {:+.5f} rad: error {:+.4f} deg (vibration power {:.3g} (m/s^2)^2)\n",
+               jp, truth, core::radToDeg(jp - truth), simulator.jp61().meanVibrationPower());
+  }
+  for (const auto& [k, n] : counts_) fmt::print("  {:>22}: {}\n", k, n);
+}
+
+// Publishes the constant command at its rate and steps until the end, feeding `log`.
+void driveOpenLoop(const DriveOptions& o, sim::Simulator& simulator, DriveLog& log) {
+  core::PeriodicSchedule command_schedule(o.command_rate, 0.0);
   const core::Nanos end = core::toNanos(o.duration);
   while (simulator.now() < end) {
     if (command_schedule.due(simulator.now())) {
@@ -146,64 +200,30 @@ int runDrive(const DriveOptions& o) {
       simulator.publish({simulator.time(), o.v, o.omega});
     }
     simulator.step();
-    for (auto& msg : simulator.takeDelivered()) {
-      std::visit(
-          [&](auto& m) {
-            using T = std::decay_t<decltype(m)>;
-            if constexpr (std::is_same_v<T, core::LaserScan>) {
-              ++counts["lidar scans"];
-            } else if constexpr (std::is_same_v<T, core::Imu>) {
-              ++counts["imu samples"];
-            } else if constexpr (std::is_same_v<T, core::YawAngle>) {
-              ++counts["jp61 readings"];
-              if (!jp61_first) {
-                jp61_first = m.yaw;
-                truth_at_first_jp61 = truthAt(m.stamp);
-              }
-              jp61_last = m.yaw;
-              truth_at_last_jp61 = truthAt(m.stamp);
-            } else if constexpr (std::is_same_v<T, core::WheelEncoders>) {
-              ++counts["encoder samples"];
-              if (last_enc) {
-                const double dl = (m.position[0] - last_enc->position[0]) * r;
-                const double dr = (m.position[1] - last_enc->position[1]) * r;
-                const double ds = (dl + dr) / 2, dth = (dr - dl) / b;
-                odom = odom.compose({ds * std::cos(dth / 2), ds * std::sin(dth / 2), dth});
-              }
-              last_enc = m;
-            } else if constexpr (std::is_same_v<T, core::GroundTruth>) {
-              ++counts["ground truth samples"];
-              truth_unwrapped += core::angleDiff(m.pose.yaw, truth_yaw);
-              truth_yaw = m.pose.yaw;
-              truth_history.emplace_back(m.stamp, truth_unwrapped);
-              if (truth_history.size() > 100) truth_history.pop_front();
-              csv += fmt::format("{:.4f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.5f},{:.5f}\n", m.stamp, m.pose.x,
-                                 m.pose.y, m.position.z(), m.pose.yaw, m.linear_velocity.x(), m.angular_velocity.z(),
-                                 m.wheel_speed[0], m.wheel_speed[1]);
-            }
-          },
-          msg);
-    }
+    for (const auto& msg : simulator.takeDelivered()) log.add(msg);
   }
+}
+
+int runDrive(const DriveOptions& o) {
+  if (!o.out.empty()) checkWritable(o.out);
+  const auto params = o.config.simParams();
+  sim::Simulator simulator(params, o.seed, o.config.config_file.empty() ? "--set" : o.config.config_file);
+  const auto start_truth = simulator.truth();
+  DriveLog log(start_truth.pose.yaw, params.car.geometry.wheel_radius_m, params.car.geometry.track_m);
+  const auto wall_start = std::chrono::steady_clock::now();  // throughput report only
+  driveOpenLoop(o, simulator, log);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-  const auto gt = simulator.truth();
-  const core::Pose2 moved = start_truth.pose.between(gt.pose);
+  const core::Pose2 moved = start_truth.pose.between(simulator.truth().pose);
   fmt::print("drive: world {}, v = {} m/s, omega = {} rad/s for {} s, seed {}\n", params.world.file, o.v, o.omega,
              o.duration, o.seed);
   fmt::print("  truth:          x {:+.4f} m, y {:+.4f} m, yaw {:+.4f} rad (in the start frame)\n", moved.x, moved.y,
              moved.yaw);
-  fmt::print("  wheel odometry: x {:+.4f} m, y {:+.4f} m, yaw {:+.4f} rad (nominal geometry)\n", odom.x, odom.y, odom.yaw);
-  if (jp61_first) {
-    const double jp = jp61_last - *jp61_first, truth = truth_at_last_jp61 - truth_at_first_jp61;
-    fmt::print("  jp61 yaw change {:+.5f} rad, truth {:+.5f} rad: error {:+.4f} deg (vibration power {:.3g} (m/s^2)^2)\n",
-               jp, truth, core::radToDeg(jp - truth), simulator.jp61().meanVibrationPower());
-  }
-  for (const auto& [k, n] : counts) fmt::print("  {:>22}: {}\n", k, n);
+  log.print(simulator);
   fmt::print("  driver: {} commands applied, {} dropped from the queue\n", simulator.driver().processed(),
              simulator.driver().dropped());
   fmt::print("  {:.1f} simulated seconds per wall second\n", o.duration / std::max(wall, 1e-9));
   if (!o.out.empty()) {
-    scenario::writeFileAtomic(o.out, csv);
+    scenario::writeFileAtomic(o.out, log.csv());
     fmt::print("  trajectory written to {}\n", o.out);
   }
   return 0;

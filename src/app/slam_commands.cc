@@ -1,6 +1,5 @@
 // carbench posegraph / slam / eval-relations: the SLAM tools on files (pose graphs, laser logs,
 // trajectories). Thin: the work is in src/slam.
-#ifdef CARBENCH_WITH_SLAM
 #include <chrono>
 #include <filesystem>
 #include <memory>
@@ -12,10 +11,8 @@
 #include "core/files.h"
 #include "core/map_io.h"
 #include "core/params.h"
-#include "slam/carmen.h"
-#ifdef CARBENCH_WITH_IO
 #include "io/bag_scans.h"
-#endif
+#include "slam/carmen.h"
 #include "slam/lidar_slam.h"
 #include "slam/pose_graph.h"
 #include "slam/trajectory_metrics.h"
@@ -113,7 +110,6 @@ struct ScanLog {
 ScanLog readScanLog(const SlamCliOptions& o) {
   ScanLog out;
   if (std::filesystem::path(o.log).extension() == ".bag") {
-#ifdef CARBENCH_WITH_IO
     io::BagScanLog bag = io::readBagScans(o.log, o.scan_topic, o.odom_topic);
     for (auto& s : bag.scans) out.scans.push_back({std::move(s.scan), s.odom, s.v, s.w});
     out.laser_mount = bag.laser_mount;
@@ -122,9 +118,6 @@ ScanLog readScanLog(const SlamCliOptions& o) {
     out.odom_messages = io::bagTopics(o.log).at(o.odom_topic).count;
     if (!bag.mount_from_tf) fmt::print(stderr, "carbench slam: warning: no base_link -> laser in /tf_static; laser assumed at base_link\n");
     return out;
-#else
-    throw core::ConfigError(fmt::format("{}: this carbench was built without ROS bag support (scripts/install-deps.sh, then rebuild)", o.log));
-#endif
   }
   slam::CarmenLog log = slam::readCarmen(o.log, o.max_lines);
   if (log.scans.empty()) throw core::ConfigError(fmt::format("{}: no FLASER messages", o.log));
@@ -134,6 +127,99 @@ ScanLog readScanLog(const SlamCliOptions& o) {
   out.skipped_lines = log.skipped_lines;
   out.duration_s = out.scans.back().scan.stamp - out.scans.front().scan.stamp;
   return out;
+}
+
+// The SLAM parameters: --params FILE, then every --set.
+slam::SlamParams readSlamParams(const SlamCliOptions& o) {
+  core::Json cfg = core::Json::object();
+  std::string source = "--set";
+  if (!o.params.empty()) {
+    cfg = core::loadJsonFile(o.params);
+    source = o.params;
+  }
+  for (const auto& s : o.sets) core::applyOverride(cfg, s);
+  return core::readParams<slam::SlamParams>(&cfg, source);
+}
+
+// Seconds of wall-clock time since `t0` (the timing figures of result.json).
+double secondsSince(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+struct SlamTiming {
+  double read_s = 0.0, slam_s = 0.0, map_s = 0.0;
+  double speedup(double duration_s) const { return duration_s / std::max(1e-9, slam_s + map_s); }
+};
+
+int scanContextLoops(const slam::LidarSlam& slam) {
+  int n = 0;
+  for (const auto& l : slam.loops()) n += l.scan_context ? 1 : 0;
+  return n;
+}
+
+// OUT/result.json: what was read, what SLAM found, the timing and the parameters.
+core::Json slamResultJson(const SlamCliOptions& o, const ScanLog& log, const slam::LidarSlam& slam,
+                          const slam::SlamParams& params, const SlamTiming& timing) {
+  const auto& st = slam.stats();
+  core::Json r;
+  r["log"] = o.log;
+  r["lines"] = log.lines;
+  r["scans"] = st.scans;
+  r["odom_messages"] = log.odom_messages;
+  r["scans_outside_odometry"] = log.scans_outside_odometry;
+  r["skipped_lines"] = log.skipped_lines;
+  r["log_duration_s"] = log.duration_s;
+  r["keyframes"] = slam.keyframes().size();
+  r["loop_closures"] = slam.loops().size();
+  r["loop_closures_scan_context"] = scanContextLoops(slam);
+  r["loop_candidates"] = st.loop_candidates;
+  r["loop_rejected"] = st.loop_rejected;
+  r["icp_failures"] = st.icp_failures;
+  r["non_finite_ranges"] = st.non_finite_ranges;
+  r["optimizations"] = st.optimizations;
+  r["final_cost"] = st.last_optimization.final_cost;
+  r["final_iterations"] = st.last_optimization.iterations;
+  r["timing"] = {{"read_s", timing.read_s}, {"slam_s", timing.slam_s}, {"map_s", timing.map_s},
+                 {"icp_ms_per_scan", st.icp_ms / std::max(1, st.scans)}, {"loop_search_ms", st.loop_ms},
+                 {"optimize_ms", st.optimize_ms}, {"speedup_vs_log", timing.speedup(log.duration_s)}};
+  r["params"] = core::toJson(params);
+  return r;
+}
+
+void printSlamSummary(const SlamCliOptions& o, const ScanLog& log, const slam::LidarSlam& slam, const SlamTiming& timing) {
+  const auto& st = slam.stats();
+  if (st.non_finite_ranges > 0) fmt::print(stderr, "carbench slam: warning: {} NaN ranges dropped\n", st.non_finite_ranges);
+  fmt::print("{}: {} scans over {:.1f} s, {} keyframes, {} loop closures ({} via Scan Context), {} ICP fallbacks\n", o.log,
+             st.scans, log.duration_s, slam.keyframes().size(), slam.loops().size(), scanContextLoops(slam), st.icp_failures);
+  fmt::print("time: read {:.2f} s, slam {:.2f} s (ICP {:.3f} ms/scan, loops {:.0f} ms, pose graph {:.0f} ms), map {:.2f} s: {:.1f}x faster than the log\n",
+             timing.read_s, timing.slam_s, st.icp_ms / std::max(1, st.scans), st.loop_ms, st.optimize_ms, timing.map_s,
+             timing.speedup(log.duration_s));
+  fmt::print("written: {}/{{trajectory.tum, map.yaml, map.pgm, map.png, graph.g2o, result.json}}\n", o.out);
+}
+
+int runSlamCommand(const SlamCliOptions& o) {
+  const auto params = readSlamParams(o);
+  std::filesystem::create_directories(o.out);
+  SlamTiming timing;
+  const auto t0 = std::chrono::steady_clock::now();
+  const ScanLog log = readScanLog(o);
+  timing.read_s = secondsSince(t0);
+  const auto t1 = std::chrono::steady_clock::now();
+  slam::LidarSlam slam(params);
+  slam.setLaserMount(log.laser_mount);
+  for (const auto& s : log.scans) slam.addScan(s.scan, s.odom, s.v, s.w);
+  slam.finish();
+  timing.slam_s = secondsSince(t1);
+  const auto t2 = std::chrono::steady_clock::now();
+  const auto grid = slam.buildMap();
+  timing.map_s = secondsSince(t2);
+  core::writeFileAtomic(o.out + "/trajectory.tum", slam::formatTum(slam.trajectory()));
+  core::writeMapYaml(grid, o.out + "/map");
+  core::writeGridPng(grid, o.out + "/map.png");
+  slam::writeG2o(slam.graph(), o.out + "/graph.g2o");
+  core::writeFileAtomic(o.out + "/result.json", slamResultJson(o, log, slam, params, timing).dump(2) + "\n");
+  printSlamSummary(o, log, slam, timing);
+  return 0;
 }
 
 void addSlamCommand(CLI::App& app) {
@@ -155,68 +241,7 @@ void addSlamCommand(CLI::App& app) {
       "  carbench slam ../shared/data/slam/laser_logs/intel.clf.xz --out results/slam/intel\n"
       "  carbench eval-relations results/slam/intel/trajectory.tum intel.relations\n"
       "Exit codes: 0 done, 2 bad input (malformed log line, unknown parameter).");
-  commands().push_back({cmd, [o] {
-    core::Json cfg = core::Json::object();
-    std::string source = "--set";
-    if (!o->params.empty()) {
-      cfg = core::loadJsonFile(o->params);
-      source = o->params;
-    }
-    for (const auto& s : o->sets) core::applyOverride(cfg, s);
-    const auto params = core::readParams<slam::SlamParams>(&cfg, source);
-    std::filesystem::create_directories(o->out);
-    const auto t0 = std::chrono::steady_clock::now();
-    const ScanLog log = readScanLog(*o);
-    const double read_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    const auto t1 = std::chrono::steady_clock::now();
-    slam::LidarSlam slam(params);
-    slam.setLaserMount(log.laser_mount);
-    for (const auto& s : log.scans) slam.addScan(s.scan, s.odom, s.v, s.w);
-    slam.finish();
-    const double slam_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t1).count();
-    const auto t2 = std::chrono::steady_clock::now();
-    const auto grid = slam.buildMap();
-    const double map_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t2).count();
-    const auto traj = slam.trajectory();
-    core::writeFileAtomic(o->out + "/trajectory.tum", slam::formatTum(traj));
-    core::writeMapYaml(grid, o->out + "/map");
-    core::writeGridPng(grid, o->out + "/map.png");
-    slam::writeG2o(slam.graph(), o->out + "/graph.g2o");
-    const auto& st = slam.stats();
-    const double duration = log.duration_s;
-    int sc_loops = 0;
-    for (const auto& l : slam.loops()) sc_loops += l.scan_context ? 1 : 0;
-    core::Json r;
-    r["log"] = o->log;
-    r["lines"] = log.lines;
-    r["scans"] = st.scans;
-    r["odom_messages"] = log.odom_messages;
-    r["scans_outside_odometry"] = log.scans_outside_odometry;
-    r["skipped_lines"] = log.skipped_lines;
-    r["log_duration_s"] = duration;
-    r["keyframes"] = slam.keyframes().size();
-    r["loop_closures"] = slam.loops().size();
-    r["loop_closures_scan_context"] = sc_loops;
-    r["loop_candidates"] = st.loop_candidates;
-    r["loop_rejected"] = st.loop_rejected;
-    r["icp_failures"] = st.icp_failures;
-    r["non_finite_ranges"] = st.non_finite_ranges;
-    r["optimizations"] = st.optimizations;
-    r["final_cost"] = st.last_optimization.final_cost;
-    r["final_iterations"] = st.last_optimization.iterations;
-    r["timing"] = {{"read_s", read_s}, {"slam_s", slam_s}, {"map_s", map_s}, {"icp_ms_per_scan", st.icp_ms / std::max(1, st.scans)},
-                   {"loop_search_ms", st.loop_ms}, {"optimize_ms", st.optimize_ms},
-                   {"speedup_vs_log", duration / std::max(1e-9, slam_s + map_s)}};
-    r["params"] = core::toJson(params);
-    core::writeFileAtomic(o->out + "/result.json", r.dump(2) + "\n");
-    if (st.non_finite_ranges > 0) fmt::print(stderr, "carbench slam: warning: {} NaN ranges dropped\n", st.non_finite_ranges);
-    fmt::print("{}: {} scans over {:.1f} s, {} keyframes, {} loop closures ({} via Scan Context), {} ICP fallbacks\n", o->log,
-               st.scans, duration, slam.keyframes().size(), slam.loops().size(), sc_loops, st.icp_failures);
-    fmt::print("time: read {:.2f} s, slam {:.2f} s (ICP {:.3f} ms/scan, loops {:.0f} ms, pose graph {:.0f} ms), map {:.2f} s: {:.1f}x faster than the log\n",
-               read_s, slam_s, st.icp_ms / std::max(1, st.scans), st.loop_ms, st.optimize_ms, map_s, duration / std::max(1e-9, slam_s + map_s));
-    fmt::print("written: {}/{{trajectory.tum, map.yaml, map.pgm, map.png, graph.g2o, result.json}}\n", o->out);
-    return 0;
-  }});
+  commands().push_back({cmd, [o] { return runSlamCommand(*o); }});
 }
 
 struct RelationsCliOptions {
@@ -257,4 +282,3 @@ void addSlamCommands(CLI::App& app) {
 }
 
 }  // namespace carbench::app
-#endif  // CARBENCH_WITH_SLAM

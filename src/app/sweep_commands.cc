@@ -28,9 +28,7 @@ struct SweepOptions {
   bool list = false;
   bool quiet = false;
   std::vector<std::string> sets;
-#ifdef CARBENCH_WITH_RENDER
   std::shared_ptr<VideoRequest> video;
-#endif
 };
 
 std::string valueText(const Json& v) {
@@ -119,9 +117,7 @@ int runSweepCommand(const SweepOptions& o) {
     for (const auto& c : cases) fmt::print("{}  {}  seed={}  {}\n", c.id, c.scenario, c.seed, paramsText(c.params));
     return 0;
   }
-#ifdef CARBENCH_WITH_RENDER
   checkVideoRequest(*o.video);
-#endif
   batch::SweepRunOptions ro;
   ro.out = !o.out.empty() ? o.out
            : shard       ? fmt::format("results/sweeps/{}.shard-{}-of-{}", sweep.name, shard->index, shard->count)
@@ -140,9 +136,7 @@ int runSweepCommand(const SweepOptions& o) {
     printFailures(r.records);
     fmt::print("results in {}/: cases.jsonl, summary.csv, sweep.json\n", r.out);
   }
-#ifdef CARBENCH_WITH_RENDER
   renderSweepVideos(*o.video, sweep, r, o.quiet);
-#endif
   return r.failed == 0 ? 0 : 1;
 }
 
@@ -158,9 +152,7 @@ void addSweep(CLI::App& app) {
   cmd->add_option("--set", o->sets, "override a scenario key in every case, after the sweep's \"set\" (repeatable; changes the sweep's identity)");
   cmd->add_flag("--list", o->list, "print the cases (id, scenario, seed, parameters) and exit without running");
   cmd->add_flag("--quiet", o->quiet, "no progress and no table; the exit code tells all passed (0) / some failed (1) / bad input (2)");
-#ifdef CARBENCH_WITH_RENDER
   o->video = addVideoOptions(cmd, true);
-#endif
   cmd->footer(
       "Every case is validated before anything runs. Each finished case is appended to DIR/cases.jsonl\n"
       "at once, so a killed sweep loses only the cases that were running: run it again with --resume.\n"

@@ -2,7 +2,6 @@
 // penalties on jitter and failed criteria) over scenarios and seeds (src/batch/tune.h).
 #include <filesystem>
 #include <memory>
-#include <sstream>
 
 #include <fmt/format.h>
 
@@ -30,20 +29,6 @@ struct TuneCliOptions {
   double failure_penalty = 0.05;
   bool quiet = false;
 };
-
-// Splits "a,b,c" on commas, trimming blanks; an empty item is an error.
-std::vector<std::string> splitList(const std::string& text, const char* option) {
-  std::vector<std::string> out;
-  std::string item;
-  std::stringstream in(text);
-  while (std::getline(in, item, ',')) {
-    while (!item.empty() && item.front() == ' ') item.erase(0, 1);
-    while (!item.empty() && item.back() == ' ') item.pop_back();
-    if (item.empty()) throw core::ConfigError(fmt::format("{} '{}': an empty item", option, text));
-    out.push_back(item);
-  }
-  return out;
-}
 
 int runTuneCommand(const TuneCliOptions& o) {
   batch::TuneOptions t;

@@ -1,8 +1,5 @@
-// The render command and the --video options of run and sweep (app/render_commands.cc); only
-// when carbench is built with the render module (CARBENCH_WITH_RENDER).
+// The render command and the --video options of run and sweep (app/render_commands.cc).
 #pragma once
-
-#ifdef CARBENCH_WITH_RENDER
 
 #include <cstdint>
 #include <memory>
@@ -36,5 +33,3 @@ void renderSweepVideos(const VideoRequest& request, const batch::Sweep& sweep, c
                        bool quiet);
 
 }  // namespace carbench::app
-
-#endif

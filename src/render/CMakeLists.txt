@@ -1,4 +1,5 @@
-# Off-screen rendering (OSMesa) and video encoding (libavcodec/libavformat/libswscale).
+# Off-screen rendering (OSMesa) and video encoding (libavcodec/libavformat/libswscale). Required:
+# Debian's libosmesa6-dev and libav*-dev (scripts/install-deps.sh); pkg-config names what is missing.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavcodec libavformat libswscale libavutil)

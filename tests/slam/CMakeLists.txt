@@ -7,6 +7,4 @@ set(CARBENCH_SLAM_DATA_DIR "/work/shared/data/slam" CACHE PATH "Folder with lase
 target_compile_definitions(test_slam PRIVATE CARBENCH_SLAM_DATA_DIR="${CARBENCH_SLAM_DATA_DIR}")
 
 # End to end through the runner: short versions of the SLAM and AMCL scenarios pass their criteria.
-if(TARGET carbench_scenario)
-  carbench_add_test(test_slam_scenarios SOURCES test_slam_scenarios.cc DEPS carbench::scenario)
-endif()
+carbench_add_test(test_slam_scenarios SOURCES test_slam_scenarios.cc DEPS carbench::scenario)
