@@ -10,13 +10,9 @@
 namespace carbench::io {
 
 std::string tumText(const std::vector<TumPose>& poses) {
-  std::string out;
-  for (const auto& p : poses) {
-    const Eigen::Quaterniond q = p.orientation.normalized();
-    out += fmt::format("{:.9f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f} {:.9f}\n", p.t, p.position.x(), p.position.y(),
-                       p.position.z(), q.x(), q.y(), q.z(), q.w());
-  }
-  return out;
+  std::vector<TumPose> unit = poses;
+  for (auto& p : unit) p.orientation = p.orientation.normalized();
+  return core::formatTum(unit);
 }
 
 void writeTum(const std::string& file, const std::vector<TumPose>& poses) { core::writeFileAtomic(file, tumText(poses)); }

@@ -1,23 +1,18 @@
-// Trajectories in the TUM RGB-D format that the evo tool reads: one pose per line,
-// "timestamp tx ty tz qx qy qz qw" (seconds, metres, unit quaternion), space separated.
+// Trajectory export in the TUM RGB-D format that the evo tool reads (written by core/tum.h):
+// every number with 9 decimals, unit quaternions.
 #pragma once
 
 #include <string>
 #include <vector>
 
-#include <Eigen/Core>
-#include <Eigen/Geometry>
-
+#include "core/tum.h"
 #include "scenario/runner.h"
 
 namespace carbench::io {
 
-struct TumPose {
-  double t = 0.0;
-  Eigen::Vector3d position = Eigen::Vector3d::Zero();
-  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
-};
+using TumPose = core::TumPose;
 
+// The TUM lines of `poses`, each orientation normalized.
 std::string tumText(const std::vector<TumPose>& poses);
 // Writes through a temporary file renamed into place.
 void writeTum(const std::string& file, const std::vector<TumPose>& poses);

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/tum.h"
 
 namespace carbench::slam {
 
@@ -179,12 +180,13 @@ std::vector<StampedPose> readTum(const std::string& file) {
 }
 
 std::string formatTum(const std::vector<StampedPose>& traj) {
-  std::string out = "# t x y z qx qy qz qw\n";
+  std::vector<core::TumPose> poses;
+  poses.reserve(traj.size());
   for (const auto& p : traj) {
-    out += fmt::format("{:.6f} {:.6f} {:.6f} 0 0 0 {:.9f} {:.9f}\n", p.t, p.pose.x, p.pose.y, std::sin(p.pose.yaw / 2),
-                       std::cos(p.pose.yaw / 2));
+    const Eigen::Quaterniond yaw(std::cos(p.pose.yaw / 2), 0.0, 0.0, std::sin(p.pose.yaw / 2));
+    poses.push_back({p.t, Eigen::Vector3d(p.pose.x, p.pose.y, 0.0), yaw});
   }
-  return out;
+  return core::formatTum(poses, {.decimals = 6, .rotation_decimals = 9, .header = true, .planar = true});
 }
 
 std::vector<Relation> readRelations(const std::string& file) {

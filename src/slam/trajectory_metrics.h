@@ -65,6 +65,8 @@ std::vector<Relation> relationsFromTruth(const std::vector<StampedPose>& truth, 
 // Files. TUM: `t x y z qx qy qz qw` per line (# comments). Relations: `t1 t2 x y z roll pitch yaw`.
 // Malformed lines throw core::ConfigError naming the file and line.
 std::vector<StampedPose> readTum(const std::string& file);
+// The TUM lines of a planar trajectory (core::formatTum): a "# t x y z qx qy qz qw" header, time
+// and position with 6 decimals, z qx qy as 0, the yaw quaternion's qz qw with 9.
 std::string formatTum(const std::vector<StampedPose>& traj);
 std::vector<Relation> readRelations(const std::string& file);
 std::string formatRelations(const std::vector<Relation>& relations);
