@@ -19,6 +19,7 @@
 
 #include "control/controller.h"
 #include "control/mpc.h"
+#include "core/angles.h"
 #include "core/path.h"
 
 namespace carbench::control {
@@ -31,7 +32,7 @@ core::Path benchPath(double a, double wl, double length, double v) {
   for (double x = 0.0; x <= length + 1e-9; x += dx) {
     core::PathPoint q;
     q.x = x;
-    const double u = std::max(0.0, x - 1.0), k = 2.0 * M_PI / wl;
+    const double u = std::max(0.0, x - 1.0), k = 2.0 * core::kPi / wl;
     q.y = x > 1.0 ? a * std::sin(k * u) : 0.0;
     const double dy = x > 1.0 ? a * k * std::cos(k * u) : 0.0, ddy = x > 1.0 ? -a * k * k * std::sin(k * u) : 0.0;
     q.yaw = std::atan2(dy, 1.0);

@@ -8,6 +8,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include "core/angles.h"
 #include "slam/carmen.h"
 #include "slam/icp.h"
 #include "slam/lidar_slam.h"
@@ -28,8 +29,8 @@ const Seg kRoom[] = {{-4, -3, 4, -3}, {4, -3, 4, 3}, {4, 3, -4, 3}, {-4, 3, -4, 
 
 core::LaserScan cast(const core::Pose2& pose, int beams = 360) {
   core::LaserScan s;
-  s.angle_min = -M_PI;
-  s.angle_increment = 2 * M_PI / beams;
+  s.angle_min = -core::kPi;
+  s.angle_increment = 2 * core::kPi / beams;
   s.range_min = 0.05;
   s.range_max = 12.0;
   for (int i = 0; i < beams; ++i) {

@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "core/angles.h"
+
 namespace carbench::core {
 namespace {
 
@@ -53,7 +55,7 @@ double RandomStream::normal() {
   while (u1 <= 0.0) u1 = uniform();
   const double u2 = uniform();
   const double r = std::sqrt(-2.0 * std::log(u1));
-  const double a = 2.0 * 3.14159265358979323846 * u2;
+  const double a = 2.0 * kPi * u2;
   spare_ = r * std::sin(a);
   has_spare_ = true;
   return r * std::cos(a);

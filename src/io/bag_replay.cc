@@ -61,7 +61,7 @@ ReplayResult replayBag(const scenario::Scenario& sc, const ReplayOptions& o) {
       for (int w = 0; w < 2; ++w) {
         e.position[w] = js->position.at(idx[w]);
         e.velocity[w] = idx[w] < js->velocity.size() ? js->velocity[idx[w]] : 0.0;
-        e.ticks[w] = std::llround(e.position[w] * tpr / (2.0 * M_PI));
+        e.ticks[w] = std::llround(e.position[w] * tpr / (2.0 * core::kPi));
       }
       items.push_back({t, false, e, {}});
     } else if (const auto* imu = std::get_if<ImuRecord>(&m.payload)) {

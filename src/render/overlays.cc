@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "core/angles.h"
+
 namespace carbench::render {
 namespace {
 
@@ -82,7 +84,7 @@ std::vector<Point3> simplifyPolyline(const std::vector<Point3>& pts, double min_
     const double d = std::hypot(dx, dy);
     if (d < min_step) continue;
     const double h = std::atan2(dy, dx);
-    double turn = have_heading ? std::abs(std::remainder(h - heading, 2.0 * M_PI)) : 0.0;
+    double turn = have_heading ? std::abs(std::remainder(h - heading, 2.0 * core::kPi)) : 0.0;
     // Keep the point before the turn grows too big, so the chord stays close to the line.
     if (d >= max_step || turn > max_turn) {
       out.push_back(pts[i]);

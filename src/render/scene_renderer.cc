@@ -9,6 +9,7 @@
 
 #include <fmt/format.h>
 
+#include "core/angles.h"
 #include "core/error.h"
 #include "render/gl_context.h"
 
@@ -42,8 +43,6 @@ void installErrorHandler() {
     mju_user_error = onMujocoError;
   });
 }
-
-constexpr double kPi = 3.14159265358979323846;
 
 }  // namespace
 
@@ -83,7 +82,7 @@ FreeCamera topCamera(const WorldBounds& b, double aspect) {
   c.fovy_deg = 20.0;  // narrow: nearly orthographic from far away
   c.lookat = {0.5 * (b.x_min + b.x_max), 0.5 * (b.y_min + b.y_max), 0.0};
   const double half_h = std::max(0.5 * (b.y_max - b.y_min), 0.5 * (b.x_max - b.x_min) / aspect) * 1.05;
-  c.distance = half_h / std::tan(0.5 * c.fovy_deg * kPi / 180.0);
+  c.distance = half_h / std::tan(0.5 * c.fovy_deg * core::kPi / 180.0);
   c.azimuth_deg = 90.0;  // world +y up, +x right in the picture
   c.elevation_deg = -90.0;
   return c;

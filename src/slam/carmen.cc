@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "core/angles.h"
 #include "core/error.h"
 
 namespace carbench::slam {
@@ -68,9 +69,9 @@ CarmenLog parseCarmen(const std::string& text, const std::string& source, int ma
       if (!std::isfinite(s.odom.x) || !std::isfinite(s.odom.y) || !std::isfinite(s.odom.yaw) || !std::isfinite(s.scan.stamp)) {
         fail(source, n_line, "FLASER has a non-finite pose or time");
       }
-      s.scan.angle_min = -M_PI / 2;
+      s.scan.angle_min = -core::kPi / 2;
       // 361 beams span 180 degrees end to end (0.5 degree); 180 beams are 1 degree apart from -90.
-      s.scan.angle_increment = (n % 2 == 1) ? M_PI / (n - 1) : M_PI / n;
+      s.scan.angle_increment = (n % 2 == 1) ? core::kPi / (n - 1) : core::kPi / n;
       s.scan.angle_max = s.scan.angle_min + (n - 1) * s.scan.angle_increment;
       s.scan.range_min = 0.0;
       s.scan.range_max = 81.0;  // SICK LMS: 81.9 m is no return

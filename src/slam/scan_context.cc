@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/angles.h"
 #include "slam/kdtree.h"
 
 namespace carbench::slam {
@@ -10,7 +11,7 @@ namespace carbench::slam {
 ScanContext makeScanContext(const Points2& points, const ScanContextParams& params) {
   ScanContext sc;
   sc.desc = Eigen::MatrixXf::Zero(params.rings, params.sectors);
-  const double two_pi = 2.0 * M_PI;
+  const double two_pi = 2.0 * core::kPi;
   for (const auto& p : points) {
     const double r = p.norm();
     if (r >= params.max_radius_m || r <= 0.0) continue;
@@ -126,7 +127,7 @@ std::vector<LoopCandidate> ScanContextDatabase::query(const ScanContext& sc, dou
     LoopCandidate c;
     c.id = entries_[i].id;
     c.distance = scanContextDistance(sc, entries_[i].sc, params_.shift_window, &c.shift);
-    c.yaw_rad = core::wrapAngle(-2.0 * M_PI * c.shift / params_.sectors);
+    c.yaw_rad = core::wrapAngle(-2.0 * core::kPi * c.shift / params_.sectors);
     if (c.distance <= params_.distance_threshold) out.push_back(c);
   }
   std::sort(out.begin(), out.end(), [](const LoopCandidate& a, const LoopCandidate& b) { return a.distance < b.distance; });

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <vector>
 
+#include "core/angles.h"
 #include "render/follow_camera.h"
 #include "render/overlays.h"
 #include "render/scene_renderer.h"
@@ -59,7 +60,7 @@ TEST(Cameras, FollowCameraLooksAlongTheHeadingAndSmooths) {
   RenderOptions o;
   FollowState s;
   FreeCamera c = followCamera(s, {1.0, 2.0, 0.5}, 1.0 / 30, o);
-  EXPECT_NEAR(c.azimuth_deg, 0.5 * 180 / M_PI, 1e-9);
+  EXPECT_NEAR(c.azimuth_deg, 0.5 * 180 / core::kPi, 1e-9);
   EXPECT_NEAR(c.lookat[0], 1.0 + 0.3 * std::cos(0.5), 1e-9);
   EXPECT_DOUBLE_EQ(c.distance, o.follow_distance_m);
   // A sudden jump of the car: the camera follows part of the way in one frame, all of it in 5 s.
@@ -80,7 +81,7 @@ TEST(Cameras, TopCameraSeesTheWholeWorld) {
   EXPECT_DOUBLE_EQ(c.elevation_deg, -90.0);
   EXPECT_DOUBLE_EQ(c.lookat[0], 3.0);
   EXPECT_DOUBLE_EQ(c.lookat[1], 0.0);
-  const double half_h = c.distance * std::tan(0.5 * c.fovy_deg * M_PI / 180);
+  const double half_h = c.distance * std::tan(0.5 * c.fovy_deg * core::kPi / 180);
   EXPECT_GE(half_h, 5.0);                // the height fits
   EXPECT_GE(half_h * 16.0 / 9.0, 6.0);  // and the width
 }

@@ -18,7 +18,7 @@ core::Path straightPath(double length, double ds = 0.05) {
 
 core::Path circlePath(double radius, double turns, double ds = 0.05) {
   core::Path p;
-  const double length = 2 * M_PI * radius * turns;
+  const double length = 2 * core::kPi * radius * turns;
   for (double s = 0; s <= length + 1e-9; s += ds) {
     const double a = s / radius;
     p.points.push_back({radius * std::sin(a), radius * (1 - std::cos(a)), core::wrapAngle(a), s, 1.0 / radius, 0.4, s / 0.4});
@@ -62,12 +62,12 @@ TEST(Metrics, LateralIsSignedAndUsesSegmentsNotVertices) {
 TEST(Metrics, YawErrorAcrossPiIsSmall) {
   // Path heading +pi - 0.01, car heading -pi + 0.01: 0.02 rad apart, not 2 pi - 0.02.
   core::Path path;
-  for (int i = 0; i < 20; ++i) path.points.push_back({-0.05 * i, 0.0, M_PI - 0.01, 0.05 * i, 0, 0.4, 0});
-  std::vector<Sample> samples{at(0, -0.3, 0.0, -M_PI + 0.01)};
+  for (int i = 0; i < 20; ++i) path.points.push_back({-0.05 * i, 0.0, core::kPi - 0.01, 0.05 * i, 0, 0.4, 0});
+  std::vector<Sample> samples{at(0, -0.3, 0.0, -core::kPi + 0.01)};
   const auto m = computeMetrics(path, samples, {}, ScoringParams{});
   EXPECT_NEAR(m.at("yaw_max_rad"), 0.02, 1e-9);
-  EXPECT_NEAR(quaternionAngle(Eigen::Quaterniond(Eigen::AngleAxisd(M_PI - 0.01, Eigen::Vector3d::UnitZ())),
-                              Eigen::Quaterniond(Eigen::AngleAxisd(-M_PI + 0.01, Eigen::Vector3d::UnitZ()))),
+  EXPECT_NEAR(quaternionAngle(Eigen::Quaterniond(Eigen::AngleAxisd(core::kPi - 0.01, Eigen::Vector3d::UnitZ())),
+                              Eigen::Quaterniond(Eigen::AngleAxisd(-core::kPi + 0.01, Eigen::Vector3d::UnitZ()))),
               0.02, 1e-9);
 }
 
@@ -107,7 +107,7 @@ TEST(Metrics, FigureEightProgressDoesNotJumpBranches) {
   // project onto the second loop (its progress), not back onto the first.
   core::Path path;
   const double r = 1.0, ds = 0.02;
-  const double loop = 2 * M_PI * r;
+  const double loop = 2 * core::kPi * r;
   for (double s = 0; s <= 2 * loop + 1e-9; s += ds) {
     const bool first = s < loop;
     const double a = (first ? s : s - loop) / r;

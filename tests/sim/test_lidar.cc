@@ -2,6 +2,7 @@
 #include <cmath>
 #include <limits>
 
+#include "core/angles.h"
 #include "fixture.h"
 
 namespace carbench::sim {
@@ -69,8 +70,8 @@ TEST_F(LidarTest, NoiselessRangesAreExact) {
     const double a = scan.angle_min + i * scan.angle_increment;
     EXPECT_NEAR(scan.ranges[i], analyticRange(p.lidar.mount.x_m, 0.0, a), 2e-4) << "beam " << i;
   }
-  EXPECT_NEAR(scan.angle_min, -M_PI, 1e-12);
-  EXPECT_NEAR(scan.angle_increment, 2 * M_PI / 360, 1e-12);
+  EXPECT_NEAR(scan.angle_min, -core::kPi, 1e-12);
+  EXPECT_NEAR(scan.angle_increment, 2 * core::kPi / 360, 1e-12);
 }
 
 TEST_F(LidarTest, TheCarNeverSeesItself) {

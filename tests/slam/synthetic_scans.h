@@ -3,6 +3,7 @@
 
 #include <vector>
 
+#include "core/angles.h"
 #include "core/messages.h"
 
 namespace carbench::slam::test {
@@ -20,6 +21,6 @@ std::vector<Segment> loopWorld();
 
 // A 360-beam scan (or `beams` over `fov`) from `pose`; misses are +inf.
 core::LaserScan castScan(const std::vector<Segment>& world, const core::Pose2& pose, int beams = 360,
-                         double fov = 2.0 * 3.14159265358979323846, double max_range = 12.0);
+                         double fov = 2.0 * core::kPi, double max_range = 12.0);
 
 }  // namespace carbench::slam::test

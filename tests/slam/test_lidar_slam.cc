@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/angles.h"
 #include "core/random.h"
 #include "slam/lidar_slam.h"
 #include "slam/synthetic_scans.h"
@@ -18,7 +19,7 @@ TEST(LidarSlam, ClosesTheLoopAndBeatsOdometry) {
   const double step = 0.1;
   for (int lap = 0; lap < 2; ++lap) {
     for (int side = 0; side < 4; ++side) {
-      const double yaw = side * M_PI / 2;
+      const double yaw = side * core::kPi / 2;
       const double corner[4][2] = {{-4, -4}, {4, -4}, {4, 4}, {-4, 4}};
       for (int k = 0; k < 80; ++k) {
         truth.push_back({corner[side][0] + k * step * std::cos(yaw), corner[side][1] + k * step * std::sin(yaw), core::wrapAngle(yaw)});

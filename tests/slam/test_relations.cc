@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/angles.h"
 #include "slam/trajectory_metrics.h"
 
 namespace carbench::slam {
@@ -32,7 +33,7 @@ TEST(Relations, InterpolatesBetweenPoses) {
   core::Pose2 p;
   ASSERT_TRUE(interpolatePose(traj, 0.5, &p));
   EXPECT_NEAR(p.x, 0.5, 1e-12);
-  EXPECT_NEAR(std::abs(p.yaw), M_PI, 1e-9);  // across the seam, not through zero
+  EXPECT_NEAR(std::abs(p.yaw), core::kPi, 1e-9);  // across the seam, not through zero
   EXPECT_FALSE(interpolatePose(traj, 1.5, &p));
 }
 
@@ -40,7 +41,7 @@ TEST(Relations, FromTruthGiveZeroErrorOnTruthAndCatchDrift) {
   std::vector<StampedPose> truth, drift;
   for (int i = 0; i < 200; ++i) {
     const double t = 0.1 * i;
-    const core::Pose2 p{std::cos(t) * 3, std::sin(t) * 3, core::wrapAngle(t + M_PI / 2)};
+    const core::Pose2 p{std::cos(t) * 3, std::sin(t) * 3, core::wrapAngle(t + core::kPi / 2)};
     truth.push_back({t, p});
     drift.push_back({t, {p.x * 1.01, p.y * 1.01, p.yaw}});
   }

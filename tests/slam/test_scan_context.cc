@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include "core/angles.h"
 #include "slam/scan_context.h"
 #include "slam/synthetic_scans.h"
 
@@ -16,7 +17,7 @@ TEST(ScanContext, RotationBySectorsMatchesWithThatShift) {
   const ScanContext base = makeScanContext(scanToPoints(test::castScan(world, at), f), p);
   for (int k : {0, 1, 7, 30, 59}) {
     // Rotate the points by +k sectors (the sensor yawed by -k sectors).
-    const Points2 pts = transformPoints(scanToPoints(test::castScan(world, at), f), {0, 0, 2 * M_PI * k / p.sectors});
+    const Points2 pts = transformPoints(scanToPoints(test::castScan(world, at), f), {0, 0, 2 * core::kPi * k / p.sectors});
     const ScanContext q = makeScanContext(pts, p);
     int shift = -1;
     const double d = scanContextDistance(q, base, p.shift_window, &shift);
@@ -38,7 +39,7 @@ TEST(ScanContext, DatabaseFindsRevisitAndHonoursTimeGap) {
   const auto found = db.query(q, 100.0, 1);
   ASSERT_EQ(found.size(), 1u);
   EXPECT_EQ(found[0].id, 2);
-  EXPECT_NEAR(found[0].yaw_rad, 0.3, 2 * M_PI / p.sectors);
+  EXPECT_NEAR(found[0].yaw_rad, 0.3, 2 * core::kPi / p.sectors);
   EXPECT_TRUE(db.query(q, 22.0, 1).empty() || db.query(q, 22.0, 1)[0].id != 2);  // too young at t = 22 s
 }
 
