@@ -7,7 +7,9 @@
 
 #include <fmt/format.h>
 
+#include "core/angles.h"
 #include "sim/mujoco_util.h"
+#include "sim/world_geoms.h"
 
 namespace carbench::report {
 
@@ -48,15 +50,13 @@ std::vector<Footprint> worldFootprints(const std::string& world_file) {
   const sim::DataPtr d(mj_makeData(m.get()));
   mj_forward(m.get(), d.get());
   std::vector<Footprint> out;
-  constexpr double kPi = 3.14159265358979323846;
   for (int g = 0; g < m->ngeom; ++g) {
     const int type = m->geom_type[g];
     if (type != mjGEOM_BOX && type != mjGEOM_CYLINDER && type != mjGEOM_SPHERE && type != mjGEOM_CAPSULE &&
         type != mjGEOM_ELLIPSOID) {
       continue;
     }
-    if (m->geom_group[g] == 1) continue;                     // the car's group
-    if (m->body_weldid[m->geom_bodyid[g]] != 0) continue;    // moves: not part of the static world
+    if (!sim::isObstacleGeom(m.get(), g, sim::MovingGeoms::kExclude)) continue;  // the plan shows the static world
     const double* c = d->geom_xpos + 3 * g;
     const double* R = d->geom_xmat + 9 * g;  // row-major; column j is the geom's local axis j
     const double* size = m->geom_size + 3 * g;
@@ -86,7 +86,7 @@ std::vector<Footprint> worldFootprints(const std::string& world_file) {
     } else {
       constexpr int kN = 24;
       for (int i = 0; i < kN; ++i) {
-        const double a = 2 * kPi * i / kN;
+        const double a = 2 * core::kPi * i / kN;
         if (type == mjGEOM_CYLINDER) {
           for (double e : {-1.0, 1.0}) samples.push_back(world(size[0] * std::cos(a), size[0] * std::sin(a), e * size[1]));
         } else if (type == mjGEOM_CAPSULE) {
@@ -97,7 +97,7 @@ std::vector<Footprint> worldFootprints(const std::string& world_file) {
           }
         } else {
           for (int j = 1; j < kN / 2; ++j) {
-            const double b = kPi * j / (kN / 2) - kPi / 2;
+            const double b = core::kPi * j / (kN / 2) - core::kPi / 2;
             samples.push_back(world(size[0] * std::cos(b) * std::cos(a), size[1] * std::cos(b) * std::sin(a),
                                     size[2] * std::sin(b)));
           }

@@ -1,14 +1,22 @@
 #include "sim/lidar.h"
 
+#include <array>
 #include <cmath>
 #include <limits>
 
+#include "core/angles.h"
 #include "sim/mujoco_util.h"
+#include "sim/world_geoms.h"
 
 namespace carbench::sim {
 namespace {
-// Every geom group except 1, which holds the car's own geoms.
-constexpr mjtByte kWorldGroups[mjNGROUP] = {1, 0, 1, 1, 1, 1};
+// Every geom group except the car's.
+constexpr std::array<mjtByte, mjNGROUP> kWorldGroups = [] {
+  std::array<mjtByte, mjNGROUP> groups{};
+  groups.fill(1);
+  groups[kCarGeomGroup] = 0;
+  return groups;
+}();
 }  // namespace
 
 LidarSensor::LidarSensor(const LidarParams& params, const mjModel* m, std::uint64_t seed)
@@ -31,11 +39,11 @@ LidarSensor::LidarSensor(const LidarParams& params, const mjModel* m, std::uint6
 core::LaserScan LidarSensor::emptyScan(double stamp) const {
   core::LaserScan scan;
   scan.stamp = stamp;
-  const bool full_circle = params_.fov_rad > 2 * M_PI - 1e-9;
+  const bool full_circle = params_.fov_rad > 2 * core::kPi - 1e-9;
   // A full circle does not repeat its first beam; a partial fan includes both ends.
   scan.angle_increment = full_circle ? params_.fov_rad / params_.beams
                                      : params_.fov_rad / std::max(1, params_.beams - 1);
-  scan.angle_min = full_circle ? -M_PI : -params_.fov_rad / 2;
+  scan.angle_min = full_circle ? -core::kPi : -params_.fov_rad / 2;
   scan.angle_max = scan.angle_min + (params_.beams - 1) * scan.angle_increment;
   scan.scan_time = scan_time_;
   scan.time_increment = scan_time_ / params_.beams;
@@ -51,7 +59,7 @@ float LidarSensor::castBeam(const mjModel* m, const mjData* d, int beam) {
   const double c = beam_cos_[beam], s = beam_sin_[beam];
   const mjtNum dir[3] = {R[0] * c + R[1] * s, R[3] * c + R[4] * s, R[6] * c + R[7] * s};
   int geom = -1;
-  const double dist = mj_ray(m, d, origin, dir, kWorldGroups, 1, car_body_id_, &geom);
+  const double dist = mj_ray(m, d, origin, dir, kWorldGroups.data(), 1, car_body_id_, &geom);
   // Draw both random numbers for every beam so that one beam's outcome never shifts the
   // noise of the next.
   const double noise = rng_.normal() * params_.noise_std_m;

@@ -1,6 +1,6 @@
 // 2D scanning lidar, ray-cast with mj_ray. Each beam is cast at its own time within the scan
 // period (to the resolution of the physics step), so a turning car sees a distorted scan as
-// a real spinning lidar does. The car's own geoms (group 1) are never hit.
+// a real spinning lidar does. The car's own geoms (kCarGeomGroup, sim/world_geoms.h) are never hit.
 #pragma once
 
 #include <optional>

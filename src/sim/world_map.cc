@@ -5,16 +5,13 @@
 #include <limits>
 
 #include "core/error.h"
+#include "sim/world_geoms.h"
 
 namespace carbench::sim {
 namespace {
 
-constexpr int kCarGroup = 1;
-
-bool isObstacle(const mjModel* m, int g) {
-  const int type = m->geom_type[g];
-  return m->geom_group[g] != kCarGroup && type != mjGEOM_PLANE && type != mjGEOM_HFIELD;
-}
+// The map is of the world at its initial configuration: a movable obstacle counts where it starts.
+bool isObstacle(const mjModel* m, int g) { return isObstacleGeom(m, g, MovingGeoms::kInclude); }
 
 // Is the world point q inside geom g (q given relative to the geom centre, in world axes)?
 bool inside(const mjModel* m, const mjData* d, int g, const double q[3]) {

@@ -1,5 +1,5 @@
-// The ground-truth occupancy map of a world: every obstacle geom (not the car, not the floor
-// plane or height field) that intersects the height band [z_min_m, z_max_m] above the floor,
+// The ground-truth occupancy map of a world: every obstacle geom (isObstacleGeom with
+// MovingGeoms::kInclude: not the car, not the floor plane or height field) that intersects the height band [z_min_m, z_max_m] above the floor,
 // rasterized into a core::OccupancyGrid at `resolution_m`. Cells are 100 where a geom covers the
 // cell centre at some height in the band, 0 elsewhere inside the bounds (no unknown cells).
 // Primitive geoms (box, cylinder, sphere, capsule, ellipsoid) are tested exactly at the cell
@@ -20,7 +20,8 @@ struct WorldMapParams {
 };
 
 // Computes the map from the compiled model at its initial configuration (mj_forward on a
-// scratch mjData). Geoms of group 1 (the car) are skipped. Bounds: the obstacles' extent plus
+// scratch mjData). The car's geoms (kCarGeomGroup) are skipped; movable bodies count where they
+// start. Bounds: the obstacles' extent plus
 // the margin, or [-5, 5]^2 m when the world has no obstacle.
 core::OccupancyGrid worldOccupancyGrid(const mjModel* model, const WorldMapParams& params = {});
 
