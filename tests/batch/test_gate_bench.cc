@@ -7,6 +7,7 @@
 
 #include "batch/bench_report.h"
 #include "core/error.h"
+#include "support/config_error.h"
 
 namespace carbench::batch {
 namespace {
@@ -103,24 +104,16 @@ TEST(BenchReport, MarkdownAndHtmlHaveATablePerProgram) {
 TEST(BenchReport, RejectsFilesThatAreNotBenchmarkOutput) {
   EXPECT_THROW(mergeBenchmarks({{"bench_sim", Json::parse(R"({"foo": 1})")}}), core::ConfigError);
   Json m = mergeBenchmarks({{"bench_sim", simRun(1, 1)}});
-  try {
-    compareBenchmarks(m, Json::parse(R"({"rows": []})"), "gate.json");
-    FAIL() << "no error";
-  } catch (const core::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("gate.json"), std::string::npos);
-  }
+  const std::string e = test_support::errorOf([&] { compareBenchmarks(m, Json::parse(R"({"rows": []})"), "gate.json"); });
+  EXPECT_NE(e.find("gate.json"), std::string::npos) << e;
 }
 
 TEST(BenchReport, RunBenchNeedsThePrograms) {
   BenchOptions o;
   o.bench_dir = (fs::temp_directory_path() / "carbench_no_bench_here").string();
   o.out = (fs::temp_directory_path() / "carbench_bench_out").string();
-  try {
-    runBench(o);
-    FAIL() << "no error";
-  } catch (const core::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("bench_sim"), std::string::npos) << e.what();
-  }
+  const std::string e = test_support::errorOf([&] { runBench(o); });
+  EXPECT_NE(e.find("bench_sim"), std::string::npos) << e;
 }
 
 TEST(BenchReport, RunProgramReportsTheExitStatus) {

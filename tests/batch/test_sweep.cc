@@ -26,6 +26,7 @@
 #include "batch/sweep_merge.h"
 #include "batch/sweep_run.h"
 #include "core/error.h"
+#include "support/config_error.h"
 
 extern char** environ;
 
@@ -92,12 +93,7 @@ std::string writeSweep(const fs::path& dir, const Json& sweep, const std::string
 }
 
 std::string errorOf(const std::string& file) {
-  try {
-    loadSweep(file);
-  } catch (const core::ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return test_support::errorOf([&] { loadSweep(file); });
 }
 
 // cases.jsonl as id -> line without the wall-clock fields; every line must parse, and no id

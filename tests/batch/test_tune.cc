@@ -11,6 +11,7 @@
 #include "batch/tune.h"
 #include "core/error.h"
 #include "scenario/scenario.h"
+#include "support/config_error.h"
 
 namespace carbench::batch {
 namespace {
@@ -91,12 +92,7 @@ TEST(Tune, BoundsComeFromTheParameterTable) {
   auto errorOf = [&](std::vector<std::string> params) {
     TuneOptions bad = shortTune();
     bad.params = std::move(params);
-    try {
-      resolveTuneParams(bad);
-    } catch (const core::ConfigError& e) {
-      return std::string(e.what());
-    }
-    return std::string("(no error)");
+    return test_support::errorOf([&] { resolveTuneParams(bad); });
   };
   EXPECT_NE(errorOf({"controller.lookahed_gain"}).find("controller.lookahed_gain"), std::string::npos);
   EXPECT_NE(errorOf({"controller.lookahead_speed"}).find("only numbers"), std::string::npos);

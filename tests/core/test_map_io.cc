@@ -8,6 +8,7 @@
 #include <gtest/gtest.h>
 
 #include "core/error.h"
+#include "support/config_error.h"
 
 namespace carbench::core {
 namespace {
@@ -83,12 +84,8 @@ TEST_F(MapIoTest, PngImage) {
 }
 
 void expectError(const std::string& yaml, const std::string& fragment) {
-  try {
-    readMapYaml(yaml);
-    ADD_FAILURE() << "no error for " << yaml;
-  } catch (const ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find(fragment), std::string::npos) << e.what();
-  }
+  const std::string e = test_support::errorOf([&] { readMapYaml(yaml); });
+  EXPECT_NE(e.find(fragment), std::string::npos) << yaml << ": " << e;
 }
 
 TEST_F(MapIoTest, BadInputNamesTheProblem) {

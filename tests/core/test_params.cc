@@ -4,6 +4,7 @@
 
 #include "core/error.h"
 #include "core/params.h"
+#include "support/config_error.h"
 
 namespace carbench::core {
 namespace {
@@ -31,12 +32,7 @@ struct Outer {
 };
 
 std::string errorOf(const Json& j) {
-  try {
-    readParams<Outer>(&j, "scenario.json");
-  } catch (const ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return test_support::errorOf([&] { readParams<Outer>(&j, "scenario.json"); });
 }
 
 TEST(Params, DefaultsWhenAbsent) {

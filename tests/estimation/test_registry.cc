@@ -9,6 +9,7 @@
 #include "estimation/truth.h"
 #include "estimation/unicycle_sim.h"
 #include "estimation/wheel_odometry.h"
+#include "support/config_error.h"
 
 namespace carbench::estimation {
 namespace {
@@ -16,12 +17,7 @@ namespace {
 using core::Json;
 
 std::string errorOf(const Json& j) {
-  try {
-    makeEstimator(&j, "scenario.json", CarNominal{});
-  } catch (const core::ConfigError& e) {
-    return e.what();
-  }
-  return "";
+  return test_support::errorOf([&] { makeEstimator(&j, "scenario.json", CarNominal{}); });
 }
 
 TEST(Registry, TypesAndDefault) {
@@ -106,7 +102,7 @@ TEST(Registry, BadValuesNameTheKey) {
   // two_d_mode fields are ignored, as robot_localization does.
   EXPECT_EQ(errorOf(Json::parse(
                 R"({"imu0_config": [false, false, true, true, true, false, false, false, true, true, true, true, false, false, true]})")),
-            "");
+            "(no error)");
 }
 
 TEST(Registry, DescribeListsEveryType) {

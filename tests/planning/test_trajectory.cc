@@ -11,6 +11,7 @@
 #include "core/path_geometry.h"
 #include "planning/segment_chain.h"
 #include "planning/trajectory.h"
+#include "support/config_error.h"
 
 namespace carbench::planning {
 namespace {
@@ -543,12 +544,7 @@ TEST(Waypoints, InvalidWaypointsThrowInvalidArgument) {
 // Parsing.
 
 std::string errorOf(const std::string& text, const std::string& prefix = "path.") {
-  try {
-    readPathSpec(Json::parse(text), "scenario.json", prefix);
-  } catch (const core::ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return test_support::errorOf([&] { readPathSpec(Json::parse(text), "scenario.json", prefix); });
 }
 
 TEST(PathSpecParsing, ReadsSegmentsStartAndParameters) {

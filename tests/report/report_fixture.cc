@@ -64,17 +64,26 @@ std::string readFile(const fs::path& p) {
   return ss.str();
 }
 
-std::vector<std::string> elements(const std::string& text, const std::string& tag) {
-  std::vector<std::string> out;
+namespace {
+
+// The position of the next "<tag" at or after `pos` that opens that tag (not a longer name).
+std::size_t findOpenTag(const std::string& text, const std::string& tag, std::size_t pos) {
   const std::string open = "<" + tag;
-  const std::string close = "</" + tag + ">";
-  std::size_t pos = 0;
   while ((pos = text.find(open, pos)) != std::string::npos) {
     const char next = pos + open.size() < text.size() ? text[pos + open.size()] : '\0';
-    if (next != ' ' && next != '>' && next != '/') {
-      pos += open.size();
-      continue;
-    }
+    if (next == ' ' || next == '>' || next == '/') return pos;
+    pos += open.size();
+  }
+  return std::string::npos;
+}
+
+}  // namespace
+
+std::vector<std::string> elements(const std::string& text, const std::string& tag) {
+  std::vector<std::string> out;
+  const std::string close = "</" + tag + ">";
+  std::size_t pos = 0;
+  while ((pos = findOpenTag(text, tag, pos)) != std::string::npos) {
     const std::size_t end = text.find(close, pos);
     if (end == std::string::npos) break;
     out.push_back(text.substr(pos, end + close.size() - pos));
@@ -85,14 +94,8 @@ std::vector<std::string> elements(const std::string& text, const std::string& ta
 
 std::vector<std::string> openTags(const std::string& text, const std::string& tag, const std::string& contains) {
   std::vector<std::string> out;
-  const std::string open = "<" + tag;
   std::size_t pos = 0;
-  while ((pos = text.find(open, pos)) != std::string::npos) {
-    const char next = pos + open.size() < text.size() ? text[pos + open.size()] : '\0';
-    if (next != ' ' && next != '>' && next != '/') {
-      pos += open.size();
-      continue;
-    }
+  while ((pos = findOpenTag(text, tag, pos)) != std::string::npos) {
     const std::size_t end = text.find('>', pos);
     if (end == std::string::npos) break;
     std::string t = text.substr(pos, end + 1 - pos);

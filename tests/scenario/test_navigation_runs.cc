@@ -12,6 +12,7 @@
 #include "sim/mujoco_util.h"
 #include "sim/simulator.h"
 #include "sim/world_map.h"
+#include "support/config_error.h"
 
 namespace carbench::scenario {
 namespace {
@@ -23,12 +24,7 @@ core::Json officeGoal() {
 }
 
 std::string errorOf(const core::Json& j) {
-  try {
-    parseScenario(j, "nav.json");
-  } catch (const core::ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return test_support::errorOf([&] { parseScenario(j, "nav.json"); });
 }
 
 class NavRunTest : public ::testing::Test {
@@ -87,12 +83,8 @@ TEST_F(NavRunTest, StaticMapFromAMapFile) {
   fs::remove(base + ".yaml");
   fs::remove(base + ".pgm");
   j["planner"]["map_file"] = "/nonexistent/map.yaml";
-  try {
-    runScenario(parseScenario(j, "nav.json"), 1);
-    ADD_FAILURE() << "no error for a missing map file";
-  } catch (const core::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("planner.map_file"), std::string::npos) << e.what();
-  }
+  const std::string e = test_support::errorOf([&] { runScenario(parseScenario(j, "nav.json"), 1); });
+  EXPECT_NE(e.find("planner.map_file"), std::string::npos) << e;
 }
 
 TEST_F(NavRunTest, UnreachableGoalIsNoPathAtOnce) {

@@ -11,6 +11,7 @@
 #include "scenario/runner.h"
 #include "scenario/scenario.h"
 #include "sim/mujoco_util.h"
+#include "support/config_error.h"
 
 namespace carbench::scenario {
 namespace {
@@ -20,12 +21,7 @@ namespace fs = std::filesystem;
 std::string dataPath(const std::string& rel) { return (fs::path(CARBENCH_TEST_DATA_DIR) / rel).string(); }
 
 std::string errorOf(const core::Json& j) {
-  try {
-    parseScenario(j, "broken.json");
-  } catch (const core::ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
+  return test_support::errorOf([&] { parseScenario(j, "broken.json"); });
 }
 
 core::Json standardTrack() { return core::loadJsonFile(dataPath("scenarios/standard_track.json")); }

@@ -6,11 +6,13 @@
 #include <functional>
 #include <fstream>
 
+#include "core/angles.h"
 #include "core/error.h"
 #include "fixture.h"
 #include "sim/car_presets.h"
 #include "sim/world_gen.h"
 #include "sim/world_map.h"
+#include "support/config_error.h"
 
 namespace carbench::sim {
 namespace {
@@ -26,14 +28,7 @@ std::string tempFile(const std::string& name, const std::string& text) {
   return p.string();
 }
 
-std::string errorOf(const std::function<void()>& fn) {
-  try {
-    fn();
-  } catch (const core::ConfigError& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
+using test_support::errorOf;
 
 int countGeoms(const mjModel* m, const std::string& prefix) {
   int n = 0;
@@ -135,7 +130,7 @@ TEST_F(WorldGenTest, JackalPresetHasTheBenchmarkFootprintAndLidar) {
   EXPECT_DOUBLE_EQ(p.car.motor.max_wheel_speed_mps, 2.0);
   EXPECT_DOUBLE_EQ(p.car.motor.tau_s, 0.1);  // the file's own key wins
   EXPECT_EQ(p.lidar.beams, 720);
-  EXPECT_NEAR(p.lidar.fov_rad, 1.5 * 3.14159265358979, 1e-9);
+  EXPECT_NEAR(p.lidar.fov_rad, 1.5 * core::kPi, 1e-9);
   EXPECT_DOUBLE_EQ(p.lidar.range_max_m, 25.0);
   // Wheels stay inside the 0.43 m width.
   EXPECT_LE(p.car.trueTrack() / 2 + p.car.geometry.wheel_width_m / 2, 0.215 + 1e-12);

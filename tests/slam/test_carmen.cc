@@ -4,8 +4,10 @@
 
 #include <gtest/gtest.h>
 
+#include "core/angles.h"
 #include "core/error.h"
 #include "slam/carmen.h"
+#include "support/config_error.h"
 
 namespace carbench::slam {
 namespace {
@@ -26,8 +28,8 @@ TEST(Carmen, FirstLinesOfEachShippedLog) {
     EXPECT_EQ(log.lines, 400);
     EXPECT_EQ(static_cast<int>(log.scans[0].scan.ranges.size()), c.beams) << c.file;
     EXPECT_EQ(!log.odom.empty(), c.has_odom) << c.file;
-    EXPECT_NEAR(log.scans[0].scan.angle_min, -M_PI / 2, 1e-12);
-    EXPECT_NEAR(log.scans[0].scan.angle_max, M_PI / 2, M_PI / 180 + 1e-9);
+    EXPECT_NEAR(log.scans[0].scan.angle_min, -core::kPi / 2, 1e-12);
+    EXPECT_NEAR(log.scans[0].scan.angle_max, core::kPi / 2, core::kPi / 180 + 1e-9);
     for (std::size_t i = 1; i < log.scans.size(); ++i) EXPECT_GE(log.scans[i].scan.stamp, log.scans[i - 1].scan.stamp);
   }
 }
@@ -48,12 +50,8 @@ TEST(Carmen, ToleratesCommentsAndUnknownMessages) {
 
 TEST(Carmen, MalformedLinesNameTheLine) {
   const auto expectError = [](const std::string& text, const std::string& needle) {
-    try {
-      parseCarmen(text, "bad.clf");
-      FAIL() << "no error for: " << text;
-    } catch (const core::ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-    }
+    const std::string e = test_support::errorOf([&] { parseCarmen(text, "bad.clf"); });
+    EXPECT_NE(e.find(needle), std::string::npos) << text << ": " << e;
   };
   expectError("# ok\nODOM 1 2\n", "bad.clf:2");
   expectError("FLASER 3 1.0 2.0\n", "bad.clf:1");

@@ -5,10 +5,12 @@
 
 #include <gtest/gtest.h>
 
+#include "core/angles.h"
 #include "core/error.h"
 #include "core/random.h"
 #include "slam/pose_graph.h"
 #include "slam/trajectory_metrics.h"
+#include "support/config_error.h"
 
 namespace carbench::slam {
 namespace {
@@ -19,7 +21,7 @@ TEST(PoseGraph, RecoversSquareLoopFromNoisyEdges) {
   for (int lap = 0; lap < 2; ++lap) {
     for (int side = 0; side < 4; ++side) {
       for (int k = 0; k < 4; ++k) {
-        const double yaw = side * M_PI / 2;
+        const double yaw = side * core::kPi / 2;
         const double corner[4][2] = {{0, 0}, {4, 0}, {4, 4}, {0, 4}};
         truth.push_back({corner[side][0] + k * std::cos(yaw), corner[side][1] + k * std::sin(yaw), core::wrapAngle(yaw)});
       }
@@ -85,12 +87,8 @@ TEST(PoseGraph, G2oRoundTrip) {
 
 TEST(PoseGraph, MalformedG2oNamesTheLine) {
   const auto expectError = [](const std::string& text, const std::string& needle) {
-    try {
-      parseG2o(text, "bad.g2o");
-      FAIL() << "no error for: " << text;
-    } catch (const core::ConfigError& e) {
-      EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
-    }
+    const std::string e = test_support::errorOf([&] { parseG2o(text, "bad.g2o"); });
+    EXPECT_NE(e.find(needle), std::string::npos) << text << ": " << e;
   };
   expectError("VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 x 0 0\n", "bad.g2o:2");
   expectError("VERTEX_SE2 0 0 0 0\nVERTEX_SE2 1 0 0 0\nEDGE_SE2 0 1 1 0 0 1 0 0 1 0\n", "bad.g2o:3");

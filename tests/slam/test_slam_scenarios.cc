@@ -13,6 +13,7 @@
 #include "sim/world_map.h"
 #include "scenario/runner.h"
 #include "scenario/scenario.h"
+#include "support/config_error.h"
 
 namespace carbench::scenario {
 namespace {
@@ -67,12 +68,9 @@ TEST(SlamScenario, AmclOnAMapFileMatchesTheGroundTruthMap) {
   EXPECT_EQ(a.metrics.at("amcl_yaw_rms_rad"), b.metrics.at("amcl_yaw_rms_rad"));
   std::filesystem::remove(base + ".yaml");
   std::filesystem::remove(base + ".pgm");
-  try {
-    loadScenario(dataPath("scenarios/amcl_office.json"), {"localization.map_file=\"/nonexistent/map.yaml\""});
-    ADD_FAILURE() << "no error for a missing map file";
-  } catch (const core::ConfigError& e) {
-    EXPECT_NE(std::string(e.what()).find("localization.map_file"), std::string::npos) << e.what();
-  }
+  const std::string e = test_support::errorOf(
+      [&] { loadScenario(dataPath("scenarios/amcl_office.json"), {"localization.map_file=\"/nonexistent/map.yaml\""}); });
+  EXPECT_NE(e.find("localization.map_file"), std::string::npos) << e;
 }
 
 TEST(SlamScenario, BadLocalizationKeysAreErrors) {
