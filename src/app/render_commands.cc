@@ -18,6 +18,7 @@
 #include "core/error.h"
 #include "render/render_run.h"
 #include "scenario/scenario.h"
+#include "scenario/results.h"
 
 namespace carbench::app {
 
@@ -217,7 +218,7 @@ void renderSweepVideos(const VideoRequest& r, const batch::Sweep& sweep, const b
   // Failed runs rank worst; then by the metric (lower is better); ties by id.
   auto score = [&](const batch::CaseRecord& c) -> double {
     constexpr double kWorst = std::numeric_limits<double>::infinity();
-    if (c.result.value("status", std::string()) != "ok") return kWorst;
+    if (scenario::runStatusOf(c.result) != scenario::RunStatus::kOk) return kWorst;
     const auto m = c.result.value("metrics", core::Json::object());
     return m.contains(r.metric) && m[r.metric].is_number() ? m[r.metric].get<double>() : kWorst;
   };

@@ -13,6 +13,7 @@
 #include "batch/sweep_merge.h"
 #include "batch/sweep_run.h"
 #include "core/error.h"
+#include "scenario/results.h"
 
 namespace carbench::app {
 namespace {
@@ -66,7 +67,7 @@ void printTable(const std::vector<batch::CaseRecord>& records) {
     for (const auto& k : keys) row.push_back(r.params.contains(k) ? valueText(r.params[k]) : "");
     const Json m = r.result.value("metrics", Json::object());
     for (const auto& k : metrics) row.push_back(m.contains(k) ? fmt::format("{:.4f}", m[k].get<double>()) : "-");
-    const bool ok = r.result.value("status", std::string()) == "ok";
+    const bool ok = scenario::runStatusOf(r.result) == scenario::RunStatus::kOk;
     row.push_back(r.result.value("pass", false) ? "yes" : ok ? "NO" : "NO: " + r.result.value("reason", std::string()));
     rows.push_back(std::move(row));
   }
@@ -93,7 +94,7 @@ void printFailures(const std::vector<batch::CaseRecord>& records) {
       fmt::print("  ...\n");
       break;
     }
-    std::string why = r.result.value("status", std::string()) == "ok" ? std::string() : r.result.value("reason", std::string());
+    std::string why = scenario::runStatusOf(r.result) == scenario::RunStatus::kOk ? std::string() : r.result.value("reason", std::string());
     if (why.empty()) {
       for (const auto& c : r.result.value("criteria", Json::array())) {
         if (!c.value("pass", true)) {

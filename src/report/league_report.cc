@@ -11,6 +11,7 @@
 #include "report/html.h"
 #include "report/sections.h"
 #include "scenario/metrics.h"
+#include "scenario/results.h"
 
 namespace carbench::report {
 namespace {
@@ -28,7 +29,7 @@ const std::vector<std::string>& leagueMetrics() {
 
 std::string text(const Json& v) { return v.is_string() ? v.get<std::string>() : v.dump(); }
 
-bool ok(const batch::CaseRecord& c) { return c.result.value("status", std::string("ok")) == "ok"; }
+bool ok(const batch::CaseRecord& c) { return scenario::runStatusOf(c.result).value_or(scenario::RunStatus::kOk) == scenario::RunStatus::kOk; }
 
 std::string fmt4(double v) { return std::isfinite(v) ? fmt::format("{:.4g}", v) : "-"; }
 

@@ -14,6 +14,7 @@
 #include "report/svg_plot.h"
 #include "report/trajectory_csv.h"
 #include "sim/world.h"
+#include "scenario/results.h"
 
 namespace carbench::report {
 
@@ -450,7 +451,7 @@ const std::vector<std::string>& summaryMetrics() {
 // Why a scenario of a suite failed: the run's failure, then every failed criterion.
 std::string failedText(const Json& r, const Json& metrics) {
   std::string failed;
-  if (stringOr(r, "status", "ok") != "ok") failed = "run failed: " + stringOr(r, "reason", "");
+  if (scenario::runStatusOf(r).value_or(scenario::RunStatus::kOk) != scenario::RunStatus::kOk) failed = "run failed: " + stringOr(r, "reason", "");
   for (const auto& [metric, views] : criteriaOf(r)) {
     for (const auto& c : views) {
       if (!c.pass) {

@@ -13,6 +13,7 @@
 #include "report/sections.h"
 #include "report/svg_plot.h"
 #include "scenario/metrics.h"
+#include "scenario/results.h"
 
 namespace carbench::report {
 
@@ -199,7 +200,7 @@ AxisCategories categorize(const AxisDef& axis, const std::vector<batch::CaseReco
   return a;
 }
 
-bool caseOk(const batch::CaseRecord& c) { return c.result.value("status", std::string("ok")) == "ok"; }
+bool caseOk(const batch::CaseRecord& c) { return scenario::runStatusOf(c.result).value_or(scenario::RunStatus::kOk) == scenario::RunStatus::kOk; }
 
 std::string paramsKey(const batch::CaseRecord& c, const std::vector<std::string>& axes) {
   std::string key;

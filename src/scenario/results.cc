@@ -30,6 +30,16 @@ std::string sha256Hex(const std::string& text) {
 
 static std::string configText(const Scenario& s) { return s.resolved.dump(2) + "\n"; }
 
+std::optional<RunStatus> runStatusOf(const Json& result) {
+  if (!result.is_object()) return std::nullopt;
+  const auto it = result.find("status");
+  if (it == result.end() || !it->is_string()) return std::nullopt;
+  for (RunStatus s : {RunStatus::kOk, RunStatus::kFailed}) {
+    if (it->get<std::string>() == runStatusName(s)) return s;
+  }
+  return std::nullopt;
+}
+
 Json resultJson(const Scenario& s, const RunResult& r) {
   Json j;
   j["scenario"] = r.scenario;

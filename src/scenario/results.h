@@ -2,6 +2,7 @@
 // temporary name and renamed, so an interrupted run never leaves a half file that looks whole.
 #pragma once
 
+#include <optional>
 #include <string>
 
 #include "core/files.h"
@@ -20,6 +21,10 @@ std::string sha256Hex(const std::string& text);
 // result.json as JSON (keys other tools depend on: scenario, seed, version, config_sha256,
 // status, reason, sim_time_s, wall_time_s, real_time_factor, metrics, criteria, pass).
 core::Json resultJson(const Scenario& scenario, const RunResult& result);
+
+// The run status a result.json records under "status" (runStatusName's words); nullopt when the
+// key is absent or holds something else. Each reader says what a missing status means to it.
+std::optional<RunStatus> runStatusOf(const core::Json& result);
 
 // Writes the three files into `dir` (created if needed).
 void writeRunFolder(const std::string& dir, const Scenario& scenario, const RunResult& result);
