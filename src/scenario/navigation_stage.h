@@ -36,7 +36,7 @@ class NavigationStage {
   bool finished() const { return outcome_ != planning::NavOutcome::kNone; }
   // Fills the nav_* metrics; a run without an outcome at `t_end` timed out.
   void addMetrics(double t_end, MetricMap* metrics);
-  std::string outcome() const { return planning::navOutcomeName(outcome_); }
+  planning::NavOutcome outcome() const { return outcome_; }
   const std::string& reason() const { return reason_; }
   const planning::Navigator& navigator() const { return *navigator_; }
   const core::Pose2& goal() const { return goal_; }

@@ -48,8 +48,8 @@ Json resultJson(const Scenario& s, const RunResult& r) {
   j["config_sha256"] = sha256Hex(configText(s));
   j["status"] = runStatusName(r.status);
   j["reason"] = r.reason;
-  if (!r.outcome.empty()) {
-    j["outcome"] = r.outcome;
+  if (r.outcome != planning::NavOutcome::kNone) {
+    j["outcome"] = planning::navOutcomeName(r.outcome);
     j["outcome_reason"] = r.outcome_reason;
   }
   j["sim_time_s"] = r.sim_time_s;

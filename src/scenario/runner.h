@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/path.h"
+#include "planning/navigator.h"
 #include "scenario/metrics.h"
 #include "scenario/run_observer.h"
 #include "scenario/run_tasks.h"
@@ -46,8 +47,9 @@ struct RunResult {
   std::int64_t seed = 0;
   RunStatus status = RunStatus::kOk;
   std::string reason;  // why the run failed (empty when it ran)
-  // Goal mode: success | collision | timeout | stuck | no_path, and what happened (empty for path following).
-  std::string outcome;
+  // Goal mode: success, collision, timeout, stuck or no_path, and what happened (kNone and empty
+  // for path following).
+  planning::NavOutcome outcome = planning::NavOutcome::kNone;
   std::string outcome_reason;
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;  // the only wall-clock figure; not part of the metrics

@@ -38,7 +38,7 @@ TEST_F(NavRunTest, ReachableGoalSucceeds) {
   const Scenario s = parseScenario(j, "nav.json");
   const RunResult r = runScenario(s, 1);
   ASSERT_TRUE(r.ok()) << r.reason;
-  EXPECT_EQ(r.outcome, "success") << r.outcome_reason;
+  EXPECT_STREQ(planning::navOutcomeName(r.outcome), "success") << r.outcome_reason;
   EXPECT_EQ(r.metrics.at("nav_success"), 1.0);
   EXPECT_EQ(r.metrics.at("nav_collision") + r.metrics.at("nav_timeout") + r.metrics.at("nav_stuck") + r.metrics.at("nav_no_path"), 0.0);
   EXPECT_GT(r.metrics.at("nav_time_s"), 4.0 / 0.5 - 0.5);  // at most 0.5 m/s
@@ -59,7 +59,7 @@ TEST_F(NavRunTest, WithoutAStaticMapTheLidarBuildsTheMap) {
   j["planner"]["use_static_map"] = false;
   const RunResult r = runScenario(parseScenario(j, "nav.json"), 1);
   ASSERT_TRUE(r.ok()) << r.reason;
-  EXPECT_EQ(r.outcome, "success") << r.outcome_reason;
+  EXPECT_STREQ(planning::navOutcomeName(r.outcome), "success") << r.outcome_reason;
   EXPECT_GT(r.metrics.at("min_clearance_m"), 0.05);
   EXPECT_LT(r.metrics.at("min_clearance_m"), 2.0);
 }
@@ -78,7 +78,7 @@ TEST_F(NavRunTest, StaticMapFromAMapFile) {
   j["planner"]["map_file"] = base + ".yaml";
   const RunResult r = runScenario(parseScenario(j, "nav.json"), 1);
   ASSERT_TRUE(r.ok()) << r.reason;
-  EXPECT_EQ(r.outcome, "success") << r.outcome_reason;
+  EXPECT_STREQ(planning::navOutcomeName(r.outcome), "success") << r.outcome_reason;
   EXPECT_GT(r.metrics.at("min_clearance_m"), 0.1);
   fs::remove(base + ".yaml");
   fs::remove(base + ".pgm");
@@ -91,16 +91,16 @@ TEST_F(NavRunTest, UnreachableGoalIsNoPathAtOnce) {
   core::Json j = officeGoal();
   j["goal"] = {{"x", 2.0}, {"y", 0.85}, {"yaw", 0.0}};  // inside the corridor's north wall
   const RunResult r = runScenario(parseScenario(j, "nav.json"), 1);
-  EXPECT_EQ(r.outcome, "no_path") << r.outcome_reason;
+  EXPECT_STREQ(planning::navOutcomeName(r.outcome), "no_path") << r.outcome_reason;
   EXPECT_NE(r.outcome_reason.find("inside an obstacle"), std::string::npos) << r.outcome_reason;
   EXPECT_EQ(r.metrics.at("nav_no_path"), 1.0);
   EXPECT_LT(r.sim_time_s, 2.0);
   EXPECT_FALSE(r.pass);
   j["goal"] = {{"x", 14.0}, {"y", 0.0}};  // outside the office: walled off
-  EXPECT_EQ(runScenario(parseScenario(j, "nav.json"), 1).outcome, "no_path");
+  EXPECT_EQ(runScenario(parseScenario(j, "nav.json"), 1).outcome, planning::NavOutcome::kNoPath);
   j["goal"] = {{"x", 9000.0}, {"y", 0.0}};  // far outside the map
   const RunResult far = runScenario(parseScenario(j, "nav.json"), 1);
-  EXPECT_EQ(far.outcome, "no_path");
+  EXPECT_STREQ(planning::navOutcomeName(far.outcome), "no_path");
   EXPECT_NE(far.outcome_reason.find("outside the map"), std::string::npos) << far.outcome_reason;
 }
 
@@ -108,7 +108,7 @@ TEST_F(NavRunTest, TooShortARunTimesOut) {
   core::Json j = officeGoal();
   j["duration_s"] = 4.0;
   const RunResult r = runScenario(parseScenario(j, "nav.json"), 1);
-  EXPECT_EQ(r.outcome, "timeout") << r.outcome_reason;
+  EXPECT_STREQ(planning::navOutcomeName(r.outcome), "timeout") << r.outcome_reason;
   EXPECT_EQ(r.metrics.at("nav_timeout"), 1.0);
   EXPECT_EQ(r.metrics.at("nav_score"), 0.0);
 }
@@ -117,7 +117,7 @@ TEST_F(NavRunTest, FootprintWiderThanEveryDoorHasNoPath) {
   core::Json j = officeGoal();  // the lounge is behind a 0.9 m door
   j["planner"]["footprint"] = {{"length_m", 1.2}, {"width_m", 1.0}};
   const RunResult r = runScenario(parseScenario(j, "nav.json"), 1);
-  EXPECT_EQ(r.outcome, "no_path") << r.outcome_reason;
+  EXPECT_STREQ(planning::navOutcomeName(r.outcome), "no_path") << r.outcome_reason;
 }
 
 TEST(NavScenario, BadGoalsNameTheKey) {
