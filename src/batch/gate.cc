@@ -331,13 +331,10 @@ std::string formatValue(const std::optional<double>& v) {
   return fmt::format("{:.5g}", *v);
 }
 
-GateReport gateResults(const ResultsFolder& current, const ResultsFolder& baseline, const GateConfig& config) {
-  GateReport rep;
-  rep.baseline_path = baseline.path;
-  rep.current_path = current.path;
-  rep.kind = current.kind;
-  rep.name = current.name;
-  rep.gate_file = config.source;
+namespace {
+
+// Throws when the two folders cannot be compared; warns when the sweep itself changed.
+void checkComparable(const ResultsFolder& current, const ResultsFolder& baseline, GateReport& rep) {
   if (current.kind != baseline.kind) {
     throw core::ConfigError(fmt::format("{} is a {} folder but the baseline {} is a {} folder", current.path, current.kind,
                                         baseline.path, baseline.kind));
@@ -353,121 +350,132 @@ GateReport gateResults(const ResultsFolder& current, const ResultsFolder& baseli
       rep.warnings.push_back(fmt::format("sweep {}: sweep_sha256 differs from the baseline's (the sweep itself changed)", current.name));
     }
   }
-  const auto base_index = indexCases(baseline);
-  const auto cur_index = indexCases(current);
+}
 
-  // Metrics in the results that this version does not know: shown nowhere, said once.
-  std::set<std::string> unknown;
+// The row of a case that only one of the two folders has.
+GateRow missingCaseRow(const CaseRecord& c, std::string message) {
+  GateRow row;
+  row.group = c.group;
+  row.case_id = c.id;
+  row.metric = "*";
+  row.verdict = Verdict::kMissing;
+  row.message = std::move(message);
+  return row;
+}
 
-  for (const auto& c : current.cases) {
-    const std::string cur_where = fmt::format("{}: case {}", current.path, c.id);
-    auto bit = base_index.find(c.id);
-    if (bit == base_index.end()) {
-      rep.missing_in_baseline.push_back(c.id);
-      GateRow row;
-      row.group = c.group;
-      row.case_id = c.id;
-      row.metric = "*";
-      row.verdict = Verdict::kMissing;
-      row.message = fmt::format("case {} is not in the baseline {} (a new case: update the baseline)", c.id, baseline.path);
-      rep.rows.push_back(std::move(row));
-      continue;
-    }
-    const CaseRecord& b = *bit->second;
-    const std::string base_where = fmt::format("{}: case {}", baseline.path, b.id);
-    const Json& cm = resultMetrics(c, cur_where);
-    const Json& bm = resultMetrics(b, base_where);
-    const bool cur_pass = resultPass(c, cur_where);
-    const bool base_pass = resultPass(b, base_where);
+// What differs between a case and its baseline besides the metrics.
+void caseWarnings(const CaseRecord& c, const CaseRecord& b, bool base_pass, GateReport& rep) {
+  const std::string bh = stringField(b.result, "config_sha256"), ch = stringField(c.result, "config_sha256");
+  if (bh != ch) {
+    rep.warnings.push_back(fmt::format("case {}: config_sha256 differs from the baseline's (the scenario itself changed): {} -> {}",
+                                       c.id, bh.empty() ? "none" : bh.substr(0, 12), ch.empty() ? "none" : ch.substr(0, 12)));
+  }
+  const std::string bv = stringField(b.result, "version"), cv = stringField(c.result, "version");
+  if (bv != cv) {
+    rep.warnings.push_back(fmt::format("case {}: version differs from the baseline's: {} -> {}", c.id,
+                                       bv.empty() ? "none" : bv, cv.empty() ? "none" : cv));
+  }
+  if (b.seed != c.seed) {
+    rep.warnings.push_back(fmt::format("case {}: seed differs from the baseline's: {} -> {}", c.id, b.seed, c.seed));
+  }
+  if (!base_pass) rep.warnings.push_back(fmt::format("case {}: the baseline itself fails its criteria", c.id));
+}
 
-    const std::string bh = stringField(b.result, "config_sha256"), ch = stringField(c.result, "config_sha256");
-    if (bh != ch) {
-      rep.warnings.push_back(fmt::format("case {}: config_sha256 differs from the baseline's (the scenario itself changed): {} -> {}",
-                                         c.id, bh.empty() ? "none" : bh.substr(0, 12), ch.empty() ? "none" : ch.substr(0, 12)));
-    }
-    const std::string bv = stringField(b.result, "version"), cv = stringField(c.result, "version");
-    if (bv != cv) {
-      rep.warnings.push_back(fmt::format("case {}: version differs from the baseline's: {} -> {}", c.id,
-                                         bv.empty() ? "none" : bv, cv.empty() ? "none" : cv));
-    }
-    if (b.seed != c.seed) {
-      rep.warnings.push_back(fmt::format("case {}: seed differs from the baseline's: {} -> {}", c.id, b.seed, c.seed));
-    }
-    if (!base_pass) rep.warnings.push_back(fmt::format("case {}: the baseline itself fails its criteria", c.id));
+GateRow criteriaRow(const CaseRecord& c, bool base_pass, bool cur_pass) {
+  GateRow crit;
+  crit.group = c.group;
+  crit.case_id = c.id;
+  crit.metric = "criteria";
+  crit.baseline = base_pass ? 1.0 : 0.0;
+  crit.current = cur_pass ? 1.0 : 0.0;
+  crit.verdict = cur_pass ? Verdict::kOk : Verdict::kCriteriaFailed;
+  if (!cur_pass) crit.message = "criteria failed: " + failureText(c);
+  return crit;
+}
 
-    GateRow crit;
-    crit.group = c.group;
-    crit.case_id = c.id;
-    crit.metric = "criteria";
-    crit.baseline = base_pass ? 1.0 : 0.0;
-    crit.current = cur_pass ? 1.0 : 0.0;
-    crit.verdict = cur_pass ? Verdict::kOk : Verdict::kCriteriaFailed;
-    if (!cur_pass) crit.message = "criteria failed: " + failureText(c);
-    rep.rows.push_back(std::move(crit));
-
-    std::vector<std::string> names = scenario::metricNames();
-    std::set<std::string> extra;
-    for (const Json* m : {&bm, &cm}) {
-      for (const auto& [k, v] : m->items()) {
-        if (std::find(names.begin(), names.end(), k) == names.end()) extra.insert(k);
-      }
-    }
-    for (const auto& k : extra) {
-      if (config.metrics.count(k) == 0) {
-        unknown.insert(k);
-      } else {
-        names.push_back(k);
-      }
-    }
-    for (const auto& name : names) {
-      if (!config.gated(name)) continue;
-      GateRow row;
-      row.group = c.group;
-      row.case_id = c.id;
-      row.metric = name;
-      row.baseline = metricValue(bm, name, base_where);
-      row.current = metricValue(cm, name, cur_where);
-      row.tolerance = config.metrics.at(name);
-      if (!row.baseline || !row.current) {
-        row.verdict = Verdict::kMissing;
-        row.message = fmt::format("{} is missing in the {} result of case {}", name, row.baseline ? "current" : "baseline", c.id);
-        row.limit = kNaN;
-        rep.rows.push_back(std::move(row));
-        continue;
-      }
-      const Tolerance& t = *row.tolerance;
-      row.verdict = compareMetric(*row.baseline, *row.current, t, &row.limit);
-      const std::string actual = formatValue(row.current) + relativeChange(*row.baseline, *row.current);
-      if (row.verdict == Verdict::kRegressed) {
-        if (!std::isfinite(row.limit)) {
-          row.message = fmt::format("{} regressed: expected a finite value (baseline {}), actual {}", name,
-                                    formatValue(row.baseline), actual);
-        } else if (t.direction == Direction::kTwoSided) {
-          row.message = fmt::format("{} changed: expected {} +- {} (baseline +- {}), actual {}", name, formatValue(row.baseline),
-                                    formatValue(t.allowed(*row.baseline)), toleranceText(t), actual);
-        } else {
-          const bool lower = t.direction == Direction::kLowerIsBetter;
-          row.message = fmt::format("{} regressed: expected {} {} (baseline {} {} {}), actual {}", name, lower ? "<=" : ">=",
-                                    formatValue(row.limit), formatValue(row.baseline), lower ? "+" : "-", toleranceText(t),
-                                    actual);
-        }
-      } else if (row.verdict == Verdict::kImproved) {
-        row.message = fmt::format("{} improved: {} -> {}", name, formatValue(row.baseline), actual);
-      }
-      rep.rows.push_back(std::move(row));
+// The known metrics, then the extra ones either result has that the gate file names; the
+// extra ones it does not name go to `unknown`.
+std::vector<std::string> metricsToCompare(const Json& bm, const Json& cm, const GateConfig& config, std::set<std::string>& unknown) {
+  std::vector<std::string> names = scenario::metricNames();
+  std::set<std::string> extra;
+  for (const Json* m : {&bm, &cm}) {
+    for (const auto& [k, v] : m->items()) {
+      if (std::find(names.begin(), names.end(), k) == names.end()) extra.insert(k);
     }
   }
-  for (const auto& b : baseline.cases) {
-    if (cur_index.count(b.id) != 0) continue;
-    rep.missing_in_current.push_back(b.id);
-    GateRow row;
-    row.group = b.group;
-    row.case_id = b.id;
-    row.metric = "*";
+  for (const auto& k : extra) {
+    if (config.metrics.count(k) == 0) {
+      unknown.insert(k);
+    } else {
+      names.push_back(k);
+    }
+  }
+  return names;
+}
+
+// Expected vs actual for a row that regressed or improved (empty for the others).
+std::string verdictMessage(const std::string& name, const GateRow& row, const Tolerance& t) {
+  const std::string actual = formatValue(row.current) + relativeChange(*row.baseline, *row.current);
+  if (row.verdict == Verdict::kRegressed) {
+    if (!std::isfinite(row.limit)) {
+      return fmt::format("{} regressed: expected a finite value (baseline {}), actual {}", name, formatValue(row.baseline), actual);
+    }
+    if (t.direction == Direction::kTwoSided) {
+      return fmt::format("{} changed: expected {} +- {} (baseline +- {}), actual {}", name, formatValue(row.baseline),
+                         formatValue(t.allowed(*row.baseline)), toleranceText(t), actual);
+    }
+    const bool lower = t.direction == Direction::kLowerIsBetter;
+    return fmt::format("{} regressed: expected {} {} (baseline {} {} {}), actual {}", name, lower ? "<=" : ">=",
+                       formatValue(row.limit), formatValue(row.baseline), lower ? "+" : "-", toleranceText(t), actual);
+  }
+  if (row.verdict == Verdict::kImproved) return fmt::format("{} improved: {} -> {}", name, formatValue(row.baseline), actual);
+  return "";
+}
+
+// The two sides of one case: where each stands (for messages), its metrics and its pass.
+struct CaseSide {
+  std::string where;
+  const Json& metrics;
+  bool pass;
+};
+
+GateRow metricRow(const CaseRecord& c, const std::string& name, const CaseSide& base, const CaseSide& cur,
+                  const GateConfig& config) {
+  GateRow row;
+  row.group = c.group;
+  row.case_id = c.id;
+  row.metric = name;
+  row.baseline = metricValue(base.metrics, name, base.where);
+  row.current = metricValue(cur.metrics, name, cur.where);
+  row.tolerance = config.metrics.at(name);
+  if (!row.baseline || !row.current) {
     row.verdict = Verdict::kMissing;
-    row.message = fmt::format("case {} of the baseline is missing in {} (not run, or renamed)", b.id, current.path);
-    rep.rows.push_back(std::move(row));
+    row.message = fmt::format("{} is missing in the {} result of case {}", name, row.baseline ? "current" : "baseline", c.id);
+    row.limit = kNaN;
+    return row;
   }
+  row.verdict = compareMetric(*row.baseline, *row.current, *row.tolerance, &row.limit);
+  row.message = verdictMessage(name, row, *row.tolerance);
+  return row;
+}
+
+// The warnings, the criteria row and one row per gated metric of a case both folders have.
+void gateCase(const CaseRecord& c, const CaseRecord& b, const std::string& current_path, const std::string& baseline_path,
+              const GateConfig& config, GateReport& rep, std::set<std::string>& unknown) {
+  const std::string cur_where = fmt::format("{}: case {}", current_path, c.id);
+  const std::string base_where = fmt::format("{}: case {}", baseline_path, b.id);
+  const Json& cm = resultMetrics(c, cur_where);
+  const Json& bm = resultMetrics(b, base_where);
+  const CaseSide cur{cur_where, cm, resultPass(c, cur_where)};
+  const CaseSide base{base_where, bm, resultPass(b, base_where)};
+  caseWarnings(c, b, base.pass, rep);
+  rep.rows.push_back(criteriaRow(c, base.pass, cur.pass));
+  for (const auto& name : metricsToCompare(base.metrics, cur.metrics, config, unknown)) {
+    if (config.gated(name)) rep.rows.push_back(metricRow(c, name, base, cur, config));
+  }
+}
+
+void summaryWarnings(const std::set<std::string>& unknown, GateReport& rep) {
   for (const auto& u : unknown) {
     rep.warnings.push_back(fmt::format("metric {} is unknown to this carbench version: not gated", u));
   }
@@ -477,6 +485,40 @@ GateReport gateResults(const ResultsFolder& current, const ResultsFolder& baseli
   if (!rep.missing_in_baseline.empty()) {
     rep.warnings.push_back(fmt::format("missing in the baseline: {}", joinNames(rep.missing_in_baseline)));
   }
+}
+
+}  // namespace
+
+GateReport gateResults(const ResultsFolder& current, const ResultsFolder& baseline, const GateConfig& config) {
+  GateReport rep;
+  rep.baseline_path = baseline.path;
+  rep.current_path = current.path;
+  rep.kind = current.kind;
+  rep.name = current.name;
+  rep.gate_file = config.source;
+  checkComparable(current, baseline, rep);
+  const auto base_index = indexCases(baseline);
+  const auto cur_index = indexCases(current);
+
+  // Metrics in the results that this version does not know: shown nowhere, said once.
+  std::set<std::string> unknown;
+  for (const auto& c : current.cases) {
+    auto bit = base_index.find(c.id);
+    if (bit != base_index.end()) {
+      gateCase(c, *bit->second, current.path, baseline.path, config, rep, unknown);
+      continue;
+    }
+    rep.missing_in_baseline.push_back(c.id);
+    rep.rows.push_back(missingCaseRow(
+        c, fmt::format("case {} is not in the baseline {} (a new case: update the baseline)", c.id, baseline.path)));
+  }
+  for (const auto& b : baseline.cases) {
+    if (cur_index.count(b.id) != 0) continue;
+    rep.missing_in_current.push_back(b.id);
+    rep.rows.push_back(
+        missingCaseRow(b, fmt::format("case {} of the baseline is missing in {} (not run, or renamed)", b.id, current.path)));
+  }
+  summaryWarnings(unknown, rep);
   return rep;
 }
 
