@@ -18,10 +18,12 @@ namespace carbench::batch {
 namespace fs = std::filesystem;
 using core::Json;
 
-MergeReport mergeSweepFolders(const std::vector<std::string>& dirs, const std::string& out) {
-  if (dirs.empty()) throw core::ConfigError("merge: no folders to merge");
-  checkOutputFolder(out, false);
+namespace {
 
+using CaseRecords = std::map<std::string, std::pair<CaseRecord, std::string>>;  // id -> record, its folder
+
+// The input folders, checked to be sweep folders of one and the same sweep.
+std::vector<ResultsFolder> loadMergeInputs(const std::vector<std::string>& dirs) {
   std::vector<ResultsFolder> inputs;
   for (const auto& d : dirs) {
     ResultsFolder f = loadResultsFolder(d);
@@ -38,14 +40,11 @@ MergeReport mergeSweepFolders(const std::vector<std::string>& dirs, const std::s
     }
     inputs.push_back(std::move(f));
   }
+  return inputs;
+}
 
-  MergeReport report;
-  report.out = out;
-  report.inputs = inputs.size();
-  const Json& first = inputs.front().meta;
-  report.sweep_total = first.value("sweep_total", first.value("total", std::size_t{0}));
-
-  // What the inputs were meant to hold.
+// What the inputs were meant to hold: id -> the case's sweep.json entry.
+std::map<std::string, Json> listedCases(const std::vector<ResultsFolder>& inputs, const std::vector<std::string>& dirs) {
   std::map<std::string, Json> listed;
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     for (const auto& c : inputs[i].meta["cases"]) {
@@ -59,10 +58,12 @@ MergeReport mergeSweepFolders(const std::vector<std::string>& dirs, const std::s
       }
     }
   }
-  report.listed = listed.size();
+  return listed;
+}
 
-  // Results, one per id; a case in two inputs must have the same result.
-  std::map<std::string, std::pair<CaseRecord, std::string>> records;
+// Results, one per id; a case in two inputs must have the same result.
+CaseRecords mergeRecords(const std::vector<ResultsFolder>& inputs, const std::vector<std::string>& dirs, MergeReport& report) {
+  CaseRecords records;
   for (std::size_t i = 0; i < inputs.size(); ++i) {
     std::set<std::string> own;
     for (const auto& c : inputs[i].meta["cases"]) own.insert(c["id"].get<std::string>());
@@ -82,9 +83,11 @@ MergeReport mergeSweepFolders(const std::vector<std::string>& dirs, const std::s
       }
     }
   }
-  report.recorded = records.size();
+  return records;
+}
 
-  // Shards not given.
+// Shards not given (none when an input is a whole sweep or nothing is missing).
+std::vector<std::string> missingShards(const std::vector<ResultsFolder>& inputs, const MergeReport& report) {
   std::map<int, std::set<int>> shards;  // N -> K seen
   bool whole = false;
   for (const auto& f : inputs) {
@@ -96,25 +99,18 @@ MergeReport mergeSweepFolders(const std::vector<std::string>& dirs, const std::s
     const Shard sh = parseShard(s.get<std::string>());
     shards[sh.count].insert(sh.index);
   }
-  if (!whole && report.listed < report.sweep_total) {
-    for (const auto& [n, ks] : shards) {
-      for (int k = 0; k < n; ++k) {
-        if (!ks.count(k)) report.missing_shards.push_back(Shard{k, n}.text());
-      }
+  std::vector<std::string> missing;
+  if (whole || report.listed >= report.sweep_total) return missing;
+  for (const auto& [n, ks] : shards) {
+    for (int k = 0; k < n; ++k) {
+      if (!ks.count(k)) missing.push_back(Shard{k, n}.text());
     }
   }
-  for (const auto& [id, c] : listed) {
-    if (!records.count(id)) report.missing.push_back(id);
-  }
+  return missing;
+}
 
-  // Write: cases.jsonl and summary.csv, then sweep.json (which marks the folder as a sweep).
-  std::vector<CaseRecord> rows;
-  std::string lines;
-  for (const auto& [id, r] : records) {
-    rows.push_back(r.first);
-    lines += caseLine(r.first).dump() + "\n";
-    report.failed += r.first.result.value("pass", false) ? 0 : 1;
-  }
+// The merged sweep.json: the first input's, with every listed case and the summed timing.
+Json mergedMeta(const std::vector<ResultsFolder>& inputs, const std::map<std::string, Json>& listed, const MergeReport& report) {
   Json cases = Json::array();
   for (const auto& [id, c] : listed) cases.push_back(c);
   double wall = 0.0;
@@ -127,7 +123,7 @@ MergeReport mergeSweepFolders(const std::vector<std::string>& dirs, const std::s
     ran += t.value("cases_run", std::size_t{0});
     jobs = std::max(jobs, t.value("jobs", 0));
   }
-  Json meta = first;
+  Json meta = inputs.front().meta;
   meta["cases"] = cases;
   meta["total"] = listed.size();
   meta["sweep_total"] = report.sweep_total;
@@ -137,7 +133,17 @@ MergeReport mergeSweepFolders(const std::vector<std::string>& dirs, const std::s
                         {"jobs", jobs},
                         {"cases_run", ran},
                         {"merged_from", inputs.size()}};
+  return meta;
+}
 
+// cases.jsonl and summary.csv, then sweep.json (which marks the folder as a sweep).
+void writeMerged(const std::string& out, const CaseRecords& records, const Json& meta) {
+  std::vector<CaseRecord> rows;
+  std::string lines;
+  for (const auto& [id, r] : records) {
+    rows.push_back(r.first);
+    lines += caseLine(r.first).dump() + "\n";
+  }
   std::error_code ec;
   fs::create_directories(out, ec);
   if (!fs::is_directory(out)) throw core::ConfigError(fmt::format("{}: cannot create the output folder", out));
@@ -145,6 +151,30 @@ MergeReport mergeSweepFolders(const std::vector<std::string>& dirs, const std::s
   scenario::writeFileAtomic((dir / "cases.jsonl").string(), lines);
   scenario::writeFileAtomic((dir / "summary.csv").string(), summaryCsv(rows));
   scenario::writeFileAtomic((dir / "sweep.json").string(), meta.dump(2) + "\n");
+}
+
+}  // namespace
+
+MergeReport mergeSweepFolders(const std::vector<std::string>& dirs, const std::string& out) {
+  if (dirs.empty()) throw core::ConfigError("merge: no folders to merge");
+  checkOutputFolder(out, false);
+  const std::vector<ResultsFolder> inputs = loadMergeInputs(dirs);
+
+  MergeReport report;
+  report.out = out;
+  report.inputs = inputs.size();
+  const Json& first = inputs.front().meta;
+  report.sweep_total = first.value("sweep_total", first.value("total", std::size_t{0}));
+  const std::map<std::string, Json> listed = listedCases(inputs, dirs);
+  report.listed = listed.size();
+  const CaseRecords records = mergeRecords(inputs, dirs, report);
+  report.recorded = records.size();
+  report.missing_shards = missingShards(inputs, report);
+  for (const auto& [id, c] : listed) {
+    if (!records.count(id)) report.missing.push_back(id);
+  }
+  for (const auto& [id, r] : records) report.failed += r.first.result.value("pass", false) ? 0 : 1;
+  writeMerged(out, records, mergedMeta(inputs, listed, report));
   return report;
 }
 
