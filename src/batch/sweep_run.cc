@@ -124,6 +124,62 @@ Json runCase(const SweepCase& c) {
 
 bool passed(const CaseRecord& r) { return r.result.is_object() && r.result.value("pass", false); }
 
+// With --resume: the folder must hold this very sweep and shard.
+void checkResumable(const fs::path& dir, const Sweep& sweep, const std::string& out, const std::string& shard_text) {
+  const Json meta = core::loadJsonFile((dir / "sweep.json").string());
+  const std::string sha = meta.value("sweep_sha256", std::string());
+  if (sha != sweep.sha256) {
+    throw core::ConfigError(fmt::format(
+        "{}: --resume: the folder holds a different sweep ({} with sweep_sha256 {}; this is {} with {}): the sweep "
+        "file, its scenarios or carbench's version changed. Nothing was changed; choose another --out",
+        out, meta.value("sweep", std::string("?")), sha.substr(0, 12), sweep.name, sweep.sha256.substr(0, 12)));
+  }
+  const Json shard_json = meta.value("shard", Json());
+  const std::string folder_shard = shard_json.is_string() ? shard_json.get<std::string>() : std::string();
+  if (folder_shard != shard_text) {
+    throw core::ConfigError(fmt::format("{}: --resume: the folder holds shard {} of the sweep, not {}; nothing was changed",
+                                        out, folder_shard.empty() ? "(none: the whole sweep)" : folder_shard,
+                                        shard_text.empty() ? "the whole sweep" : shard_text));
+  }
+}
+
+// The cases a resumed folder already holds.
+struct Resumed {
+  std::set<std::string> ids;
+  std::size_t failed = 0;
+};
+
+Resumed resumedCases(const std::string& cases_path, const std::vector<SweepCase>& cases, const std::string& sweep_name,
+                     const std::string& shard_text) {
+  std::set<std::string> wanted;
+  for (const auto& c : cases) wanted.insert(c.id);
+  Resumed out;
+  for (const auto& r : uniqueById(readCasesJsonl(cases_path, sweep_name))) {
+    if (!wanted.count(r.id)) {
+      throw core::ConfigError(fmt::format("{}: case {} is not part of this sweep{}; nothing was changed", cases_path, r.id,
+                                          shard_text.empty() ? "" : " shard " + shard_text));
+    }
+    out.ids.insert(r.id);
+    if (!passed(r)) ++out.failed;
+  }
+  return out;
+}
+
+// Runs the pending cases on `jobs` workers, each appended to `writer` when it finishes.
+void runPending(const std::vector<const SweepCase*>& pending, int jobs, CasesFile& writer, Progress& progress,
+                ProgressMode mode) {
+  parallelFor(
+      pending.size(), jobs,
+      [&](std::size_t i) {
+        const SweepCase& c = *pending[i];
+        const Json result = runCase(c);
+        writer.append(caseLine(c.id, c.params, c.seed, c.scenario, result).dump());
+        progress.caseDone(result.value("pass", false));
+      },
+      [&] { progress.tick(); }, std::chrono::milliseconds(mode == ProgressMode::kNone ? 1000 : 250));
+  progress.finish();
+}
+
 }  // namespace
 
 SweepRunReport runSweep(const Sweep& sweep, const SweepRunOptions& o) {
@@ -137,23 +193,7 @@ SweepRunReport runSweep(const Sweep& sweep, const SweepRunOptions& o) {
   const fs::path dir(o.out);
   checkOutputFolder(o.out, o.resume);
   const bool continuing = fs::is_regular_file(dir / "sweep.json");
-  if (continuing) {
-    const Json meta = core::loadJsonFile((dir / "sweep.json").string());
-    const std::string sha = meta.value("sweep_sha256", std::string());
-    if (sha != sweep.sha256) {
-      throw core::ConfigError(fmt::format(
-          "{}: --resume: the folder holds a different sweep ({} with sweep_sha256 {}; this is {} with {}): the sweep "
-          "file, its scenarios or carbench's version changed. Nothing was changed; choose another --out",
-          o.out, meta.value("sweep", std::string("?")), sha.substr(0, 12), sweep.name, sweep.sha256.substr(0, 12)));
-    }
-    const Json shard_json = meta.value("shard", Json());
-    const std::string folder_shard = shard_json.is_string() ? shard_json.get<std::string>() : std::string();
-    if (folder_shard != shard_text) {
-      throw core::ConfigError(fmt::format("{}: --resume: the folder holds shard {} of the sweep, not {}; nothing was changed",
-                                          o.out, folder_shard.empty() ? "(none: the whole sweep)" : folder_shard,
-                                          shard_text.empty() ? "the whole sweep" : shard_text));
-    }
-  }
+  if (continuing) checkResumable(dir, sweep, o.out, shard_text);
 
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -164,47 +204,26 @@ SweepRunReport runSweep(const Sweep& sweep, const SweepRunOptions& o) {
   if (!continuing) scenario::writeFileAtomic(meta_path, sweepMeta(sweep, cases, o.shard, nullptr).dump(2) + "\n");
   const std::string cases_path = (dir / "cases.jsonl").string();
   CasesFile writer(cases_path);
-
-  std::set<std::string> wanted;
-  for (const auto& c : cases) wanted.insert(c.id);
-  std::set<std::string> have;
-  std::size_t resumed_failed = 0;
+  Resumed have;
   if (continuing) {
-    for (const auto& r : uniqueById(readCasesJsonl(cases_path, sweep.name))) {
-      if (!wanted.count(r.id)) {
-        throw core::ConfigError(fmt::format("{}: case {} is not part of this sweep{}; nothing was changed", cases_path, r.id,
-                                            shard_text.empty() ? "" : " shard " + shard_text));
-      }
-      have.insert(r.id);
-      if (!passed(r)) ++resumed_failed;
-    }
+    have = resumedCases(cases_path, cases, sweep.name, shard_text);
     writer.dropPartialLine();
   }
   std::vector<const SweepCase*> pending;
   for (const auto& c : cases) {
-    if (!have.count(c.id)) pending.push_back(&c);
+    if (!have.ids.count(c.id)) pending.push_back(&c);
   }
 
   const int jobs = workerCount(o.jobs, pending.size());
-
   const auto start = Clock::now();
-  Progress progress(o.progress, sweep.name, cases.size(), have.size(), resumed_failed, pending.size(), jobs);
-  parallelFor(
-      pending.size(), jobs,
-      [&](std::size_t i) {
-        const SweepCase& c = *pending[i];
-        const Json result = runCase(c);
-        writer.append(caseLine(c.id, c.params, c.seed, c.scenario, result).dump());
-        progress.caseDone(result.value("pass", false));
-      },
-      [&] { progress.tick(); }, std::chrono::milliseconds(o.progress == ProgressMode::kNone ? 1000 : 250));
-  progress.finish();
+  Progress progress(o.progress, sweep.name, cases.size(), have.ids.size(), have.failed, pending.size(), jobs);
+  runPending(pending, jobs, writer, progress, o.progress);
   const double wall = std::chrono::duration<double>(Clock::now() - start).count();
 
   SweepRunReport report;
   report.out = o.out;
   report.total = cases.size();
-  report.resumed = have.size();
+  report.resumed = have.ids.size();
   report.ran = pending.size();
   report.jobs = jobs;
   report.wall_s = wall;
@@ -216,7 +235,7 @@ SweepRunReport runSweep(const Sweep& sweep, const SweepRunOptions& o) {
                     {"cases_per_minute", wall > 0 ? static_cast<double>(pending.size()) * 60.0 / wall : 0.0},
                     {"jobs", jobs},
                     {"cases_run", pending.size()},
-                    {"cases_resumed", have.size()}};
+                    {"cases_resumed", have.ids.size()}};
   scenario::writeFileAtomic(meta_path, sweepMeta(sweep, cases, o.shard, timing).dump(2) + "\n");
   return report;
 }
