@@ -285,6 +285,128 @@ Json TuneReport::json() const {
   return j;
 }
 
+namespace {
+
+// --out must be a new folder or one without a tuning in it.
+void checkTuneOut(const std::string& out) {
+  if (out.empty()) return;
+  if (fs::exists(out) && !fs::is_directory(out)) throw core::ConfigError(fmt::format("--out {}: is a file", out));
+  if (fs::is_directory(out) && fs::exists(fs::path(out) / "tune.json")) {
+    throw core::ConfigError(fmt::format("--out {}: holds a tuning already (tune.json); choose another folder", out));
+  }
+}
+
+// Every case with the parameters at `x`.
+std::vector<scenario::RunResult> runCases(const std::vector<CaseSpec>& cases, const std::vector<TuneParam>& params,
+                                          const std::vector<double>& x, int jobs) {
+  std::vector<scenario::RunResult> results(cases.size());
+  parallelFor(cases.size(), jobs, [&](std::size_t i) {
+    auto ov = cases[i].overrides;
+    for (std::size_t k = 0; k < x.size(); ++k) ov.push_back(overrideOf(params[k].key, x[k]));
+    const scenario::Scenario sc = scenario::loadScenario(cases[i].file, ov);
+    results[i] = scenario::runScenario(sc, cases[i].seed);
+    results[i].trajectory.clear();  // keep memory flat over long searches
+  });
+  return results;
+}
+
+// The objective of one point from its runs, reduced in case order: the same for any number
+// of workers.
+TuneEvaluation evaluation(const std::vector<scenario::RunResult>& results, const std::vector<TuneParam>& params,
+                          const std::vector<double>& x, const TuneOptions& o) {
+  TuneEvaluation e;
+  for (std::size_t k = 0; k < x.size(); ++k) e.params[params[k].key] = x[k];
+  double lat = 0.0, jit = 0.0;
+  for (const auto& r : results) {
+    if (r.status != "ok") {
+      ++e.failed_runs;
+      lat += o.failure_penalty;
+      jit += o.failure_penalty;
+      continue;
+    }
+    for (const auto& c : r.criteria) e.failed_criteria += c.pass ? 0 : 1;
+    auto get = [&](const char* m) {
+      auto it = r.metrics.find(m);
+      return it == r.metrics.end() ? o.failure_penalty : it->second;
+    };
+    lat += get("lateral_rms_m");
+    jit += get("cmd_jitter_std_rad_s");
+  }
+  const double n = static_cast<double>(results.size());
+  e.lateral_rms_m = lat / n;
+  e.cmd_jitter_std_rad_s = jit / n;
+  e.objective = e.lateral_rms_m + o.jitter_weight * e.cmd_jitter_std_rad_s +
+                o.failure_penalty * static_cast<double>(e.failed_criteria + e.failed_runs) / n;
+  return e;
+}
+
+std::size_t bestEvaluation(const std::vector<TuneEvaluation>& evaluations) {
+  std::size_t best = 0;
+  for (std::size_t i = 1; i < evaluations.size(); ++i) {
+    if (evaluations[i].objective < evaluations[best].objective) best = i;
+  }
+  return best;
+}
+
+std::string evaluationsCsv(const TuneReport& rep) {
+  std::string csv = "index";
+  for (const auto& p : rep.params) csv += "," + p.key;
+  csv += ",objective,lateral_rms_m,cmd_jitter_std_rad_s,failed_criteria,failed_runs\n";
+  for (const auto& e : rep.evaluations) {
+    csv += std::to_string(e.index);
+    for (const auto& p : rep.params) csv += fmt::format(",{:.9g}", e.params[p.key].get<double>());
+    csv += fmt::format(",{:.9g},{:.9g},{:.9g},{},{}\n", e.objective, e.lateral_rms_m, e.cmd_jitter_std_rad_s, e.failed_criteria,
+                       e.failed_runs);
+  }
+  return csv;
+}
+
+// KEY=VALUE overrides as a suite entry's "set" object (a value that is not JSON is a string).
+Json overrideObject(const std::vector<std::string>& overrides) {
+  Json set = Json::object();
+  for (const auto& ov : overrides) {
+    const auto eq = ov.find('=');
+    Json v;
+    try {
+      v = Json::parse(ov.substr(eq + 1));
+    } catch (const Json::parse_error&) {
+      v = ov.substr(eq + 1);
+    }
+    set[ov.substr(0, eq)] = v;
+  }
+  return set;
+}
+
+// best.json: a suite of the tuned scenarios with the best parameters as overrides.
+Json bestSuite(const TuneReport& rep, const std::vector<CaseSpec>& cases, const std::string& out) {
+  Json suite;
+  suite["name"] = fs::path(out).filename().string() + "_best";
+  suite["description"] = fmt::format("Best parameters of `carbench tune` (objective {:.6g}, start {:.6g}, {} evaluations).",
+                                     rep.evaluations[rep.best].objective, rep.evaluations[0].objective, rep.evaluations.size());
+  suite["scenarios"] = Json::array();
+  std::vector<std::string> done;
+  for (const auto& c : cases) {
+    const std::string entry_key = c.file + "\n" + fmt::format("{}", fmt::join(c.overrides, "\n"));
+    if (std::find(done.begin(), done.end(), entry_key) != done.end()) continue;  // one entry per scenario, not per seed
+    done.push_back(entry_key);
+    Json set = overrideObject(c.overrides);
+    for (const auto& p : rep.params) set[p.key] = rep.evaluations[rep.best].params[p.key];
+    const std::string rel = fs::relative(fs::absolute(c.file), fs::absolute(out)).string();
+    suite["scenarios"].push_back({{"file", rel}, {"set", set}});
+  }
+  return suite;
+}
+
+// tune.json, evaluations.csv and best.json under `out`.
+void writeTuneFolder(const TuneReport& rep, const std::vector<CaseSpec>& cases, const std::string& out) {
+  fs::create_directories(out);
+  core::writeFileAtomic((fs::path(out) / "tune.json").string(), rep.json().dump(2) + "\n");
+  core::writeFileAtomic((fs::path(out) / "evaluations.csv").string(), evaluationsCsv(rep));
+  core::writeFileAtomic((fs::path(out) / "best.json").string(), bestSuite(rep, cases, out).dump(2) + "\n");
+}
+
+}  // namespace
+
 TuneReport runTune(const TuneOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();  // timing only
   const std::vector<CaseSpec> cases = caseSpecs(o);
@@ -293,12 +415,7 @@ TuneReport runTune(const TuneOptions& o) {
   rep.out = o.out;
   for (const auto& c : cases) rep.case_names.push_back(fmt::format("{} seed {}", c.name, c.seed));
   rep.jobs = workerCount(o.jobs, cases.size());
-  if (!o.out.empty()) {
-    if (fs::exists(o.out) && !fs::is_directory(o.out)) throw core::ConfigError(fmt::format("--out {}: is a file", o.out));
-    if (fs::is_directory(o.out) && fs::exists(fs::path(o.out) / "tune.json")) {
-      throw core::ConfigError(fmt::format("--out {}: holds a tuning already (tune.json); choose another folder", o.out));
-    }
-  }
+  checkTuneOut(o.out);
 
   std::vector<double> lo, hi, x0;
   for (const auto& p : rep.params) {
@@ -307,39 +424,8 @@ TuneReport runTune(const TuneOptions& o) {
     x0.push_back(p.start);
   }
   const std::function<double(const std::vector<double>&)> objective = [&](const std::vector<double>& x) {
-    std::vector<scenario::RunResult> results(cases.size());
-    parallelFor(cases.size(), rep.jobs, [&](std::size_t i) {
-      auto ov = cases[i].overrides;
-      for (std::size_t k = 0; k < x.size(); ++k) ov.push_back(overrideOf(rep.params[k].key, x[k]));
-      const scenario::Scenario sc = scenario::loadScenario(cases[i].file, ov);
-      results[i] = scenario::runScenario(sc, cases[i].seed);
-      results[i].trajectory.clear();  // keep memory flat over long searches
-    });
-    // Reduce in case order: the same for any number of workers.
-    TuneEvaluation e;
+    TuneEvaluation e = evaluation(runCases(cases, rep.params, x, rep.jobs), rep.params, x, o);
     e.index = static_cast<int>(rep.evaluations.size());
-    for (std::size_t k = 0; k < x.size(); ++k) e.params[rep.params[k].key] = x[k];
-    double lat = 0.0, jit = 0.0;
-    for (const auto& r : results) {
-      if (r.status != "ok") {
-        ++e.failed_runs;
-        lat += o.failure_penalty;
-        jit += o.failure_penalty;
-        continue;
-      }
-      for (const auto& c : r.criteria) e.failed_criteria += c.pass ? 0 : 1;
-      auto get = [&](const char* m) {
-        auto it = r.metrics.find(m);
-        return it == r.metrics.end() ? o.failure_penalty : it->second;
-      };
-      lat += get("lateral_rms_m");
-      jit += get("cmd_jitter_std_rad_s");
-    }
-    const double n = static_cast<double>(results.size());
-    e.lateral_rms_m = lat / n;
-    e.cmd_jitter_std_rad_s = jit / n;
-    e.objective = e.lateral_rms_m + o.jitter_weight * e.cmd_jitter_std_rad_s +
-                  o.failure_penalty * static_cast<double>(e.failed_criteria + e.failed_runs) / n;
     rep.evaluations.push_back(e);
     return e.objective;
   };
@@ -349,54 +435,9 @@ TuneReport runTune(const TuneOptions& o) {
   search.budget = std::max(0, o.search.budget - 1);
   if (search.budget > 0) rep.stop_reason = minimizeBounded(lo, hi, x0, objective, search).stop_reason;
   else rep.stop_reason = "budget used";
-  rep.best = 0;
-  for (std::size_t i = 1; i < rep.evaluations.size(); ++i) {
-    if (rep.evaluations[i].objective < rep.evaluations[rep.best].objective) rep.best = i;
-  }
+  rep.best = bestEvaluation(rep.evaluations);
   rep.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-
-  if (!o.out.empty()) {
-    fs::create_directories(o.out);
-    const Json j = rep.json();
-    core::writeFileAtomic((fs::path(o.out) / "tune.json").string(), j.dump(2) + "\n");
-    std::string csv = "index";
-    for (const auto& p : rep.params) csv += "," + p.key;
-    csv += ",objective,lateral_rms_m,cmd_jitter_std_rad_s,failed_criteria,failed_runs\n";
-    for (const auto& e : rep.evaluations) {
-      csv += std::to_string(e.index);
-      for (const auto& p : rep.params) csv += fmt::format(",{:.9g}", e.params[p.key].get<double>());
-      csv += fmt::format(",{:.9g},{:.9g},{:.9g},{},{}\n", e.objective, e.lateral_rms_m, e.cmd_jitter_std_rad_s, e.failed_criteria,
-                         e.failed_runs);
-    }
-    core::writeFileAtomic((fs::path(o.out) / "evaluations.csv").string(), csv);
-    // best.json: a suite of the tuned scenarios with the best parameters as overrides.
-    Json suite;
-    suite["name"] = fs::path(o.out).filename().string() + "_best";
-    suite["description"] = fmt::format("Best parameters of `carbench tune` (objective {:.6g}, start {:.6g}, {} evaluations).",
-                                       rep.evaluations[rep.best].objective, rep.evaluations[0].objective, rep.evaluations.size());
-    suite["scenarios"] = Json::array();
-    std::vector<std::string> done;
-    for (const auto& c : cases) {
-      const std::string entry_key = c.file + "\n" + fmt::format("{}", fmt::join(c.overrides, "\n"));
-      if (std::find(done.begin(), done.end(), entry_key) != done.end()) continue;  // one entry per scenario, not per seed
-      done.push_back(entry_key);
-      Json set = Json::object();
-      for (const auto& ov : c.overrides) {
-        const auto eq = ov.find('=');
-        Json v;
-        try {
-          v = Json::parse(ov.substr(eq + 1));
-        } catch (const Json::parse_error&) {
-          v = ov.substr(eq + 1);
-        }
-        set[ov.substr(0, eq)] = v;
-      }
-      for (const auto& p : rep.params) set[p.key] = rep.evaluations[rep.best].params[p.key];
-      const std::string rel = fs::relative(fs::absolute(c.file), fs::absolute(o.out)).string();
-      suite["scenarios"].push_back({{"file", rel}, {"set", set}});
-    }
-    core::writeFileAtomic((fs::path(o.out) / "best.json").string(), suite.dump(2) + "\n");
-  }
+  if (!o.out.empty()) writeTuneFolder(rep, cases, o.out);
   return rep;
 }
 
