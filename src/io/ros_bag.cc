@@ -29,50 +29,184 @@ ros::Time rosTime(double stamp) {
 }
 double seconds(const ros::Time& t) { return static_cast<double>(t.toNSec()) * 1e-9; }
 
-geometry_msgs::Vector3 toRos(const Eigen::Vector3d& v) {
-  geometry_msgs::Vector3 r;
-  r.x = v.x();
-  r.y = v.y();
-  r.z = v.z();
-  return r;
-}
-geometry_msgs::Point toPoint(const Eigen::Vector3d& v) {
-  geometry_msgs::Point r;
-  r.x = v.x();
-  r.y = v.y();
-  r.z = v.z();
-  return r;
-}
-geometry_msgs::Quaternion toRos(const Eigen::Quaterniond& q) {
-  geometry_msgs::Quaternion r;
-  r.x = q.x();
-  r.y = q.y();
-  r.z = q.z();
-  r.w = q.w();
-  return r;
-}
-template <class V>
-Eigen::Vector3d fromRos(const V& v) {
-  return {v.x, v.y, v.z};
-}
-Eigen::Quaterniond fromRos(const geometry_msgs::Quaternion& q) { return Eigen::Quaterniond(q.w, q.x, q.y, q.z); }
 template <class A, class B>
 void copyArray(const A& from, B& to) {
   for (std::size_t i = 0; i < from.size(); ++i) to[i] = from[i];
 }
-std_msgs::Header header(double stamp, const std::string& frame) {
-  std_msgs::Header h;
-  h.stamp = rosTime(stamp);
-  h.frame_id = frame;
-  return h;
+
+// fields(copy, message, record) names once which field of a ROS message holds which field of
+// its record (one overload per message type, below); `copy` is ToRecord when reading a bag and
+// ToRos when writing one, and is always called as copy(message field, record field).
+
+// Reading: each record field from its message field.
+struct ToRecord {
+  void header(const std_msgs::Header& h, double& stamp, std::string& frame) const {
+    stamp = seconds(h.stamp);
+    frame = h.frame_id;
+  }
+  void stamp(const std_msgs::Header& h, double& stamp) const { stamp = seconds(h.stamp); }
+  template <class T>
+  void operator()(const T& from, T& to) const {
+    to = from;
+  }
+  template <class T, std::size_t N>
+  void operator()(const boost::array<T, N>& from, std::array<T, N>& to) const {
+    copyArray(from, to);
+  }
+  void operator()(const geometry_msgs::Vector3& from, Eigen::Vector3d& to) const { to = Eigen::Vector3d(from.x, from.y, from.z); }
+  void operator()(const geometry_msgs::Point& from, Eigen::Vector3d& to) const { to = Eigen::Vector3d(from.x, from.y, from.z); }
+  void operator()(const geometry_msgs::Quaternion& from, Eigen::Quaterniond& to) const {
+    to = Eigen::Quaterniond(from.w, from.x, from.y, from.z);
+  }
+  // A list of nested messages (path poses, transforms).
+  template <class M, class R>
+  void each(std::vector<M>& from, std::vector<R>& to) const {
+    for (M& m : from) {
+      R r;
+      fields(*this, m, r);
+      to.push_back(std::move(r));
+    }
+  }
+};
+
+// Writing: each message field from its record field.
+struct ToRos {
+  void header(std_msgs::Header& h, double stamp, const std::string& frame) const {
+    h.stamp = rosTime(stamp);
+    h.frame_id = frame;
+  }
+  void stamp(std_msgs::Header& h, double stamp) const { h.stamp = rosTime(stamp); }
+  template <class T>
+  void operator()(T& to, const T& from) const {
+    to = from;
+  }
+  template <class T, std::size_t N>
+  void operator()(boost::array<T, N>& to, const std::array<T, N>& from) const {
+    copyArray(from, to);
+  }
+  template <class V>
+  void xyz(V& to, const Eigen::Vector3d& from) const {
+    to.x = from.x();
+    to.y = from.y();
+    to.z = from.z();
+  }
+  void operator()(geometry_msgs::Vector3& to, const Eigen::Vector3d& from) const { xyz(to, from); }
+  void operator()(geometry_msgs::Point& to, const Eigen::Vector3d& from) const { xyz(to, from); }
+  void operator()(geometry_msgs::Quaternion& to, const Eigen::Quaterniond& from) const {
+    xyz(to, from.vec());
+    to.w = from.w();
+  }
+  template <class M, class R>
+  void each(std::vector<M>& to, const std::vector<R>& from) const {
+    for (const R& r : from) {
+      M m;
+      fields(*this, m, r);
+      to.push_back(m);
+    }
+  }
+};
+
+template <class C, class R>
+void fields(const C& c, geometry_msgs::Twist& m, R& r) {
+  c(m.linear, r.linear);
+  c(m.angular, r.angular);
 }
 
-geometry_msgs::PoseStamped toRos(const PoseStampedRecord& p) {
-  geometry_msgs::PoseStamped r;
-  r.header = header(p.stamp, p.frame);
-  r.pose.position = toPoint(p.position);
-  r.pose.orientation = toRos(p.orientation);
-  return r;
+template <class C, class R>
+void fields(const C& c, sensor_msgs::LaserScan& m, R& r) {
+  c.header(m.header, r.stamp, r.frame);
+  scanGeometry(m, r, c);
+  c(m.ranges, r.ranges);
+  c(m.intensities, r.intensities);
+}
+
+template <class C, class R>
+void fields(const C& c, sensor_msgs::Imu& m, R& r) {
+  c.header(m.header, r.stamp, r.frame);
+  c(m.orientation, r.orientation);
+  c(m.orientation_covariance, r.orientation_covariance);
+  c(m.angular_velocity, r.angular_velocity);
+  c(m.angular_velocity_covariance, r.angular_velocity_covariance);
+  c(m.linear_acceleration, r.linear_acceleration);
+  c(m.linear_acceleration_covariance, r.linear_acceleration_covariance);
+}
+
+template <class C, class R>
+void fields(const C& c, sensor_msgs::JointState& m, R& r) {
+  c.stamp(m.header, r.stamp);
+  c(m.name, r.name);
+  c(m.position, r.position);
+  c(m.velocity, r.velocity);
+  c(m.effort, r.effort);
+}
+
+template <class C, class R>
+void fields(const C& c, nav_msgs::Odometry& m, R& r) {
+  c.header(m.header, r.stamp, r.frame);
+  c(m.child_frame_id, r.child_frame);
+  c(m.pose.pose.position, r.position);
+  c(m.pose.pose.orientation, r.orientation);
+  c(m.pose.covariance, r.pose_covariance);
+  c(m.twist.twist.linear, r.linear);
+  c(m.twist.twist.angular, r.angular);
+  c(m.twist.covariance, r.twist_covariance);
+}
+
+template <class C, class R>
+void fields(const C& c, geometry_msgs::PoseStamped& m, R& r) {
+  c.header(m.header, r.stamp, r.frame);
+  c(m.pose.position, r.position);
+  c(m.pose.orientation, r.orientation);
+}
+
+template <class C, class R>
+void fields(const C& c, nav_msgs::Path& m, R& r) {
+  c.header(m.header, r.stamp, r.frame);
+  c.each(m.poses, r.poses);
+}
+
+template <class C, class R>
+void fields(const C& c, geometry_msgs::TransformStamped& m, R& r) {
+  c.header(m.header, r.stamp, r.parent);
+  c(m.child_frame_id, r.child);
+  c(m.transform.translation, r.translation);
+  c(m.transform.rotation, r.rotation);
+}
+
+template <class C, class R>
+void fields(const C& c, tf2_msgs::TFMessage& m, R& r) {
+  c.each(m.transforms, r.transforms);
+}
+
+template <class C, class R>
+void fields(const C& c, std_msgs::String& m, R& r) {
+  c(m.data, r.data);
+}
+
+template <class M, class R>
+M toMessage(const R& record) {
+  M m;
+  fields(ToRos{}, m, record);
+  return m;
+}
+
+// Decodes `m` into `out` when it is a message of type M.
+template <class M, class R>
+bool decodeAs(const rosbag::MessageInstance& m, BagPayload& out) {
+  if (m.getDataType() != ros::message_traits::datatype<M>()) return false;
+  R r;
+  fields(ToRecord{}, *m.instantiate<M>(), r);
+  out = std::move(r);
+  return true;
+}
+
+BagPayload decode(const rosbag::MessageInstance& m) {
+  BagPayload out;  // UnknownRecord unless a decoder takes it
+  (void)(decodeAs<geometry_msgs::Twist, TwistRecord>(m, out) || decodeAs<sensor_msgs::LaserScan, ScanRecord>(m, out) ||
+         decodeAs<sensor_msgs::Imu, ImuRecord>(m, out) || decodeAs<sensor_msgs::JointState, JointStateRecord>(m, out) ||
+         decodeAs<nav_msgs::Odometry, OdometryRecord>(m, out) || decodeAs<nav_msgs::Path, PathRecord>(m, out) ||
+         decodeAs<tf2_msgs::TFMessage, TfRecord>(m, out) || decodeAs<std_msgs::String, StringRecord>(m, out));
+  return out;
 }
 
 ros::Time bagTime(std::int64_t ns) {
@@ -81,92 +215,6 @@ ros::Time bagTime(std::int64_t ns) {
   // rosbag rejects time 0 (it marks "unset"); the first instant of a run is stored 1 ns later.
   if (t.isZero()) t.fromNSec(1);
   return t;
-}
-
-BagPayload decode(const rosbag::MessageInstance& m) {
-  const std::string& type = m.getDataType();
-  if (type == "geometry_msgs/Twist") {
-    auto p = m.instantiate<geometry_msgs::Twist>();
-    return TwistRecord{fromRos(p->linear), fromRos(p->angular)};
-  }
-  if (type == "sensor_msgs/LaserScan") {
-    auto p = m.instantiate<sensor_msgs::LaserScan>();
-    ScanRecord r;
-    r.stamp = seconds(p->header.stamp);
-    r.frame = p->header.frame_id;
-    r.angle_min = p->angle_min;
-    r.angle_max = p->angle_max;
-    r.angle_increment = p->angle_increment;
-    r.time_increment = p->time_increment;
-    r.scan_time = p->scan_time;
-    r.range_min = p->range_min;
-    r.range_max = p->range_max;
-    r.ranges.assign(p->ranges.begin(), p->ranges.end());
-    r.intensities.assign(p->intensities.begin(), p->intensities.end());
-    return r;
-  }
-  if (type == "sensor_msgs/Imu") {
-    auto p = m.instantiate<sensor_msgs::Imu>();
-    ImuRecord r;
-    r.stamp = seconds(p->header.stamp);
-    r.frame = p->header.frame_id;
-    r.orientation = fromRos(p->orientation);
-    copyArray(p->orientation_covariance, r.orientation_covariance);
-    r.angular_velocity = fromRos(p->angular_velocity);
-    copyArray(p->angular_velocity_covariance, r.angular_velocity_covariance);
-    r.linear_acceleration = fromRos(p->linear_acceleration);
-    copyArray(p->linear_acceleration_covariance, r.linear_acceleration_covariance);
-    return r;
-  }
-  if (type == "sensor_msgs/JointState") {
-    auto p = m.instantiate<sensor_msgs::JointState>();
-    JointStateRecord r;
-    r.stamp = seconds(p->header.stamp);
-    r.name.assign(p->name.begin(), p->name.end());
-    r.position.assign(p->position.begin(), p->position.end());
-    r.velocity.assign(p->velocity.begin(), p->velocity.end());
-    r.effort.assign(p->effort.begin(), p->effort.end());
-    return r;
-  }
-  if (type == "nav_msgs/Odometry") {
-    auto p = m.instantiate<nav_msgs::Odometry>();
-    OdometryRecord r;
-    r.stamp = seconds(p->header.stamp);
-    r.frame = p->header.frame_id;
-    r.child_frame = p->child_frame_id;
-    r.position = fromRos(p->pose.pose.position);
-    r.orientation = fromRos(p->pose.pose.orientation);
-    copyArray(p->pose.covariance, r.pose_covariance);
-    r.linear = fromRos(p->twist.twist.linear);
-    r.angular = fromRos(p->twist.twist.angular);
-    copyArray(p->twist.covariance, r.twist_covariance);
-    return r;
-  }
-  if (type == "nav_msgs/Path") {
-    auto p = m.instantiate<nav_msgs::Path>();
-    PathRecord r;
-    r.stamp = seconds(p->header.stamp);
-    r.frame = p->header.frame_id;
-    for (const auto& ps : p->poses) {
-      r.poses.push_back({seconds(ps.header.stamp), ps.header.frame_id, fromRos(ps.pose.position),
-                         fromRos(ps.pose.orientation)});
-    }
-    return r;
-  }
-  if (type == "tf2_msgs/TFMessage") {
-    auto p = m.instantiate<tf2_msgs::TFMessage>();
-    TfRecord r;
-    for (const auto& t : p->transforms) {
-      r.transforms.push_back({seconds(t.header.stamp), t.header.frame_id, t.child_frame_id,
-                              fromRos(t.transform.translation), fromRos(t.transform.rotation)});
-    }
-    return r;
-  }
-  if (type == "std_msgs/String") {
-    auto p = m.instantiate<std_msgs::String>();
-    return StringRecord{p->data};
-  }
-  return UnknownRecord{};
 }
 
 }  // namespace
@@ -243,86 +291,35 @@ void BagWriter::close() {
 }
 
 void BagWriter::write(const std::string& topic, std::int64_t ns, const TwistRecord& m) {
-  geometry_msgs::Twist r;
-  r.linear = toRos(m.linear);
-  r.angular = toRos(m.angular);
-  impl_->put(path_, topic, ns, r);
+  impl_->put(path_, topic, ns, toMessage<geometry_msgs::Twist>(m));
 }
 
 void BagWriter::write(const std::string& topic, std::int64_t ns, const ScanRecord& m) {
-  sensor_msgs::LaserScan r;
-  r.header = header(m.stamp, m.frame);
-  r.angle_min = m.angle_min;
-  r.angle_max = m.angle_max;
-  r.angle_increment = m.angle_increment;
-  r.time_increment = m.time_increment;
-  r.scan_time = m.scan_time;
-  r.range_min = m.range_min;
-  r.range_max = m.range_max;
-  r.ranges.assign(m.ranges.begin(), m.ranges.end());
-  r.intensities.assign(m.intensities.begin(), m.intensities.end());
-  impl_->put(path_, topic, ns, r);
+  impl_->put(path_, topic, ns, toMessage<sensor_msgs::LaserScan>(m));
 }
 
 void BagWriter::write(const std::string& topic, std::int64_t ns, const ImuRecord& m) {
-  sensor_msgs::Imu r;
-  r.header = header(m.stamp, m.frame);
-  r.orientation = toRos(m.orientation);
-  copyArray(m.orientation_covariance, r.orientation_covariance);
-  r.angular_velocity = toRos(m.angular_velocity);
-  copyArray(m.angular_velocity_covariance, r.angular_velocity_covariance);
-  r.linear_acceleration = toRos(m.linear_acceleration);
-  copyArray(m.linear_acceleration_covariance, r.linear_acceleration_covariance);
-  impl_->put(path_, topic, ns, r);
+  impl_->put(path_, topic, ns, toMessage<sensor_msgs::Imu>(m));
 }
 
 void BagWriter::write(const std::string& topic, std::int64_t ns, const JointStateRecord& m) {
-  sensor_msgs::JointState r;
-  r.header = header(m.stamp, "");
-  r.name.assign(m.name.begin(), m.name.end());
-  r.position.assign(m.position.begin(), m.position.end());
-  r.velocity.assign(m.velocity.begin(), m.velocity.end());
-  r.effort.assign(m.effort.begin(), m.effort.end());
-  impl_->put(path_, topic, ns, r);
+  impl_->put(path_, topic, ns, toMessage<sensor_msgs::JointState>(m));
 }
 
 void BagWriter::write(const std::string& topic, std::int64_t ns, const OdometryRecord& m) {
-  nav_msgs::Odometry r;
-  r.header = header(m.stamp, m.frame);
-  r.child_frame_id = m.child_frame;
-  r.pose.pose.position = toPoint(m.position);
-  r.pose.pose.orientation = toRos(m.orientation);
-  copyArray(m.pose_covariance, r.pose.covariance);
-  r.twist.twist.linear = toRos(m.linear);
-  r.twist.twist.angular = toRos(m.angular);
-  copyArray(m.twist_covariance, r.twist.covariance);
-  impl_->put(path_, topic, ns, r);
+  impl_->put(path_, topic, ns, toMessage<nav_msgs::Odometry>(m));
 }
 
 void BagWriter::write(const std::string& topic, std::int64_t ns, const PathRecord& m) {
-  nav_msgs::Path r;
-  r.header = header(m.stamp, m.frame);
-  for (const auto& p : m.poses) r.poses.push_back(toRos(p));
-  impl_->put(path_, topic, ns, r);
+  impl_->put(path_, topic, ns, toMessage<nav_msgs::Path>(m));
 }
 
 void BagWriter::write(const std::string& topic, std::int64_t ns, const TfRecord& m, bool latched) {
-  tf2_msgs::TFMessage r;
-  for (const auto& t : m.transforms) {
-    geometry_msgs::TransformStamped ts;
-    ts.header = header(t.stamp, t.parent);
-    ts.child_frame_id = t.child;
-    ts.transform.translation = toRos(t.translation);
-    ts.transform.rotation = toRos(t.rotation);
-    r.transforms.push_back(ts);
-  }
-  impl_->put(path_, topic, ns, r, latched);
+  impl_->put(path_, topic, ns, toMessage<tf2_msgs::TFMessage>(m), latched);
 }
 
 void BagWriter::write(const std::string& topic, std::int64_t ns, const StringRecord& m, bool latched) {
-  std_msgs::String r;
-  r.data = m.data;
-  impl_->put(path_, topic, ns, r, latched);
+  impl_->put(path_, topic, ns, toMessage<std_msgs::String>(m), latched);
 }
 
 std::map<std::string, TopicInfo> bagTopics(const std::string& path) {

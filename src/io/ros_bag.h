@@ -39,6 +39,20 @@ struct ScanRecord {  // sensor_msgs/LaserScan
   std::vector<float> intensities;
 };
 
+// Calls f(a.field, b.field) for each number that describes a scan's geometry and timing (all
+// but the stamp, the frame and the readings), for any two LaserScan-like types: one list for
+// the ROS message, ScanRecord and core::LaserScan.
+template <class A, class B, class F>
+void scanGeometry(A& a, B& b, F f) {
+  f(a.angle_min, b.angle_min);
+  f(a.angle_max, b.angle_max);
+  f(a.angle_increment, b.angle_increment);
+  f(a.time_increment, b.time_increment);
+  f(a.scan_time, b.scan_time);
+  f(a.range_min, b.range_min);
+  f(a.range_max, b.range_max);
+}
+
 struct ImuRecord {  // sensor_msgs/Imu; a covariance[0] of -1 marks a field that is not provided
   double stamp = 0.0;
   std::string frame;
