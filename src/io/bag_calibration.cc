@@ -14,15 +14,8 @@ namespace carbench::io {
 
 estimation::CalibrationResult calibrateFromBag(const BagCalibrationOptions& o) {
   const auto info = bagTopics(o.bag);
-  auto need = [&](const std::string& topic, const char* type, const char* option) {
-    auto it = info.find(topic);
-    if (it == info.end()) throw core::ConfigError(fmt::format("{}: {} {}: topic not in the bag", o.bag, option, topic));
-    if (it->second.type != type) {
-      throw core::ConfigError(fmt::format("{}: {} {}: has type {}, expected {}", o.bag, option, topic, it->second.type, type));
-    }
-  };
-  need(o.joint_topic, "sensor_msgs/JointState", "--joint-topic");
-  need(o.reference_topic, "nav_msgs/Odometry", "--reference-topic");
+  requireTopic(info, o.bag, o.joint_topic, "sensor_msgs/JointState", "--joint-topic");
+  requireTopic(info, o.bag, o.reference_topic, "nav_msgs/Odometry", "--reference-topic");
 
   std::vector<estimation::WheelAngleSample> wheels;
   for (const auto& m : readBag(o.bag, {o.joint_topic})) {
@@ -46,7 +39,7 @@ estimation::CalibrationResult calibrateFromBag(const BagCalibrationOptions& o) {
   } else {
     for (const auto& m : readBag(o.bag, {o.reference_topic})) {
       const auto& r = std::get<OdometryRecord>(m.payload);
-      reference.push_back({r.stamp, {r.position.x(), r.position.y(), yawOf(r.orientation)}});
+      reference.push_back({r.stamp, planarPose(r)});
     }
   }
   std::sort(reference.begin(), reference.end(), [](const auto& a, const auto& b) { return a.t < b.t; });

@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include "core/error.h"
 #include "core/params.h"
 #include "scenario/runner.h"
 #include "scenario/scenario.h"
@@ -17,6 +18,33 @@ double yawOf(const Eigen::Quaterniond& q) {
   // The same expression the simulator uses for the planar yaw of the true pose.
   const Eigen::Matrix3d r = q.normalized().toRotationMatrix();
   return std::atan2(r(1, 0), r(0, 0));
+}
+
+core::Pose2 planarPose(const OdometryRecord& r) { return {r.position.x(), r.position.y(), yawOf(r.orientation)}; }
+
+void requireTopic(const std::map<std::string, TopicInfo>& info, const std::string& bag, const std::string& topic,
+                  const char* type, const char* option) {
+  auto it = info.find(topic);
+  if (option == nullptr) {
+    if (it == info.end()) throw core::ConfigError(fmt::format("{}: topic {} is not in the bag", bag, topic));
+    if (it->second.type != type) {
+      throw core::ConfigError(fmt::format("{}: topic {} is {}, expected {}", bag, topic, it->second.type, type));
+    }
+    return;
+  }
+  if (it == info.end()) throw core::ConfigError(fmt::format("{}: {} {}: topic not in the bag", bag, option, topic));
+  if (it->second.type != type) {
+    throw core::ConfigError(fmt::format("{}: {} {}: has type {}, expected {}", bag, option, topic, it->second.type, type));
+  }
+}
+
+core::Json runInfo(const std::map<std::string, TopicInfo>& info, const std::string& bag) {
+  if (info.count(topics::kRunInfo) == 0) return nullptr;
+  const auto msgs = readBag(bag, {topics::kRunInfo});
+  const auto* rec = std::get_if<StringRecord>(&msgs.back().payload);
+  if (rec == nullptr) return nullptr;
+  core::Json j = core::Json::parse(rec->data, nullptr, false);
+  return j.is_object() ? j : core::Json(nullptr);
 }
 
 namespace {
@@ -144,13 +172,7 @@ void BagRecorder::onMessage(double t_delivered, const core::SensorMessage& messa
     ScanRecord r;
     r.stamp = scan->stamp;
     r.frame = core::frameName(scan->frame);
-    r.angle_min = static_cast<float>(scan->angle_min);
-    r.angle_max = static_cast<float>(scan->angle_max);
-    r.angle_increment = static_cast<float>(scan->angle_increment);
-    r.time_increment = static_cast<float>(scan->time_increment);
-    r.scan_time = static_cast<float>(scan->scan_time);
-    r.range_min = static_cast<float>(scan->range_min);
-    r.range_max = static_cast<float>(scan->range_max);
+    scanGeometry(r, *scan, [](float& to, double from) { to = static_cast<float>(from); });
     r.ranges = scan->ranges;
     put(topics::kScan, t, r);
   } else if (const auto* imu = std::get_if<core::Imu>(&message)) {

@@ -91,114 +91,115 @@ core::Path readPathCsv(const std::string& file) {
   return pathFromPoints(pts);
 }
 
-BagScore scoreBag(const BagScoreOptions& o) {
-  const auto info = bagTopics(o.bag);
-  auto need = [&](const std::string& topic, const char* type, const char* option) {
-    auto it = info.find(topic);
-    if (it == info.end()) throw core::ConfigError(fmt::format("{}: {} {}: topic not in the bag", o.bag, option, topic));
-    if (it->second.type != type) {
-      throw core::ConfigError(fmt::format("{}: {} {}: has type {}, expected {}", o.bag, option, topic, it->second.type, type));
-    }
-  };
-  need(o.odom_topic, "nav_msgs/Odometry", "--odom-topic");
-  need(o.cmd_topic, "geometry_msgs/Twist", "--cmd-topic");
-  const bool have_truth = info.count(o.truth_topic) > 0 && o.truth_topic != o.odom_topic;
-  if (have_truth) need(o.truth_topic, "nav_msgs/Odometry", "--truth-topic");
+namespace {
 
-  BagScore out;
-  out.truth_from_odometry = !have_truth;
-  scenario::Scenario& sc = out.scenario;
-  sc.name = fs::path(o.bag).stem().string();
-  sc.source = o.bag;
+using Commands = std::vector<std::pair<double, TwistRecord>>;  // at control-tick time
 
-  // Reference path.
+struct ReferencePath {
   core::Path path;
-  std::string path_source;
+  std::string source;  // the bag and topic, or the file
+};
+
+// The path from the bag's path topic, a scenario file (which also gives scoring and criteria)
+// or a CSV file.
+ReferencePath referencePath(const BagScoreOptions& o, const std::map<std::string, TopicInfo>& info, scenario::Scenario& sc) {
   if (o.path.empty()) {
-    need(o.path_topic, "nav_msgs/Path", "--path-topic");
+    requireTopic(info, o.bag, o.path_topic, "nav_msgs/Path", "--path-topic");
     const auto msgs = readBag(o.bag, {o.path_topic});
     const auto& rec = std::get<PathRecord>(msgs.back().payload);
     std::vector<std::array<double, 4>> pts;
     for (const auto& p : rec.poses) pts.push_back({p.position.x(), p.position.y(), yawOf(p.orientation), p.stamp});
     if (pts.size() < 2) throw core::ConfigError(fmt::format("{}: {}: the path has fewer than two poses", o.bag, o.path_topic));
-    path = pathFromPoints(pts);
-    path_source = o.bag + ":" + o.path_topic;
-  } else if (fs::path(o.path).extension() == ".json") {
+    return {pathFromPoints(pts), o.bag + ":" + o.path_topic};
+  }
+  if (fs::path(o.path).extension() == ".json") {
     const scenario::Scenario ref = scenario::loadScenario(o.path);
-    path = planning::generatePath(ref.path);
+    core::Path path = planning::generatePath(ref.path);
     for (auto& p : path.points) p.t += ref.controller_timing.start_delay_s;
     sc.scoring = ref.scoring;
     sc.criteria = ref.criteria;
-    path_source = o.path;
-  } else {
-    path = readPathCsv(o.path);
-    path_source = o.path;
+    return {path, o.path};
   }
+  return {readPathCsv(o.path), o.path};
+}
 
-  // Window and command latency.
-  double start = o.start_s, end = o.end_s, latency = o.cmd_latency_s;
+// The scored window and command latency: the options, else what run_info recorded (NaN when
+// neither says).
+struct Window {
+  double start, end, latency;
   std::int64_t seed = 0;
-  if (info.count(topics::kRunInfo) > 0) {
-    const auto msgs = readBag(o.bag, {topics::kRunInfo});
-    const auto* rec = std::get_if<StringRecord>(&msgs.back().payload);
-    if (rec != nullptr) {
-      const core::Json j = core::Json::parse(rec->data, nullptr, false);
-      if (j.is_object()) {
-        if (std::isnan(start) && j.contains("track_start_s")) start = j["track_start_s"].get<double>();
-        if (std::isnan(end) && j.contains("track_end_s")) end = j["track_end_s"].get<double>();
-        if (std::isnan(latency) && j.contains("cmd_latency_s")) latency = j["cmd_latency_s"].get<double>();
-        if (j.contains("seed")) seed = j["seed"].get<std::int64_t>();
-      }
-    }
-  }
-  if (std::isnan(latency)) latency = 0.0;
+};
 
-  std::vector<std::pair<double, TwistRecord>> cmds;  // control-tick time
+Window recordedWindow(const BagScoreOptions& o, const std::map<std::string, TopicInfo>& info) {
+  Window w{o.start_s, o.end_s, o.cmd_latency_s, 0};
+  const core::Json j = runInfo(info, o.bag);
+  if (j.is_object()) {
+    if (std::isnan(w.start) && j.contains("track_start_s")) w.start = j["track_start_s"].get<double>();
+    if (std::isnan(w.end) && j.contains("track_end_s")) w.end = j["track_end_s"].get<double>();
+    if (std::isnan(w.latency) && j.contains("cmd_latency_s")) w.latency = j["cmd_latency_s"].get<double>();
+    if (j.contains("seed")) w.seed = j["seed"].get<std::int64_t>();
+  }
+  if (std::isnan(w.latency)) w.latency = 0.0;
+  return w;
+}
+
+Commands readCommands(const BagScoreOptions& o, double latency) {
+  Commands cmds;
   for (const auto& m : readBag(o.bag, {o.cmd_topic})) cmds.emplace_back(bagSeconds(m) - latency, std::get<TwistRecord>(m.payload));
   std::sort(cmds.begin(), cmds.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-  auto readPoses = [&](const std::string& topic) {
-    std::vector<Stamped3> v;
-    for (const auto& m : readBag(o.bag, {topic})) {
-      const auto& r = std::get<OdometryRecord>(m.payload);
-      v.push_back({bagSeconds(m), {r.position.x(), r.position.y(), yawOf(r.orientation)}, r.orientation});
-    }
-    return v;
-  };
-  const std::vector<Stamped3> odom = readPoses(o.odom_topic);
-  const std::vector<Stamped3> truth = have_truth ? readPoses(o.truth_topic) : std::vector<Stamped3>{};
-  if (odom.empty()) throw core::ConfigError(fmt::format("{}: --odom-topic {}: no messages", o.bag, o.odom_topic));
+  return cmds;
+}
 
-  if (std::isnan(start)) start = !path.points.empty() && path.points.front().t > 0 ? path.points.front().t : odom.front().t;
-  if (std::isnan(end)) {
-    end = std::max(odom.back().t, truth.empty() ? 0.0 : truth.back().t);
+std::vector<Stamped3> readPoses(const std::string& bag, const std::string& topic) {
+  std::vector<Stamped3> v;
+  for (const auto& m : readBag(bag, {topic})) {
+    const auto& r = std::get<OdometryRecord>(m.payload);
+    v.push_back({bagSeconds(m), planarPose(r), r.orientation});
+  }
+  return v;
+}
+
+// What the options and run_info left open: from the path's first stamp (else the first
+// odometry) to the first zero command after the car moved (else the last message).
+void completeWindow(Window& w, const std::string& bag, const core::Path& path, const std::vector<Stamped3>& odom,
+                    const std::vector<Stamped3>& truth, const Commands& cmds) {
+  if (std::isnan(w.start)) w.start = !path.points.empty() && path.points.front().t > 0 ? path.points.front().t : odom.front().t;
+  if (std::isnan(w.end)) {
+    w.end = std::max(odom.back().t, truth.empty() ? 0.0 : truth.back().t);
     bool moving = false;
     for (const auto& [t, c] : cmds) {
-      if (t < start - 1e-9) continue;
+      if (t < w.start - 1e-9) continue;
       const bool zero = c.linear.x() == 0.0 && c.angular.z() == 0.0;
       if (!zero) moving = true;
       if (moving && zero) {
-        end = t - 1e-6;  // the stop command itself is not part of the tracked run
+        w.end = t - 1e-6;  // the stop command itself is not part of the tracked run
         break;
       }
     }
   }
-  if (!(end > start)) throw core::ConfigError(fmt::format("{}: empty scoring window [{:.3f}, {:.3f}] s", o.bag, start, end));
+  if (!(w.end > w.start)) throw core::ConfigError(fmt::format("{}: empty scoring window [{:.3f}, {:.3f}] s", bag, w.start, w.end));
+}
 
-  // Sample times: the truth messages in the window, else a grid at the scoring rate.
+// Sample times: the truth messages in the window, else a grid at the scoring rate.
+std::vector<double> sampleTimes(const Window& w, const std::vector<Stamped3>& truth, bool have_truth, double rate_hz) {
   std::vector<double> times;
   if (have_truth) {
     for (const auto& s : truth) {
-      if (s.t >= start - 1e-9 && s.t <= end + 1e-9) times.push_back(s.t);
+      if (s.t >= w.start - 1e-9 && s.t <= w.end + 1e-9) times.push_back(s.t);
     }
   } else {
-    const double dt = 1.0 / sc.scoring.sample_rate_hz;
-    for (std::int64_t k = 0; start + k * dt <= end + 1e-9; ++k) times.push_back(start + k * dt);
+    const double dt = 1.0 / rate_hz;
+    for (std::int64_t k = 0; w.start + k * dt <= w.end + 1e-9; ++k) times.push_back(w.start + k * dt);
   }
-  const double sample_period = 1.0 / sc.scoring.sample_rate_hz;
+  return times;
+}
+
+// At each time: the latest truth (the odometry without a truth topic), estimate and command.
+std::vector<scenario::Sample> samplesAt(const std::vector<double>& times, const std::vector<Stamped3>& odom,
+                                        const std::vector<Stamped3>& ref, const Commands& cmds) {
   std::vector<scenario::Sample> samples;
   for (double t : times) {
     const long ie = lastAtOrBefore(odom, t, [](const Stamped3& s) { return s.t; });
-    const std::vector<Stamped3>& ref = have_truth ? truth : odom;
     const long it = lastAtOrBefore(ref, t, [](const Stamped3& s) { return s.t; });
     if (ie < 0 || it < 0) continue;
     scenario::Sample s;
@@ -213,18 +214,23 @@ BagScore scoreBag(const BagScoreOptions& o) {
     }
     samples.push_back(s);
   }
+  return samples;
+}
+
+// The commands of the window, up to one sample period past its end.
+std::vector<scenario::CommandSample> commandsIn(const Window& w, const Commands& cmds, double sample_period) {
   std::vector<scenario::CommandSample> commands;
   for (const auto& [t, c] : cmds) {
-    if (t >= start - 1e-9 && t < end + sample_period - 1e-9) commands.push_back({t, c.linear.x(), c.angular.z()});
+    if (t >= w.start - 1e-9 && t < w.end + sample_period - 1e-9) commands.push_back({t, c.linear.x(), c.angular.z()});
   }
+  return commands;
+}
 
-  scenario::RunResult& r = out.result;
-  r.scenario = sc.name;
-  r.seed = seed;
-  r.path = path;
-  r.sim_time_s = std::max(odom.back().t, cmds.empty() ? 0.0 : cmds.back().first);
+// Metrics (without those a bag cannot show), trajectory and criteria, as a run would have them.
+void scoreSamples(const scenario::Scenario& sc, const std::vector<scenario::Sample>& samples,
+                  const std::vector<scenario::CommandSample>& commands, scenario::RunResult& r) {
   std::vector<scenario::SampleErrors> errors;
-  r.metrics = scenario::computeMetrics(path, samples, commands, sc.scoring, &errors);
+  r.metrics = scenario::computeMetrics(r.path, samples, commands, sc.scoring, &errors);
   for (const char* unobservable : {"collisions", "saturation_fraction"}) r.metrics.erase(unobservable);
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const auto& s = samples[i];
@@ -234,14 +240,46 @@ BagScore scoreBag(const BagScoreOptions& o) {
   r.criteria = scenario::evaluateCriteria(sc.criteria, r.metrics, true);
   r.pass = true;
   for (const auto& c : r.criteria) r.pass = r.pass && c.pass;
+}
+
+}  // namespace
+
+BagScore scoreBag(const BagScoreOptions& o) {
+  const auto info = bagTopics(o.bag);
+  requireTopic(info, o.bag, o.odom_topic, "nav_msgs/Odometry", "--odom-topic");
+  requireTopic(info, o.bag, o.cmd_topic, "geometry_msgs/Twist", "--cmd-topic");
+  const bool have_truth = info.count(o.truth_topic) > 0 && o.truth_topic != o.odom_topic;
+  if (have_truth) requireTopic(info, o.bag, o.truth_topic, "nav_msgs/Odometry", "--truth-topic");
+
+  BagScore out;
+  out.truth_from_odometry = !have_truth;
+  scenario::Scenario& sc = out.scenario;
+  sc.name = fs::path(o.bag).stem().string();
+  sc.source = o.bag;
+  const ReferencePath ref = referencePath(o, info, sc);
+  Window w = recordedWindow(o, info);
+  const Commands cmds = readCommands(o, w.latency);
+  const std::vector<Stamped3> odom = readPoses(o.bag, o.odom_topic);
+  const std::vector<Stamped3> truth = have_truth ? readPoses(o.bag, o.truth_topic) : std::vector<Stamped3>{};
+  if (odom.empty()) throw core::ConfigError(fmt::format("{}: --odom-topic {}: no messages", o.bag, o.odom_topic));
+  completeWindow(w, o.bag, ref.path, odom, truth, cmds);
+
+  const std::vector<double> times = sampleTimes(w, truth, have_truth, sc.scoring.sample_rate_hz);
+  const std::vector<scenario::Sample> samples = samplesAt(times, odom, have_truth ? truth : odom, cmds);
+  scenario::RunResult& r = out.result;
+  r.scenario = sc.name;
+  r.seed = w.seed;
+  r.path = ref.path;
+  r.sim_time_s = std::max(odom.back().t, cmds.empty() ? 0.0 : cmds.back().first);
+  scoreSamples(sc, samples, commandsIn(w, cmds, 1.0 / sc.scoring.sample_rate_hz), r);
 
   sc.resolved = core::Json{{"bag", o.bag},
-                           {"path", path_source},
+                           {"path", ref.source},
                            {"odom_topic", o.odom_topic},
                            {"cmd_topic", o.cmd_topic},
                            {"truth_topic", have_truth ? o.truth_topic : o.odom_topic},
-                           {"window_s", {start, end}},
-                           {"cmd_latency_s", latency},
+                           {"window_s", {w.start, w.end}},
+                           {"cmd_latency_s", w.latency},
                            {"scoring", core::toJson(sc.scoring)}};
   return out;
 }
