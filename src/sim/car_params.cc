@@ -109,15 +109,9 @@ std::string generateCarMjcf(const CarParams& car, const SensorMounts& mounts) {
 )";
   xml += motor("left", car);
   xml += motor("right", car);
-  xml += R"(  </actuator>
-  <sensor>
-    <gyro name="imu_gyro" site="imu"/>
-    <accelerometer name="imu_accel" site="imu"/>
-    <gyro name="jp61_gyro" site="jp61"/>
-    <accelerometer name="jp61_accel" site="jp61"/>
-  </sensor>
-</mujoco>
-)";
+  xml += "  </actuator>\n";
+  xml += kCarSensorsMjcf;
+  xml += "</mujoco>\n";
   return xml;
 }
 

@@ -176,4 +176,14 @@ struct SensorMounts {
 // The car as a self-contained MJCF document (no floor, no options), body "base_link".
 std::string generateCarMjcf(const CarParams& car, const SensorMounts& mounts);
 
+// The MJCF <sensor> block of every car model (generated or imported from a URDF): a gyro and
+// an accelerometer at each of the imu and jp61 sites.
+inline constexpr const char* kCarSensorsMjcf = R"(  <sensor>
+    <gyro name="imu_gyro" site="imu"/>
+    <accelerometer name="imu_accel" site="imu"/>
+    <gyro name="jp61_gyro" site="jp61"/>
+    <accelerometer name="jp61_accel" site="jp61"/>
+  </sensor>
+)";
+
 }  // namespace carbench::sim

@@ -344,47 +344,42 @@ double wheelRadius(const urdf::Link& l) {
   return -1;
 }
 
-}  // namespace
-
-UrdfCar importUrdf(const std::string& file, const CarParams& car, const UrdfImportOptions& opt) {
-  if (!fs::is_regular_file(file)) throw core::ConfigError(fmt::format("{}: URDF file not found", file));
-  UrdfCar out;
-  Builder b{file, fs::path(file).parent_path(), car, opt, urdf::parseURDFFile(file), readGazeboTags(file), {}, {}, {}, {}, 0, 0, 0, {}, 0, {}, &out};
-  if (!b.model) throw core::ConfigError(fmt::format("{}: not a valid URDF (urdfdom could not parse it)", file));
-  out.name = b.model->getName();
-  auto wheelLink = [&](const std::string& joint_name, const char* which) {
-    const auto j = b.model->getJoint(joint_name);
-    if (!j) {
-      std::vector<std::string> names;
-      for (const auto& [n, jj] : b.model->joints_) {
-        if (jj->type == urdf::Joint::CONTINUOUS || jj->type == urdf::Joint::REVOLUTE) names.push_back(n);
-      }
-      throw core::ConfigError(fmt::format("{}: joint \"{}\" ({} drive wheel) not found; rotating joints in the file: {}", file,
-                                          joint_name, which, names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", "))));
+// The child link of a drive-wheel joint; the joint must exist and rotate.
+std::string wheelLink(const urdf::ModelInterface& model, const std::string& file, const std::string& joint_name,
+                      const char* which) {
+  const auto j = model.getJoint(joint_name);
+  if (!j) {
+    std::vector<std::string> names;
+    for (const auto& [n, jj] : model.joints_) {
+      if (jj->type == urdf::Joint::CONTINUOUS || jj->type == urdf::Joint::REVOLUTE) names.push_back(n);
     }
-    if (j->type != urdf::Joint::CONTINUOUS && j->type != urdf::Joint::REVOLUTE) {
-      throw core::ConfigError(fmt::format("{}: joint \"{}\" ({} drive wheel) must be continuous or revolute", file, joint_name, which));
-    }
-    return j->child_link_name;
-  };
-  b.left_link = wheelLink(opt.left_wheel_joint, "left");
-  b.right_link = wheelLink(opt.right_wheel_joint, "right");
-  for (const auto& n : opt.lidar_links) {
-    if (b.lidar_link.empty() && b.model->getLink(n)) b.lidar_link = n;
+    throw core::ConfigError(fmt::format("{}: joint \"{}\" ({} drive wheel) not found; rotating joints in the file: {}", file,
+                                        joint_name, which, names.empty() ? "none" : fmt::format("{}", fmt::join(names, ", "))));
   }
-  for (const auto& n : opt.imu_links) {
-    if (b.imu_link.empty() && b.model->getLink(n)) b.imu_link = n;
+  if (j->type != urdf::Joint::CONTINUOUS && j->type != urdf::Joint::REVOLUTE) {
+    throw core::ConfigError(fmt::format("{}: joint \"{}\" ({} drive wheel) must be continuous or revolute", file, joint_name, which));
   }
-  if (b.lidar_link.empty()) out.notes.push_back("no lidar link found: site lidar at carbench's default mount");
-  if (b.imu_link.empty()) out.notes.push_back("no IMU link found: sites imu, jp61 at carbench's default mounts");
+  return j->child_link_name;
+}
 
+// The first of `candidates` that the model has, or "".
+std::string firstLink(const urdf::ModelInterface& model, const std::vector<std::string>& candidates) {
+  for (const auto& n : candidates) {
+    if (model.getLink(n)) return n;
+  }
+  return "";
+}
+
+// Wheel radius and track from the wheel links (or the diff-drive plugin), and the root height
+// that puts the wheels on the floor.
+void wheelGeometry(Builder& b, UrdfCar& out) {
   Eigen::Isometry3d tl, tr;
   linkToRoot(*b.model, b.left_link, &tl);
   linkToRoot(*b.model, b.right_link, &tr);
   const double r_left = wheelRadius(*b.model->getLink(b.left_link)), r_right = wheelRadius(*b.model->getLink(b.right_link));
   if (r_left <= 0 || r_right <= 0) {
     throw core::ConfigError(fmt::format("{}: link \"{}\": a drive wheel needs a cylinder or sphere collision (its radius is the wheel radius)",
-                                        file, r_left <= 0 ? b.left_link : b.right_link));
+                                        b.file, r_left <= 0 ? b.left_link : b.right_link));
   }
   out.wheel_radius_m = 0.5 * (r_left + r_right);
   out.track_m = std::abs(tl.translation().y() - tr.translation().y());
@@ -398,8 +393,11 @@ UrdfCar importUrdf(const std::string& file, const CarParams& car, const UrdfImpo
   }
   // The root sits so that the wheels touch the floor.
   b.root_height = r_left - 0.5 * (tl.translation().z() + tr.translation().z()) + 0.0005;
+}
 
-  // Total mass first (m_eff for kp / kd).
+// The tyre contact: the car's, or the wheel links' Gazebo tags scaled by a quarter of the
+// total mass.
+void tyreContact(Builder& b, const CarParams& car, UrdfCar& out) {
   double mass = 0;
   for (const auto& [n, l] : b.model->links_) {
     if (l->inertial) mass += l->inertial->mass;
@@ -421,10 +419,12 @@ UrdfCar importUrdf(const std::string& file, const CarParams& car, const UrdfImpo
   out.tyre_mu = b.mu;
   out.tyre_stiffness = b.stiffness;
   out.tyre_damping = b.damping;
+}
 
-  std::string bodies;
-  b.body(*b.model->getRoot(), nullptr, Eigen::Isometry3d::Identity(), 0, &bodies);
-  out.mjcf = fmt::format(R"(<!-- Generated by carbench import-urdf from {} (robot "{}"): wheel radius {:.4f} m, track {:.4f} m, {:.3f} kg. -->
+// The MJCF document around the bodies: assets, motors at the car's torque limit, sensors.
+std::string carDocument(const std::string& file, const UrdfCar& out, const std::string& assets, const std::string& bodies,
+                        const CarParams& car) {
+  return fmt::format(R"(<!-- Generated by carbench import-urdf from {} (robot "{}"): wheel radius {:.4f} m, track {:.4f} m, {:.3f} kg. -->
 <mujoco model="{}">
   <compiler angle="radian" autolimits="true"/>
 {}  <worldbody>
@@ -433,17 +433,33 @@ UrdfCar importUrdf(const std::string& file, const CarParams& car, const UrdfImpo
     <motor name="motor_left" joint="wheel_left" ctrlrange="{:.6g} {:.6g}"/>
     <motor name="motor_right" joint="wheel_right" ctrlrange="{:.6g} {:.6g}"/>
   </actuator>
-  <sensor>
-    <gyro name="imu_gyro" site="imu"/>
-    <accelerometer name="imu_accel" site="imu"/>
-    <gyro name="jp61_gyro" site="jp61"/>
-    <accelerometer name="jp61_accel" site="jp61"/>
-  </sensor>
-</mujoco>
+{}</mujoco>
 )",
-                         fs::path(file).filename().string(), out.name, out.wheel_radius_m, out.track_m, out.mass_kg, out.name,
-                         b.assets.empty() ? "" : "  <asset>\n" + b.assets + "  </asset>\n", bodies, -car.motor.max_torque_nm,
-                         car.motor.max_torque_nm, -car.motor.max_torque_nm, car.motor.max_torque_nm);
+                     fs::path(file).filename().string(), out.name, out.wheel_radius_m, out.track_m, out.mass_kg, out.name,
+                     assets.empty() ? "" : "  <asset>\n" + assets + "  </asset>\n", bodies, -car.motor.max_torque_nm,
+                     car.motor.max_torque_nm, -car.motor.max_torque_nm, car.motor.max_torque_nm, kCarSensorsMjcf);
+}
+
+}  // namespace
+
+UrdfCar importUrdf(const std::string& file, const CarParams& car, const UrdfImportOptions& opt) {
+  if (!fs::is_regular_file(file)) throw core::ConfigError(fmt::format("{}: URDF file not found", file));
+  UrdfCar out;
+  Builder b{file, fs::path(file).parent_path(), car, opt, urdf::parseURDFFile(file), readGazeboTags(file), {}, {}, {}, {}, 0, 0, 0, {}, 0, {}, &out};
+  if (!b.model) throw core::ConfigError(fmt::format("{}: not a valid URDF (urdfdom could not parse it)", file));
+  out.name = b.model->getName();
+  b.left_link = wheelLink(*b.model, file, opt.left_wheel_joint, "left");
+  b.right_link = wheelLink(*b.model, file, opt.right_wheel_joint, "right");
+  b.lidar_link = firstLink(*b.model, opt.lidar_links);
+  b.imu_link = firstLink(*b.model, opt.imu_links);
+  if (b.lidar_link.empty()) out.notes.push_back("no lidar link found: site lidar at carbench's default mount");
+  if (b.imu_link.empty()) out.notes.push_back("no IMU link found: sites imu, jp61 at carbench's default mounts");
+  wheelGeometry(b, out);
+  tyreContact(b, car, out);
+
+  std::string bodies;
+  b.body(*b.model->getRoot(), nullptr, Eigen::Isometry3d::Identity(), 0, &bodies);
+  out.mjcf = carDocument(file, out, b.assets, bodies, car);
   return out;
 }
 
