@@ -63,13 +63,11 @@ std::pair<double, double> wheelsAt(const std::vector<WheelAngleSample>& w, doubl
   return {a.left + f * (b.left - a.left), a.right + f * (b.right - a.right)};
 }
 
-}  // namespace
-
-double CalibrationResult::stddev(int i) const { return std::sqrt(std::max(0.0, covariance(i, i))); }
-
-CalibrationResult calibrateOdometry(const std::vector<WheelAngleSample>& wheels, const std::vector<ReferencePose>& ref,
-                                    double nominal_radius_m, double nominal_track_m, const CalibrationOptions& o) {
-  if (wheels.size() < 2 || ref.size() < 2) throw std::invalid_argument("calibration needs wheel angles and reference poses");
+// The reference cut into windows of o.window_s, with the wheel increments at each reference
+// step; windows with less than o.min_travel_m of nominal wheel travel are dropped. Throws
+// when fewer than three are left or the car hardly turned in them.
+std::vector<Window> calibrationWindows(const std::vector<WheelAngleSample>& wheels, const std::vector<ReferencePose>& ref,
+                                       double nominal_radius_m, const CalibrationOptions& o) {
   // Reference poses inside the encoders' time span only.
   std::vector<ReferencePose> poses;
   for (const auto& p : ref) {
@@ -103,13 +101,10 @@ CalibrationResult calibrateOdometry(const std::vector<WheelAngleSample>& wheels,
   }
   if (windows.size() < 3) throw std::invalid_argument("calibration: fewer than three windows in which the car moved");
   if (turned < 0.5) throw std::invalid_argument("calibration: the car hardly turned (track width unobservable); drive curves too");
+  return windows;
+}
 
-  double p[3] = {nominal_radius_m, nominal_radius_m, nominal_track_m};
-  ceres::Problem problem;
-  for (const auto& w : windows) {
-    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<WindowCost, 3, 3>(new WindowCost{&w, o.sigma_xy_m, o.sigma_yaw_rad}),
-                             nullptr, p);
-  }
+ceres::Solver::Summary solve(ceres::Problem& problem, const CalibrationOptions& o) {
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::DENSE_QR;
   so.max_num_iterations = o.max_iterations;
@@ -119,15 +114,11 @@ CalibrationResult calibrateOdometry(const std::vector<WheelAngleSample>& wheels,
   so.logging_type = ceres::SILENT;
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
+  return summary;
+}
 
-  CalibrationResult r;
-  r.left_radius_m = p[0];
-  r.right_radius_m = p[1];
-  r.track_m = p[2];
-  r.windows = static_cast<int>(windows.size());
-  r.converged = summary.termination_type == ceres::CONVERGENCE;
-  r.report = summary.BriefReport();
-
+// The unweighted residual RMS of the fit at `p`.
+void residualRms(const std::vector<Window>& windows, const double* p, CalibrationResult& r) {
   double ss_xy = 0.0, ss_yaw = 0.0;
   for (const auto& w : windows) {
     double res[3];
@@ -138,21 +129,53 @@ CalibrationResult calibrateOdometry(const std::vector<WheelAngleSample>& wheels,
   const double n = static_cast<double>(windows.size());
   r.rms_xy_m = std::sqrt(ss_xy / (2.0 * n));
   r.rms_yaw_rad = std::sqrt(ss_yaw / n);
+}
 
+// Ceres' covariance of `p` scaled by the reduced chi-square; left zero when it cannot be
+// computed.
+void scaledCovariance(ceres::Problem& problem, double* p, const ceres::Solver::Summary& summary, std::size_t windows,
+                      CalibrationResult& r) {
   ceres::Covariance::Options co;
   co.algorithm_type = ceres::DENSE_SVD;
   co.num_threads = 1;
   ceres::Covariance covariance(co);
   std::vector<std::pair<const double*, const double*>> blocks = {{p, p}};
-  if (covariance.Compute(blocks, &problem)) {
-    double c[9];
-    covariance.GetCovarianceBlock(p, p, c);
-    const double dof = std::max(1.0, 3.0 * n - 3.0);
-    const double chi2 = 2.0 * summary.final_cost / dof;  // final_cost = 1/2 sum r^2
-    for (int a = 0; a < 3; ++a) {
-      for (int b = 0; b < 3; ++b) r.covariance(a, b) = c[a * 3 + b] * chi2;
-    }
+  if (!covariance.Compute(blocks, &problem)) return;
+  double c[9];
+  covariance.GetCovarianceBlock(p, p, c);
+  const double dof = std::max(1.0, 3.0 * static_cast<double>(windows) - 3.0);
+  const double chi2 = 2.0 * summary.final_cost / dof;  // final_cost = 1/2 sum r^2
+  for (int a = 0; a < 3; ++a) {
+    for (int b = 0; b < 3; ++b) r.covariance(a, b) = c[a * 3 + b] * chi2;
   }
+}
+
+}  // namespace
+
+double CalibrationResult::stddev(int i) const { return std::sqrt(std::max(0.0, covariance(i, i))); }
+
+CalibrationResult calibrateOdometry(const std::vector<WheelAngleSample>& wheels, const std::vector<ReferencePose>& ref,
+                                    double nominal_radius_m, double nominal_track_m, const CalibrationOptions& o) {
+  if (wheels.size() < 2 || ref.size() < 2) throw std::invalid_argument("calibration needs wheel angles and reference poses");
+  const std::vector<Window> windows = calibrationWindows(wheels, ref, nominal_radius_m, o);
+
+  double p[3] = {nominal_radius_m, nominal_radius_m, nominal_track_m};
+  ceres::Problem problem;
+  for (const auto& w : windows) {
+    problem.AddResidualBlock(new ceres::AutoDiffCostFunction<WindowCost, 3, 3>(new WindowCost{&w, o.sigma_xy_m, o.sigma_yaw_rad}),
+                             nullptr, p);
+  }
+  const ceres::Solver::Summary summary = solve(problem, o);
+
+  CalibrationResult r;
+  r.left_radius_m = p[0];
+  r.right_radius_m = p[1];
+  r.track_m = p[2];
+  r.windows = static_cast<int>(windows.size());
+  r.converged = summary.termination_type == ceres::CONVERGENCE;
+  r.report = summary.BriefReport();
+  residualRms(windows, p, r);
+  scaledCovariance(problem, p, summary, windows.size(), r);
   return r;
 }
 
