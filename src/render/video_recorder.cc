@@ -37,6 +37,43 @@ std::unique_ptr<FrameWriter> makeWriter(const std::string& out, const RenderOpti
   return nullptr;
 }
 
+// The scan's finite ranges as world points, from the lidar site's pose in `d`.
+std::vector<Point3> lidarHits(const mjData* d, int site, const core::LaserScan& scan, Point3* origin) {
+  const mjtNum* p = d->site_xpos + 3 * site;
+  const mjtNum* R = d->site_xmat + 9 * site;
+  *origin = Point3{p[0], p[1], p[2]};
+  std::vector<Point3> hits;
+  hits.reserve(scan.ranges.size());
+  for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
+    const double r = scan.ranges[i];
+    if (!std::isfinite(r)) continue;
+    const double a = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
+    const double lx = r * std::cos(a), ly = r * std::sin(a);
+    hits.push_back({p[0] + R[0] * lx + R[1] * ly, p[1] + R[3] * lx + R[4] * ly, p[2] + R[6] * lx + R[7] * ly});
+  }
+  return hits;
+}
+
+// Every beam as a line would cover the picture: draw one in kBeamStride. The hits are drawn
+// as the scan's contour — neighbouring hits joined, straight runs merged — because a
+// software renderer pays per geom and 360 markers cost more than the rest of the frame.
+void drawScan(mjvScene& scene, const Point3& origin, const std::vector<Point3>& hits, float line_px) {
+  std::vector<Point3> rays;
+  for (std::size_t i = 0; i < hits.size(); i += kBeamStride) rays.push_back(hits[i]);
+  addRays(scene, origin, rays, 1.0f, kBeamColour);
+  std::vector<Point3> run;
+  auto flush = [&] {
+    if (run.size() == 1) run.push_back({run[0].x + 0.01, run[0].y + 0.01, run[0].z});  // a lone hit: a dot
+    addPolyline(scene, simplifyPolyline(run, 0.02, 1.0, 0.1), line_px + 1.0f, kHitColour);
+    run.clear();
+  };
+  for (const auto& h : hits) {
+    if (!run.empty() && std::hypot(h.x - run.back().x, h.y - run.back().y) > kContourGapM) flush();
+    run.push_back(h);
+  }
+  if (!run.empty()) flush();
+}
+
 }  // namespace
 
 VideoRecorder::VideoRecorder(std::string out, RenderOptions options, RenderProgressFn progress)
@@ -108,72 +145,54 @@ void VideoRecorder::onStep(const sim::Simulator& sim, const scenario::StackView&
 }
 
 void VideoRecorder::renderFrame(const sim::Simulator& sim, const scenario::StackView& stack, double t) {
-  auto t0 = Clock::now();
+  const auto t0 = Clock::now();
   renderer_->setState(sim.data());
   const core::GroundTruth gt = sim.truth();
-  FreeCamera cam;
+  mjvScene& scene = renderer_->updateScene(camera(gt.pose), o_.camera.mode == CameraMode::kFixed);
+  drawOverlays(scene, stack);
+  std::string labels, values;
+  if (o_.overlays.text) textOverlay(gt, t, &labels, &values);
+  stats_.scene_s += since(t0);
+  captureFrame(labels, values);
+}
+
+FreeCamera VideoRecorder::camera(const core::Pose2& car) {
   const double aspect = static_cast<double>(o_.width) / o_.height;
-  if (o_.camera.mode == CameraMode::kTop) {
-    cam = topCamera(bounds_, aspect);
-  } else {
-    cam = followCamera(follow_, gt.pose, 1.0 / o_.fps, o_);
-  }
-  mjvScene& scene = renderer_->updateScene(cam, o_.camera.mode == CameraMode::kFixed);
+  if (o_.camera.mode == CameraMode::kTop) return topCamera(bounds_, aspect);
+  return followCamera(follow_, car, 1.0 / o_.fps, o_);
+}
+
+void VideoRecorder::drawOverlays(mjvScene& scene, const scenario::StackView& stack) {
   const float line_px = o_.height >= 600 ? 3.0f : 2.0f;
   const auto& ov = o_.overlays;
   if (ov.path) addPolyline(scene, path_line_, line_px, kPathColour);
   if (ov.truth) addPolyline(scene, truth_trail_.forDrawing(), line_px, kTruthColour);
   if (ov.estimate) addPolyline(scene, estimate_trail_.forDrawing(), line_px, kEstimateColour);
   if (ov.lidar && stack.last_scan != nullptr && lidar_site_ >= 0) {
-    const mjData* d = renderer_->data();
-    const mjtNum* p = d->site_xpos + 3 * lidar_site_;
-    const mjtNum* R = d->site_xmat + 9 * lidar_site_;
-    const core::LaserScan& scan = *stack.last_scan;
-    std::vector<Point3> hits;
-    hits.reserve(scan.ranges.size());
-    for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
-      const double r = scan.ranges[i];
-      if (!std::isfinite(r)) continue;
-      const double a = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
-      const double lx = r * std::cos(a), ly = r * std::sin(a);
-      hits.push_back({p[0] + R[0] * lx + R[1] * ly, p[1] + R[3] * lx + R[4] * ly, p[2] + R[6] * lx + R[7] * ly});
-    }
-    // Every beam as a line would cover the picture: draw one in kBeamStride. The hits are drawn
-    // as the scan's contour — neighbouring hits joined, straight runs merged — because a
-    // software renderer pays per geom and 360 markers cost more than the rest of the frame.
-    std::vector<Point3> rays;
-    for (std::size_t i = 0; i < hits.size(); i += kBeamStride) rays.push_back(hits[i]);
-    addRays(scene, Point3{p[0], p[1], p[2]}, rays, 1.0f, kBeamColour);
-    std::vector<Point3> run;
-    auto flush = [&] {
-      if (run.size() == 1) run.push_back({run[0].x + 0.01, run[0].y + 0.01, run[0].z});  // a lone hit: a dot
-      addPolyline(scene, simplifyPolyline(run, 0.02, 1.0, 0.1), line_px + 1.0f, kHitColour);
-      run.clear();
-    };
-    for (const auto& h : hits) {
-      if (!run.empty() && std::hypot(h.x - run.back().x, h.y - run.back().y) > kContourGapM) flush();
-      run.push_back(h);
-    }
-    if (!run.empty()) flush();
+    Point3 origin;
+    const std::vector<Point3> hits = lidarHits(renderer_->data(), lidar_site_, *stack.last_scan, &origin);
+    drawScan(scene, origin, hits, line_px);
   }
   if (ov.lookahead && stack.lookahead) {
     const core::Pose2 la = stack.map_to_odom.compose(*stack.lookahead);
     addSphere(scene, Point3{la.x, la.y, 0.03}, 0.03, kLookaheadColour);
   }
-  std::string labels, values;
-  if (ov.text) {
-    const double speed = std::hypot(gt.linear_velocity.x(), gt.linear_velocity.y());
-    std::string lateral = "-";
-    if (path_.points.size() >= 2) {
-      const auto proj = core::projectOntoPath(path_, gt.pose.x, gt.pose.y, path_hint_, 5, 200);
-      path_hint_ = proj.segment;
-      lateral = fmt::format("{:+.3f} m", proj.lateral);
-    }
-    labels = "scenario\ntime\nspeed\nlateral error";
-    values = fmt::format("{}\n{:.2f} s\n{:.2f} m/s\n{}", scenario_name_, t, speed, lateral);
+}
+
+void VideoRecorder::textOverlay(const core::GroundTruth& gt, double t, std::string* labels, std::string* values) {
+  const double speed = std::hypot(gt.linear_velocity.x(), gt.linear_velocity.y());
+  std::string lateral = "-";
+  if (path_.points.size() >= 2) {
+    const auto proj = core::projectOntoPath(path_, gt.pose.x, gt.pose.y, path_hint_, 5, 200);
+    path_hint_ = proj.segment;
+    lateral = fmt::format("{:+.3f} m", proj.lateral);
   }
-  stats_.scene_s += since(t0);
-  t0 = Clock::now();
+  *labels = "scenario\ntime\nspeed\nlateral error";
+  *values = fmt::format("{}\n{:.2f} s\n{:.2f} m/s\n{}", scenario_name_, t, speed, lateral);
+}
+
+void VideoRecorder::captureFrame(const std::string& labels, const std::string& values) {
+  auto t0 = Clock::now();
   renderer_->render(labels, values);
   stats_.render_s += since(t0);
   t0 = Clock::now();

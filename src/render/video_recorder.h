@@ -53,6 +53,14 @@ class VideoRecorder : public scenario::RunObserver {
 
  private:
   void renderFrame(const sim::Simulator& sim, const scenario::StackView& stack, double t);
+  // The frame's camera: the top view, else the follow camera behind `car` (which it smooths).
+  FreeCamera camera(const core::Pose2& car);
+  // Path, trails, lidar and lookahead, as the options select them.
+  void drawOverlays(mjvScene& scene, const scenario::StackView& stack);
+  // The text block: scenario, time, speed and lateral error at the true pose.
+  void textOverlay(const core::GroundTruth& truth, double t, std::string* labels, std::string* values);
+  // Renders, reads the pixels back and hands them to the writer; reports progress.
+  void captureFrame(const std::string& labels, const std::string& values);
 
   std::string out_;
   RenderOptions o_;
