@@ -10,7 +10,11 @@ function(carbench_target_options target)
   endif()
 endfunction()
 
-# carbench_add_library(NAME SOURCES... DEPS ...): a module library carbench_NAME with alias carbench::NAME.
+# carbench_add_library(NAME SOURCES src... PUBLIC_DEPS target... PRIVATE_DEPS target...): the module
+# library carbench_NAME (static, headers beside the sources under src/) with the alias carbench::NAME,
+# built with carbench_target_options(). The robot-stack modules (estimation, slam, planning,
+# control) list only carbench::core and header-only or math libraries as PUBLIC_DEPS: they never
+# link MuJoCo.
 function(carbench_add_library name)
   cmake_parse_arguments(ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS" ${ARGN})
   add_library(carbench_${name} ${ARG_SOURCES})
