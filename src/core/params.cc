@@ -89,14 +89,18 @@ void JsonReader::flag(std::string_view key, bool& value, const char*) {
 
 void JsonReader::choice(std::string_view key, std::string& value, std::initializer_list<const char*> allowed,
                         const char*) {
+  choose(key, value, {allowed.begin(), allowed.size()});
+}
+
+std::size_t JsonReader::choose(std::string_view key, std::string& value, std::span<const char* const> allowed) {
   if (const Json* j = find(key)) {
     if (!j->is_string()) fail(key, "must be a string, got " + describe(*j));
     value = j->get<std::string>();
   }
   std::string list;
-  for (const char* a : allowed) {
-    if (value == a) return;
-    list += (list.empty() ? "" : ", ") + std::string(a);
+  for (std::size_t i = 0; i < allowed.size(); ++i) {
+    if (value == allowed[i]) return i;
+    list += (list.empty() ? "" : ", ") + std::string(allowed[i]);
   }
   fail(key, fmt::format("= \"{}\" is not one of: {}", value, list));
 }
@@ -143,6 +147,11 @@ void DocCollector::flag(std::string_view key, bool& value, const char* doc) {
 
 void DocCollector::choice(std::string_view key, std::string& value, std::initializer_list<const char*> allowed,
                           const char* doc) {
+  addChoice(key, value, {allowed.begin(), allowed.size()}, doc);
+}
+
+void DocCollector::addChoice(std::string_view key, const std::string& value, std::span<const char* const> allowed,
+                             const char* doc) {
   std::string list;
   for (const char* a : allowed) list += (list.empty() ? "" : ", ") + std::string(a);
   rows_.push_back({prefix_ + std::string(key), "string", "", "\"" + value + "\"", list, doc});
@@ -150,6 +159,14 @@ void DocCollector::choice(std::string_view key, std::string& value, std::initial
 
 void DocCollector::text(std::string_view key, std::string& value, const char* doc) {
   rows_.push_back({prefix_ + std::string(key), "string", "", "\"" + value + "\"", "", doc});
+}
+
+void ParamCheck::notAbove(std::string_view low_key, double low, std::string_view high_key, double high) const {
+  require(low <= high, low_key, fmt::format("= {} must not exceed {} = {}", low, path(high_key), high));
+}
+
+void ParamCheck::require(bool ok, std::string_view key, const std::string& what) const {
+  if (!ok) throw ConfigError(fmt::format("{}: {} {}", source_, path(key), what));
 }
 
 std::string componentType(const Json* object, const std::string& source, const std::string& prefix,

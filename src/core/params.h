@@ -17,8 +17,10 @@
 #include <cstdint>
 #include <initializer_list>
 #include <set>
+#include <span>
 #include <string>
 #include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -39,6 +41,63 @@ struct IntSpec {
   std::int64_t min = INT64_MIN;
   std::int64_t max = INT64_MAX;
   const char* doc = "";
+};
+
+// One value of an enumerated parameter and its name in the configuration files. A Params
+// struct keeps the enum (resolved once at load time) and lists the names once:
+//   enum class Sampling { kFan, kRectangle };
+//   inline constexpr core::EnumName<Sampling> kSamplingNames[] = {{Sampling::kFan, "fan"},
+//                                                                 {Sampling::kRectangle, "rectangle"}};
+//   v.choice("sampling", sampling, kSamplingNames, "velocity sampling");
+// Files, docs and errors see exactly what a string choice with the same names would give.
+template <class E>
+struct EnumName {
+  E value;
+  const char* name;
+};
+
+// All values of an enum with their names, in the order docs and errors list them.
+template <class E>
+using EnumNames = std::span<const EnumName<E>>;
+
+// The name of `value` in `names` ("" when it is not listed).
+template <class E>
+const char* enumName(E value, std::type_identity_t<EnumNames<E>> names) {
+  for (const auto& n : names) {
+    if (n.value == value) return n.name;
+  }
+  return "";
+}
+
+// The names alone, in order.
+template <class E>
+std::vector<const char*> enumNameList(EnumNames<E> names) {
+  std::vector<const char*> out;
+  for (const auto& n : names) out.push_back(n.name);
+  return out;
+}
+
+// Throws ConfigError "<source>: <prefix><key> <what>": the rules between the fields of a Params
+// struct (Ceres' Solver::Options::IsValid style). A struct with such rules has
+//   void validate(const core::ParamCheck& check) const;
+// which the reader calls once after reading the struct (readParams, readComponentParams and
+// every section), so a contradictory combination is a load-time error, not a run-time fix-up.
+// Fields visited inline from a nested struct are checked by calling its validate() from the
+// parent's.
+class ParamCheck {
+ public:
+  ParamCheck(std::string source, std::string prefix) : source_(std::move(source)), prefix_(std::move(prefix)) {}
+
+  // Fails unless low <= high: "<prefix><low_key> = <low> must not exceed <prefix><high_key> = <high>".
+  void notAbove(std::string_view low_key, double low, std::string_view high_key, double high) const;
+  // Fails with "<prefix><key> <what>" unless `ok`.
+  void require(bool ok, std::string_view key, const std::string& what) const;
+  // The full key as the error names it.
+  std::string path(std::string_view key) const { return prefix_ + std::string(key); }
+
+ private:
+  std::string source_;
+  std::string prefix_;
 };
 
 // One row of a parameter table.
@@ -62,6 +121,12 @@ class JsonReader {
   void flag(std::string_view key, bool& value, const char* doc);
   void choice(std::string_view key, std::string& value, std::initializer_list<const char*> allowed,
               const char* doc);
+  template <class E>
+    requires std::is_enum_v<E>
+  void choice(std::string_view key, E& value, std::type_identity_t<EnumNames<E>> names, const char*) {
+    std::string name = enumName(value, names);
+    value = names[choose(key, name, enumNameList(names))].value;
+  }
   void text(std::string_view key, std::string& value, const char* doc);
 
   template <class S>
@@ -70,6 +135,13 @@ class JsonReader {
     JsonReader reader(child, source_, path(key) + ".");
     s.visit(reader);
     reader.finish();
+    reader.validate(s);
+  }
+
+  // Calls s.validate() (see ParamCheck) when S has one, with this reader's file and prefix.
+  template <class S>
+  void validate(const S& s) const {
+    if constexpr (requires(const ParamCheck& c) { s.validate(c); }) s.validate(ParamCheck(source_, prefix_));
   }
 
   // Marks a key as read without a field (e.g. a component's "type", read by its registry).
@@ -81,6 +153,8 @@ class JsonReader {
  private:
   const Json* find(std::string_view key);
   const Json* sectionObject(std::string_view key);
+  // Reads a string choice into `value`; returns its index in `allowed`.
+  std::size_t choose(std::string_view key, std::string& value, std::span<const char* const> allowed);
   std::string path(std::string_view key) const;
   [[noreturn]] void fail(std::string_view key, const std::string& what) const;
 
@@ -100,6 +174,11 @@ class JsonWriter {
   void flag(std::string_view key, bool& value, const char*) { out_[std::string(key)] = value; }
   void choice(std::string_view key, std::string& value, std::initializer_list<const char*>, const char*) {
     out_[std::string(key)] = value;
+  }
+  template <class E>
+    requires std::is_enum_v<E>
+  void choice(std::string_view key, E& value, std::type_identity_t<EnumNames<E>> names, const char*) {
+    out_[std::string(key)] = enumName(value, names);
   }
   void text(std::string_view key, std::string& value, const char*) { out_[std::string(key)] = value; }
   template <class S>
@@ -124,6 +203,11 @@ class DocCollector {
   void flag(std::string_view key, bool& value, const char* doc);
   void choice(std::string_view key, std::string& value, std::initializer_list<const char*> allowed,
               const char* doc);
+  template <class E>
+    requires std::is_enum_v<E>
+  void choice(std::string_view key, E& value, std::type_identity_t<EnumNames<E>> names, const char* doc) {
+    addChoice(key, enumName(value, names), enumNameList(names), doc);
+  }
   void text(std::string_view key, std::string& value, const char* doc);
   template <class S>
   void section(std::string_view key, S& s) {
@@ -134,6 +218,8 @@ class DocCollector {
   const std::vector<ParamDoc>& rows() const { return rows_; }
 
  private:
+  void addChoice(std::string_view key, const std::string& value, std::span<const char* const> allowed, const char* doc);
+
   std::vector<ParamDoc> rows_;
   std::string prefix_;
 };
@@ -146,6 +232,7 @@ T readParams(const Json* object, const std::string& source, const std::string& p
   JsonReader reader(object, source, prefix);
   value.visit(reader);
   reader.finish();
+  reader.validate(value);
   return value;
 }
 
@@ -161,6 +248,7 @@ T readComponentParams(const Json* object, const std::string& source, const std::
   reader.ignore("type");
   value.visit(reader);
   reader.finish();
+  reader.validate(value);
   return value;
 }
 

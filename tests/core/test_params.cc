@@ -109,5 +109,75 @@ TEST(Params, MissingAndMalformedFiles) {
   EXPECT_THROW(loadJsonFile("/nonexistent/file.json"), ConfigError);
 }
 
+enum class Saturation { kClip, kScale };
+constexpr EnumName<Saturation> kSaturationNames[] = {{Saturation::kClip, "clip"}, {Saturation::kScale, "scale"}};
+
+// Outer with the mode as an enum: files, docs and errors must not tell the two apart.
+struct EnumOuter {
+  Inner motor;
+  bool on = true;
+  Saturation mode = Saturation::kClip;
+  template <class V>
+  void visit(V& v) {
+    v.section("motor", motor);
+    v.flag("on", on, "switch");
+    v.choice("mode", mode, kSaturationNames, "saturation");
+  }
+};
+
+TEST(Params, EnumChoiceReadsWritesAndDocumentsLikeAStringChoice) {
+  const Json j = Json::parse(R"({"mode": "scale"})");
+  EXPECT_EQ(readParams<EnumOuter>(&j, "x").mode, Saturation::kScale);
+  EXPECT_EQ(readParams<EnumOuter>(nullptr, "x").mode, Saturation::kClip);
+  EXPECT_EQ(toJson(readParams<EnumOuter>(&j, "x")).dump(), toJson(readParams<Outer>(&j, "x")).dump());
+  EXPECT_EQ(formatParamTable(describeParams<EnumOuter>()), formatParamTable(describeParams<Outer>()));
+  auto enumError = [](const Json& bad) {
+    try {
+      readParams<EnumOuter>(&bad, "scenario.json");
+    } catch (const ConfigError& e) {
+      return std::string(e.what());
+    }
+    return std::string();
+  };
+  for (const char* bad : {R"({"mode": "wrap"})", R"({"mode": 3})"}) {
+    const Json b = Json::parse(bad);
+    EXPECT_EQ(enumError(b), errorOf(b)) << bad;
+  }
+  EXPECT_EQ(enumError(Json::parse(R"({"mode": "wrap"})")), "scenario.json: mode = \"wrap\" is not one of: clip, scale");
+}
+
+struct Range {
+  double lo = 0.0;
+  double hi = 1.0;
+  template <class V>
+  void visit(V& v) {
+    v.num("lo", lo, {.unit = "m", .doc = "low"});
+    v.num("hi", hi, {.unit = "m", .doc = "high"});
+  }
+  void validate(const ParamCheck& check) const { check.notAbove("lo", lo, "hi", hi); }
+};
+
+struct WithRange {
+  Range range;
+  template <class V>
+  void visit(V& v) {
+    v.section("range", range);
+  }
+};
+
+TEST(Params, ValidateRunsOnceAfterReadingWithFileAndFullKeys) {
+  const Json ok = Json::parse(R"({"lo": 0.5, "hi": 0.5})");
+  EXPECT_EQ(readParams<Range>(&ok, "x").lo, 0.5);
+  const Json bad = Json::parse(R"({"range": {"lo": 2, "hi": 1.5}})");
+  try {
+    readParams<WithRange>(&bad, "scenario.json", "stack.");
+    FAIL() << "no error";
+  } catch (const ConfigError& e) {
+    EXPECT_STREQ(e.what(), "scenario.json: stack.range.lo = 2 must not exceed stack.range.hi = 1.5");
+  }
+  const Json top = Json::parse(R"({"type": "r", "lo": 3})");
+  EXPECT_THROW(readComponentParams<Range>(&top, "x", "c."), ConfigError);
+}
+
 }  // namespace
 }  // namespace carbench::core
