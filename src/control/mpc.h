@@ -37,11 +37,12 @@
 // MuJoCo-free; Eigen only.
 #pragma once
 
-#include <deque>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Dense>
 
+#include "control/command_history.h"
 #include "control/tracker.h"
 
 namespace carbench::control {
@@ -104,17 +105,52 @@ class Mpc final : public PathTracker {
   void resetLaw() override;
 
  private:
-  struct Sent {
-    double stamp;
-    double v;
-    double omega;
+  // The car after the delay (step 1): pose, speed (m/s) and yaw rate (rad/s).
+  struct Motion {
+    core::Pose2 pose;
+    double v = 0.0;
+    double w = 0.0;
   };
+  // The path-frame error state x_0 of the model (step 3): lateral offset d (m), heading error
+  // psi (rad) and the part w (rad/s) of the yaw rate that the commands make (without b).
+  struct ErrorState {
+    double d = 0.0;
+    double psi = 0.0;
+    double w = 0.0;
+  };
+
   void resize(int n);
+  // Step 0: advances the model's yaw rate and the low-passed disturbance bias_.
+  void updateDisturbance(const ControllerInput& in, double h, double delay);
+  // Step 1: the car simulated through `delay` with the commands in flight and the motor lag.
+  Motion predictThroughDelay(const ControllerInput& in, double delay);
+  // Step 2: fills v_, kappa_ and u_max_ over the horizon, from the commanded speed v_cmd and
+  // the car's speed `vel` at the projection.
+  void horizonProfile(double v_cmd, double vel, const core::PathProjection& projection, double h, double a);
+  // Steps 3.-4.: the condensed QP 1/2 u' H u + g' u in h_, g_.
+  void buildQp(const ErrorState& x0, double h, double a, double u_prev);
+  void addStateCost(const ErrorState& x0, double h, double a);
+  void addInputCost(double h, double u_prev);
+  // The predicted errors of the chosen sequence, into solution_ (for tests and debugging).
+  void recordSolution(const ErrorState& x0, double h, double a, double u_prev, double rate_max);
   // Solves the QP in H_, g_ with the bounds below; writes u_.
   void solve(double u_prev, double rate_max);
+  void setBounds(double u_prev, double rate_max);
+  bool feasible(const Eigen::VectorXd& u, double u_prev, double rate_max) const;
+  // ADMM from a warm start; leaves its iterate in u_.
+  void runAdmm();
+  // K = H + sigma I + rho C'C, factored into llt_.
+  void factorKkt(double rho);
+  void warmStart();
+  // One ADMM iteration; returns the primal and dual residuals.
+  std::pair<double, double> admmStep(double rho);
+  // OSQP's step adaptation from the ratio of the scaled residuals; refactors K when rho changes.
+  void adaptRho(double primal, double dual, double* rho);
+  // Clamps u_ step by step onto the box and rate constraints.
+  void projectOntoConstraints(double u_prev, double rate_max);
 
   MpcParams params_;
-  std::deque<Sent> sent_;
+  CommandHistory sent_;  // own commands with the limiter's result, for the delay and the disturbance
   MpcSolution solution_;
   int n_ = 0;
   // Preallocated problem data (size N or 2N).

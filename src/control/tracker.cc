@@ -56,18 +56,11 @@ double PathTracker::curvatureAhead(const TrackingState& st, double preview_s) co
   return core::interpolateAtS(path_, st.projection.s + std::abs(st.v) * preview_s, st.projection.segment).kappa;
 }
 
-core::Twist PathTracker::compute(const ControllerInput& in, double dt) {
-  core::Twist out;
-  out.stamp = in.stamp;
-  if (finished_) return out;
-
-  // 1. Progress, from the estimated pose.
+bool PathTracker::updateProgress(const ControllerInput& in) {
   progress_ = project(in.pose);
   have_progress_ = true;
   debug_ = {};
   debug_.lateral_error = progress_.lateral;
-
-  // 2. End of the path.
   const auto& end = path_.points.back();
   const double length = path_.length();
   const double to_end = std::hypot(in.pose.x - end.x, in.pose.y - end.y);
@@ -75,58 +68,66 @@ core::Twist PathTracker::compute(const ControllerInput& in, double dt) {
   // The projection clamps at the last point once the car is level with or beyond it (this also
   // covers a path whose last segment has zero length).
   const bool past_end = progress_.s >= length - 1e-9;
-  if (near_end || past_end) {
+  return near_end || past_end;
+}
+
+void PathTracker::compensateDelay(const ControllerInput& in, double yaw_rate, TrackingState* st) {
+  st->pose = in.pose;
+  st->projection = progress_;
+  if (tracking_.delay_compensation && tracking_.delay_s > 0.0) {
+    if (tracking_.predict_with == PredictWith::kHistory) {
+      st->pose = predictFromHistory(in.pose, in.stamp);
+    } else {
+      const double v_pred = tracking_.predict_with == PredictWith::kEstimate ? in.v : in.last_cmd_v;
+      st->pose = predictPose(in.pose, v_pred, yaw_rate, tracking_.delay_s);
+    }
+    st->projection = project(st->pose);
+    debug_.predicted = st->pose;
+  }
+  st->e = -st->projection.lateral;
+  st->heading_error = core::angleDiff(st->projection.yaw, st->pose.yaw);
+}
+
+double PathTracker::speedCommand(TrackingState* st) {
+  const core::PathPoint ref = core::interpolateAtS(path_, st->projection.s, st->projection.segment);
+  st->v_ref = std::abs(ref.v);
+  double v = st->v_ref;
+  if (tracking_.end_decel_mps2 > 0.0) {
+    // Arrive at the goal tolerance at min_speed_mps, so the final step to zero is small.
+    const double remaining = std::max(0.0, path_.length() - st->projection.s - tracking_.goal_tolerance_m);
+    const double v_min = tracking_.min_speed_mps;
+    v = std::min(v, std::sqrt(v_min * v_min + 2.0 * tracking_.end_decel_mps2 * remaining));
+  }
+  v = regulateSpeed(*st, v);
+  v = std::max(v, tracking_.min_speed_mps);
+  return limitLinear(v, st->input->last_cmd_v, st->dt, tracking_.limits);
+}
+
+core::Twist PathTracker::compute(const ControllerInput& in, double dt) {
+  core::Twist out;
+  out.stamp = in.stamp;
+  if (finished_) return out;
+  // 1.-2. Progress, from the estimated pose, and the end of the path.
+  if (updateProgress(in)) {
     finished_ = true;
     return out;
   }
-
   // 3. Delay compensation. The filter runs every tick so it is settled when it is needed.
   const double yaw_rate = yaw_rate_filter_.update(in.omega, dt);
   TrackingState st;
   st.input = &in;
   st.dt = dt;
-  st.pose = in.pose;
-  st.projection = progress_;
-  if (tracking_.delay_compensation && tracking_.delay_s > 0.0) {
-    if (tracking_.predict_with == "history") {
-      st.pose = predictFromHistory(in.pose, in.stamp);
-    } else {
-      const double v_pred = tracking_.predict_with == "estimate" ? in.v : in.last_cmd_v;
-      st.pose = predictPose(in.pose, v_pred, yaw_rate, tracking_.delay_s);
-    }
-    st.projection = project(st.pose);
-    debug_.predicted = st.pose;
-  }
-  st.e = -st.projection.lateral;
-  st.heading_error = core::angleDiff(st.projection.yaw, st.pose.yaw);
-
+  compensateDelay(in, yaw_rate, &st);
   // 4. Speed.
-  const core::PathPoint ref = core::interpolateAtS(path_, st.projection.s, st.projection.segment);
-  st.v_ref = std::abs(ref.v);
-  double v = st.v_ref;
-  if (tracking_.end_decel_mps2 > 0.0) {
-    // Arrive at the goal tolerance at min_speed_mps, so the final step to zero is small.
-    const double remaining = std::max(0.0, length - st.projection.s - tracking_.goal_tolerance_m);
-    const double v_min = tracking_.min_speed_mps;
-    v = std::min(v, std::sqrt(v_min * v_min + 2.0 * tracking_.end_decel_mps2 * remaining));
-  }
-  v = regulateSpeed(st, v);
-  v = std::max(v, tracking_.min_speed_mps);
-  st.v = limitLinear(v, in.last_cmd_v, dt, tracking_.limits);
-
+  st.v = speedCommand(&st);
   // 5. Steering.
   debug_.lookahead = core::Pose2{st.projection.x, st.projection.y, st.projection.yaw};
   const double omega = steer(st);
-
   // 6. Limits.
   const VelocityCommand cmd = applyLimits({st.v, omega}, {in.last_cmd_v, in.last_cmd_omega}, dt, tracking_.limits);
   out.linear_x = cmd.v;
   out.angular_z = cmd.omega;
-  if (tracking_.delay_compensation && tracking_.predict_with == "history") {
-    // Keep one command older than the horizon: it is the one acting at the start of the next prediction.
-    sent_.push_back({in.stamp, cmd});
-    while (sent_.size() > 1 && sent_[1].stamp + tracking_.delay_s <= in.stamp) sent_.pop_front();
-  }
+  if (keepsHistory()) sent_.push(in.stamp, cmd, tracking_.delay_s);
   return out;
 }
 

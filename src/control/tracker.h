@@ -37,22 +37,27 @@
 #pragma once
 
 #include <cstddef>
-#include <deque>
-#include <string>
 
+#include "control/command_history.h"
 #include "control/control_laws.h"
 #include "control/controller.h"
 #include "control/limiter.h"
+#include "core/params.h"
 #include "core/path_geometry.h"
 
 namespace carbench::control {
+
+// The speed the delay compensation predicts with (TrackingParams::predict_with).
+enum class PredictWith { kCommand, kEstimate, kHistory };
+inline constexpr core::EnumName<PredictWith> kPredictWithNames[] = {
+    {PredictWith::kCommand, "command"}, {PredictWith::kEstimate, "estimate"}, {PredictWith::kHistory, "history"}};
 
 // The keys every controller type has, at the top level of its "controller" object.
 struct TrackingParams {
   LimitParams limits;
   bool delay_compensation = false;
   double delay_s = 0.08;
-  std::string predict_with = "command";
+  PredictWith predict_with = PredictWith::kCommand;
   double yaw_rate_cutoff_hz = 10.0;
   double goal_tolerance_m = 0.05;
   double min_speed_mps = 0.05;
@@ -65,7 +70,7 @@ struct TrackingParams {
     v.section("limits", limits);
     v.flag("delay_compensation", delay_compensation, "predict the pose delay_s ahead (Smith-predictor style) before the control law sees it");
     v.num("delay_s", delay_s, {.unit = "s", .min = 0.0, .max = 1.0, .doc = "prediction horizon of the delay compensation: the total command-to-motion delay to cover"});
-    v.choice("predict_with", predict_with, {"command", "estimate", "history"},
+    v.choice("predict_with", predict_with, kPredictWithNames,
              "prediction input: \"command\" = previous command's speed with the low-passed estimated yaw rate, \"estimate\" = estimated speed "
              "with the low-passed estimated yaw rate, \"history\" = this controller's own commands of the last delay_s (exact for a pure delay)");
     v.num("yaw_rate_cutoff_hz", yaw_rate_cutoff_hz, {.unit = "Hz", .min = 0.0, .max = 1000.0, .doc = "cutoff of the first-order low-pass on the estimated yaw rate used by the prediction; 0 = unfiltered"});
@@ -126,6 +131,15 @@ class PathTracker : public Controller {
  private:
   core::PathProjection project(const core::Pose2& pose) const;
   core::Pose2 predictFromHistory(const core::Pose2& pose, double now) const;
+  // Steps 1 and 2: the progress of the estimated pose; true when the path is finished.
+  bool updateProgress(const ControllerInput& in);
+  // Step 3: the pose the law acts on and its projection.
+  void compensateDelay(const ControllerInput& in, double yaw_rate, TrackingState* st);
+  // Step 4: sets state->v_ref and returns the forward speed of this tick (limited).
+  double speedCommand(TrackingState* state);
+  bool keepsHistory() const {
+    return tracking_.delay_compensation && tracking_.predict_with == PredictWith::kHistory;
+  }
 
   TrackingParams tracking_;
   core::Path path_;
@@ -133,11 +147,7 @@ class PathTracker : public Controller {
   bool have_progress_ = false;
   bool finished_ = true;  // no path yet
   LowPassFilter yaw_rate_filter_;
-  struct Sent {
-    double stamp;
-    VelocityCommand cmd;
-  };
-  std::deque<Sent> sent_;  // own commands, for predict_with = "history"
+  CommandHistory sent_;  // own commands, for predict_with = "history"
 };
 
 }  // namespace carbench::control
