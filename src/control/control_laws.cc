@@ -40,7 +40,7 @@ double polynomialLookahead(std::span<const double> coefficients, double speed_mp
 }
 
 double gainLookahead(double gain_s, double speed_mps, double min_m, double max_m) {
-  return std::clamp(gain_s * std::abs(speed_mps), min_m, std::max(min_m, max_m));
+  return std::clamp(gain_s * std::abs(speed_mps), min_m, max_m);
 }
 
 double lookaheadDistance(const LookaheadCurve& curve, double speed_mps) {
@@ -51,7 +51,7 @@ double lookaheadDistance(const LookaheadCurve& curve, double speed_mps) {
     case LookaheadCurve::Mode::kPolynomial: l = polynomialLookahead(curve.polynomial, speed_mps); break;
     case LookaheadCurve::Mode::kGain: l = curve.gain_s * std::abs(speed_mps); break;
   }
-  return std::clamp(l, curve.min_m, std::max(curve.min_m, curve.max_m));
+  return std::clamp(l, curve.min_m, curve.max_m);
 }
 
 double purePursuitCurvature(double goal_x, double goal_y) {
@@ -65,7 +65,7 @@ double purePursuitFeedForwardOmega(double v, double kappa_pp, double kappa_pp_on
 }
 
 double timeScaledLookahead(double speed_mps, double lookahead_time_s, double min_m, double max_m) {
-  return std::clamp(std::abs(speed_mps) * lookahead_time_s, min_m, std::max(min_m, max_m));
+  return std::clamp(std::abs(speed_mps) * lookahead_time_s, min_m, max_m);
 }
 
 namespace {

@@ -47,10 +47,11 @@ double tableLookahead(std::span<const LookaheadBreakpoint> table, double speed_m
 // L = c[0] + c[1] |v| + c[2] |v|^2 + ... (Horner). An empty list returns 0.
 double polynomialLookahead(std::span<const double> coefficients, double speed_mps);
 
-// L = gain_s * |v|, clamped to [min_m, max_m].
+// L = gain_s * |v|, clamped to [min_m, max_m] (min_m <= max_m).
 double gainLookahead(double gain_s, double speed_mps, double min_m, double max_m);
 
-// A complete lookahead curve: one of the shapes above, its result clamped to [min_m, max_m].
+// A complete lookahead curve: one of the shapes above, its result clamped to [min_m, max_m]
+// (min_m <= max_m, which the pure-pursuit parameters check when they are read).
 struct LookaheadCurve {
   enum class Mode { kFieldDefault, kTable, kPolynomial, kGain };
   Mode mode = Mode::kFieldDefault;
@@ -86,7 +87,8 @@ double purePursuitFeedForwardOmega(double v, double kappa_pp, double kappa_pp_on
 // Regulated pure pursuit (the heuristics of Nav2's regulated pure pursuit, written here from its
 // documentation).
 
-// The lookahead (m) from speed and time: |v| * lookahead_time_s clamped to [min_m, max_m].
+// The lookahead (m) from speed and time: |v| * lookahead_time_s clamped to [min_m, max_m]
+// (min_m <= max_m, which the regulated-pure-pursuit parameters check when they are read).
 double timeScaledLookahead(double speed_mps, double lookahead_time_s, double min_m, double max_m);
 
 // Curvature-regulated speed: on a turn tighter than min_radius_m (radius = 1 / |curvature|) the

@@ -54,12 +54,13 @@ std::vector<double> parsePolynomial(const core::Json& j, const std::string& sour
 
 }  // namespace
 
+void PurePursuitParams::validate(const core::ParamCheck& check) const {
+  check.notAbove("lookahead_min_m", lookahead_min_m, "lookahead_max_m", lookahead_max_m);
+}
+
 LookaheadCurve PurePursuitParams::curve() const {
   LookaheadCurve c;
-  if (lookahead.mode == "table") c.mode = LookaheadCurve::Mode::kTable;
-  else if (lookahead.mode == "polynomial") c.mode = LookaheadCurve::Mode::kPolynomial;
-  else if (lookahead.mode == "gain") c.mode = LookaheadCurve::Mode::kGain;
-  else c.mode = LookaheadCurve::Mode::kFieldDefault;
+  c.mode = lookahead.mode;
   c.table = lookahead.table;
   c.polynomial = lookahead.polynomial;
   c.gain_s = lookahead_gain;
@@ -80,15 +81,11 @@ PurePursuitParams readPurePursuitParams(const core::Json* object, const std::str
     if (auto it = section->find("table"); it != section->end()) p.lookahead.table = parseTable(*it, source, table_key);
     if (auto it = section->find("polynomial"); it != section->end()) p.lookahead.polynomial = parsePolynomial(*it, source, poly_key);
   }
-  if (p.lookahead.mode == "table" && p.lookahead.table.empty()) {
+  if (p.lookahead.mode == LookaheadCurve::Mode::kTable && p.lookahead.table.empty()) {
     fail(source, table_key, "is required when lookahead.mode is \"table\" (e.g. [[0.1, 0.15], [0.6, 0.36]])");
   }
-  if (p.lookahead.mode == "polynomial" && p.lookahead.polynomial.empty()) {
+  if (p.lookahead.mode == LookaheadCurve::Mode::kPolynomial && p.lookahead.polynomial.empty()) {
     fail(source, poly_key, "is required when lookahead.mode is \"polynomial\" (e.g. [0.1, 0.5])");
-  }
-  if (p.lookahead_min_m > p.lookahead_max_m) {
-    fail(source, prefix + "lookahead_min_m",
-         fmt::format("= {} must not exceed lookahead_max_m = {}", p.lookahead_min_m, p.lookahead_max_m));
   }
   return p;
 }
@@ -108,7 +105,7 @@ PurePursuit::PurePursuit(const PurePursuitParams& params)
     : PathTracker(params.tracking), params_(params), curve_(params.curve()) {}
 
 double PurePursuit::steer(const TrackingState& st) {
-  const double speed = params_.lookahead_speed == "estimate" ? std::abs(st.input->v) : st.v_ref;
+  const double speed = params_.lookahead_speed == LookaheadSpeed::kEstimate ? std::abs(st.input->v) : st.v_ref;
   const double l = lookaheadDistance(curve_, speed);
   const double s_goal = st.projection.s + l;
   const core::Path& p = path();

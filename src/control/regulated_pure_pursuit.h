@@ -49,6 +49,9 @@ struct RegulatedPurePursuitParams {
     v.num("approach_min_speed_mps", approach_min_speed_mps, {.unit = "m/s", .min = 0.0, .max = 5.0, .doc = "the approach scaling does not slow below this (Nav2 min_approach_linear_velocity)"});
     tracking.visit(v);
   }
+  void validate(const core::ParamCheck& check) const {
+    check.notAbove("min_lookahead_m", min_lookahead_m, "max_lookahead_m", max_lookahead_m);
+  }
 };
 
 class RegulatedPurePursuit final : public PathTracker {

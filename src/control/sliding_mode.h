@@ -9,19 +9,19 @@
 // surface the cross-track error decays as exp(-lambda * distance travelled).
 #pragma once
 
-#include <string>
-
 #include "control/control_laws.h"
 #include "control/tracker.h"
 
 namespace carbench::control {
+
+inline constexpr core::EnumName<Switching> kSwitchingNames[] = {{Switching::kTanh, "tanh"}, {Switching::kSat, "sat"}};
 
 struct SlidingModeParams {
   double lambda = 3.0;
   double k_switch = 1.0;
   double k_reach = 2.0;
   double boundary_layer = 0.2;
-  std::string switching = "tanh";
+  Switching switching = Switching::kTanh;
   bool curvature_feedforward = true;
   TrackingParams tracking;
 
@@ -31,13 +31,13 @@ struct SlidingModeParams {
     v.num("k_switch", k_switch, {.unit = "1/m", .min = 0.0, .max = 100.0, .doc = "switching gain of the reaching law (robustness to bounded disturbances)"});
     v.num("k_reach", k_reach, {.unit = "1/m", .min = 0.0, .max = 100.0, .doc = "proportional gain of the reaching law"});
     v.num("boundary_layer", boundary_layer, {.unit = "", .min = 0.0, .max = 10.0, .doc = "boundary-layer width on the (dimensionless) surface; 0 = pure sign() switching (chatters)"});
-    v.choice("switching", switching, {"tanh", "sat"}, "switching function inside the boundary layer");
+    v.choice("switching", switching, kSwitchingNames, "switching function inside the boundary layer");
     v.flag("curvature_feedforward", curvature_feedforward, "add omega_ff = v * kappa of the path at the projection");
     tracking.visit(v);
   }
 
   SlidingModeGains gains() const {
-    return {lambda, k_switch, k_reach, boundary_layer, switching == "sat" ? Switching::kSat : Switching::kTanh};
+    return {lambda, k_switch, k_reach, boundary_layer, switching};
   }
 };
 

@@ -32,7 +32,7 @@ TEST(Registry, TypesAndDefault) {
   auto* pp = dynamic_cast<PurePursuit*>(c.get());
   ASSERT_NE(pp, nullptr);
   EXPECT_TRUE(pp->params().tracking.delay_compensation);
-  EXPECT_EQ(pp->params().lookahead.mode, "field_default");
+  EXPECT_EQ(pp->params().lookahead.mode, LookaheadCurve::Mode::kFieldDefault);
   EXPECT_DOUBLE_EQ(pp->params().lookahead_gain, 0.5);
   EXPECT_DOUBLE_EQ(pp->params().tracking.delay_s, 0.08);
   EXPECT_DOUBLE_EQ(pp->params().tracking.yaw_rate_cutoff_hz, 10.0);
@@ -109,12 +109,36 @@ TEST(Registry, BadTypeAndValues) {
   e = makeError(R"({"predict_with": "magic"})");
   EXPECT_NE(e.find("controller.predict_with"), std::string::npos) << e;
   e = makeError(R"({"lookahead_min_m": 0.5, "lookahead_max_m": 0.3})");
-  EXPECT_NE(e.find("controller.lookahead_min_m"), std::string::npos) << e;
+  EXPECT_NE(e.find("controller.lookahead_min_m = 0.5 must not exceed controller.lookahead_max_m = 0.3"), std::string::npos) << e;
   // A custom prefix is used in errors.
   const Json j = Json::parse(R"({"bogus": 1})");
   e = errorOf([&] { makeController(&j, "run.json", "stack.controller."); });
   EXPECT_NE(e.find("run.json"), std::string::npos) << e;
   EXPECT_NE(e.find("stack.controller.bogus"), std::string::npos) << e;
+}
+
+TEST(Registry, CrossFieldRulesAreLoadTimeErrors) {
+  // The lookahead clamp needs min <= max: a contradiction is an error naming file and both keys.
+  const Json j = Json::parse(R"({"type": "regulated_pure_pursuit", "min_lookahead_m": 1.0, "max_lookahead_m": 0.5})");
+  const std::string e = errorOf([&] { makeController(&j, "run.json"); });
+  EXPECT_NE(e.find("run.json: controller.min_lookahead_m = 1 must not exceed controller.max_lookahead_m = 0.5"),
+            std::string::npos)
+      << e;
+  EXPECT_NE(errorOf([&] { effectiveControllerConfig(&j, "run.json"); }).find("controller.max_lookahead_m"), std::string::npos);
+  const Json equal = Json::parse(R"({"type": "regulated_pure_pursuit", "min_lookahead_m": 0.5, "max_lookahead_m": 0.5})");
+  EXPECT_EQ(errorOf([&] { makeController(&equal, "run.json"); }), "(no error)");
+}
+
+TEST(Registry, EnumChoicesReadAndWriteTheirNames) {
+  const Json j = Json::parse(R"({"predict_with": "history", "lookahead_speed": "estimate", "lookahead": {"mode": "gain"}})");
+  const PurePursuitParams p = readPurePursuitParams(&j, "x", "controller.");
+  EXPECT_EQ(p.tracking.predict_with, PredictWith::kHistory);
+  EXPECT_EQ(p.lookahead_speed, LookaheadSpeed::kEstimate);
+  EXPECT_EQ(p.lookahead.mode, LookaheadCurve::Mode::kGain);
+  const Json out = toJson(p);
+  EXPECT_EQ(out["predict_with"], "history");
+  EXPECT_EQ(out["lookahead_speed"], "estimate");
+  EXPECT_EQ(out["lookahead"]["mode"], "gain");
 }
 
 TEST(Registry, LookaheadTableAndPolynomial) {
