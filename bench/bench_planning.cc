@@ -88,7 +88,7 @@ void BM_DwaStep(benchmark::State& state) {
   p.horizon_s = 1.5;
   p.v_samples = 16;
   p.omega_samples = 8;
-  p.sampling = state.range(0) == 0 ? "fan" : "rectangle";
+  p.sampling = state.range(0) == 0 ? planning::DwaSampling::kFan : planning::DwaSampling::kRectangle;
   p.path_samples = state.range(1) != 0;
   const planning::DwaPlanner dwa(p, jackal());
   // Poses along the plan, so the cycle sees the clutter the car would.

@@ -39,13 +39,13 @@ void edt1d(const double* f, int n, double* d, int* v, double* z) {
 }  // namespace
 
 double FootprintParams::inscribedRadius() const {
-  if (shape == "circle") return radius_m + safety_margin_m;
+  if (circle()) return radius_m + safety_margin_m;
   const double front = length_m / 2 + offset_x_m, back = length_m / 2 - offset_x_m;
   return std::min({front, back, width_m / 2}) + safety_margin_m;
 }
 
 double FootprintParams::circumscribedRadius() const {
-  if (shape == "circle") return radius_m + safety_margin_m;
+  if (circle()) return radius_m + safety_margin_m;
   const double x = length_m / 2 + std::abs(offset_x_m);
   return std::hypot(x, width_m / 2) + safety_margin_m;
 }
@@ -210,7 +210,7 @@ double Costmap::distanceAt(double x, double y) const {
 
 double footprintClearance(const Costmap& costmap, const FootprintParams& fp, const core::Pose2& pose, double search_m) {
   const double c = std::cos(pose.yaw), s = std::sin(pose.yaw);
-  const bool circle = fp.shape == "circle";
+  const bool circle = fp.circle();
   const double ox = circle ? 0.0 : fp.offset_x_m;
   const double cxw = pose.x + c * ox, cyw = pose.y + s * ox;
   const double half_l = fp.length_m / 2, half_w = fp.width_m / 2;

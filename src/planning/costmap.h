@@ -24,8 +24,12 @@ namespace carbench::planning {
 // The robot's outline in base_link: a rectangle (length x width, centred at offset_x_m ahead of
 // base_link) or a circle of radius_m. safety_margin_m is added on every side for the local
 // planner's collision checks.
+enum class FootprintShape { kRectangle, kCircle };
+inline constexpr core::EnumName<FootprintShape> kFootprintShapeNames[] = {{FootprintShape::kRectangle, "rectangle"},
+                                                                         {FootprintShape::kCircle, "circle"}};
+
 struct FootprintParams {
-  std::string shape = "rectangle";
+  FootprintShape shape = FootprintShape::kRectangle;
   double length_m = 0.20;
   double width_m = 0.17;
   double offset_x_m = 0.0;
@@ -34,12 +38,19 @@ struct FootprintParams {
 
   template <class V>
   void visit(V& v) {
-    v.choice("shape", shape, {"rectangle", "circle"}, "robot outline used for collision checks");
+    v.choice("shape", shape, kFootprintShapeNames, "robot outline used for collision checks");
     v.num("length_m", length_m, {.unit = "m", .min = 0.02, .max = 5, .doc = "rectangle length along x"});
     v.num("width_m", width_m, {.unit = "m", .min = 0.02, .max = 5, .doc = "rectangle width along y"});
     v.num("offset_x_m", offset_x_m, {.unit = "m", .min = -2, .max = 2, .doc = "rectangle centre ahead of base_link"});
     v.num("radius_m", radius_m, {.unit = "m", .min = 0.01, .max = 3, .doc = "circle radius (shape \"circle\")"});
     v.num("safety_margin_m", safety_margin_m, {.unit = "m", .min = 0, .max = 1, .doc = "added on every side in collision checks"});
+  }
+  bool circle() const { return shape == FootprintShape::kCircle; }
+  // The same outline without the safety margin (for exact clearances).
+  FootprintParams bare() const {
+    FootprintParams out = *this;
+    out.safety_margin_m = 0;
+    return out;
   }
   // Radius of the largest circle about base_link inside the outline (plus margin).
   double inscribedRadius() const;

@@ -40,13 +40,29 @@ std::size_t nearestPathIndex(const core::Path& path, double x, double y, std::si
   return best;
 }
 
+std::size_t pathIndexAhead(const core::Path& path, std::size_t from, double distance_m) {
+  const auto& pts = path.points;
+  std::size_t i = from;
+  while (i + 1 < pts.size() && pts[i].s < pts[from].s + distance_m) ++i;
+  return i;
+}
+
+double maxCurvatureAhead(const core::Path& path, std::size_t from, double distance_m) {
+  const double s0 = path.points[from].s;
+  double kappa = 0;
+  for (std::size_t i = from; i < path.points.size() && path.points[i].s - s0 <= distance_m; ++i) {
+    kappa = std::max(kappa, std::abs(path.points[i].kappa));
+  }
+  return kappa;
+}
+
 void DwaPlanner::sampleVelocities(double cmd_v, double cmd_omega, double kappa, double max_v,
                                   std::vector<std::pair<double, double>>* out) const {
   const auto& p = params_;
   const double vmax = std::min(p.max_v_mps, max_v);
   const double dw_v = p.acc_v_mps2 * p.window_s, dw_w = p.acc_omega_radps2 * p.window_s;
   double vlo = std::max(p.min_v_mps, cmd_v - dw_v), vhi = std::min(vmax, cmd_v + dw_v);
-  const bool fan = p.sampling == "fan";
+  const bool fan = p.sampling == DwaSampling::kFan;
   if (fan) {
     vlo = std::max(vlo, cmd_v - p.fan_dv_mps);
     vhi = std::min(vhi, cmd_v + p.fan_dv_mps);
@@ -85,17 +101,16 @@ bool DwaPlanner::rollout(const Costmap& cm, const core::Pose2& pose, double v0, 
                          double* min_clearance, core::Pose2* end, const DwaRolloutOptions& options) const {
   const auto& p = params_;
   const double margin = options.margin >= 0 ? options.margin : footprint_.safety_margin_m;
-  FootprintParams bare = footprint_;
-  bare.safety_margin_m = 0;
+  const FootprintParams bare = footprint_.bare();
   // Covering circles for a cheap clearance score (exact checks decide admissibility).
-  const bool circle = footprint_.shape == "circle";
+  const bool circle = footprint_.circle();
   const double hl = footprint_.length_m / 2, hw = footprint_.width_m / 2;
   const double rc = circle ? footprint_.radius_m : std::hypot(hw, hl / 3);
   const double cover[3] = {-2 * hl / 3, 0.0, 2 * hl / 3};
   const double outer = circle ? footprint_.radius_m : std::hypot(hl + std::abs(footprint_.offset_x_m), hw);
   double x = pose.x, y = pose.y, th = pose.yaw, vc = v0, wc = w0;
   double clear = 1e9;
-  const int steps = std::max(1, static_cast<int>(std::lround(p.horizon_s / p.sim_dt_s)));
+  const int steps = static_cast<int>(std::lround(p.horizon_s / p.sim_dt_s));  // >= 1: sim_dt_s <= horizon_s
   const double dt = p.horizon_s / steps;
   auto collides = [&](double px, double py, double pth, bool score) {
     const double dc = cm.distanceAt(px + std::cos(pth) * (circle ? 0 : footprint_.offset_x_m),
@@ -123,8 +138,7 @@ bool DwaPlanner::rollout(const Costmap& cm, const core::Pose2& pose, double v0, 
       // Pure pursuit onto the path: curvature 2 sin(alpha) / L to the point track_lookahead_m ahead.
       const auto& pts = track->points;
       hint = nearestPathIndex(*track, x, y, hint);
-      std::size_t la = hint;
-      while (la + 1 < pts.size() && pts[la].s < pts[hint].s + p.track_lookahead_m) ++la;
+      const std::size_t la = pathIndexAhead(*track, hint, p.track_lookahead_m);
       const double dx = pts[la].x - x, dy = pts[la].y - y, L = std::max(1e-3, std::hypot(dx, dy));
       const double alpha = core::angleDiff(std::atan2(dy, dx), th);
       const double speed = std::max(std::abs(vc), std::abs(v));
@@ -157,82 +171,24 @@ bool DwaPlanner::rollout(const Costmap& cm, const core::Pose2& pose, double v0, 
 DwaResult DwaPlanner::compute(const Costmap& cm, const core::Path& path, std::size_t* path_hint, const core::Pose2& pose,
                               double v, double omega, double cmd_v, double cmd_omega, double max_v,
                               std::vector<DwaSample>* samples) const {
-  const auto& p = params_;
   DwaResult result;
   if (path.points.empty()) return result;
   const std::size_t idx = nearestPathIndex(path, pose.x, pose.y, *path_hint);
   *path_hint = idx;
-  const double s0 = path.points[idx].s;
-  result.path_progress_s = s0;
-  double kappa = 0;
-  for (std::size_t i = idx; i < path.points.size() && path.points[i].s - s0 <= p.fan_lookahead_m; ++i) {
-    kappa = std::max(kappa, std::abs(path.points[i].kappa));
-  }
-  const double reach = std::max(1e-3, std::min(p.max_v_mps, max_v) * p.horizon_s);
-  const auto& goal = path.points.back();
+  result.path_progress_s = path.points[idx].s;
+  const double kappa = maxCurvatureAhead(path, idx, params_.fan_lookahead_m);
+  result.margin_m = cycleMargin(cm, pose);
+  const double reach = std::max(1e-3, std::min(params_.max_v_mps, max_v) * params_.horizon_s);
+  const Cycle cycle{&cm, &path, idx, pose, v, omega, cmd_v, cmd_omega, reach, result.margin_m};
   std::vector<std::pair<double, double>> grid;
-  sampleVelocities(cmd_v, cmd_omega, kappa, max_v, &grid);
-  // Already inside the margin: this cycle's margin is the present clearance.
-  FootprintParams bare = footprint_;
-  bare.safety_margin_m = 0;
-  const double margin = footprint_.safety_margin_m;
-  const double now = footprintClearance(cm, bare, pose, margin + 1e-6);
-  const double cycle_margin = now >= margin ? margin : std::clamp(now - 1e-3, 0.0, margin);
-  result.margin_m = cycle_margin;
   for (int attempt = 0; attempt < 2 && !result.ok; ++attempt) {
-    if (attempt == 1) {
-      // Nothing admissible in the window: widen to everything the limits allow.
-      DwaParams wide = p;
-      wide.sampling = "rectangle";
-      wide.window_s = 1e3;
-      DwaPlanner(wide, footprint_).sampleVelocities(cmd_v, cmd_omega, kappa, max_v, &grid);
-    }
-    const std::size_t n_arcs = grid.size();
-    if (p.path_samples) {
-      // One path-tracking rollout per distinct moving speed of the grid.
-      std::vector<double> speeds;
-      for (const auto& g : grid) {
-        if (std::abs(g.first) > 0.02 && (speeds.empty() || std::abs(speeds.back() - g.first) > 1e-9)) speeds.push_back(g.first);
-      }
-      for (double sv : speeds) grid.emplace_back(sv, 0.0);
-    }
+    std::size_t n_arcs = 0;
+    sampleGrid(attempt, cmd_v, cmd_omega, kappa, max_v, &grid, &n_arcs);
     for (std::size_t gi = 0; gi < grid.size(); ++gi) {
-      const auto [sv, sw] = grid[gi];
-      DwaSample s;
-      s.v = sv;
-      s.omega = sw;
-      s.tracking = gi >= n_arcs;
+      const DwaSample s = evaluate(cycle, grid[gi].first, grid[gi].second, gi >= n_arcs);
       ++result.evaluated;
-      DwaRolloutOptions options;
-      options.margin = cycle_margin;
-      if (s.tracking) {
-        options.track = &path;
-        options.track_hint = idx;
-        options.first_w = &s.omega;
-      }
-      s.admissible = rollout(cm, pose, v, omega, sv, sw, &s.min_clearance, &s.end, options);
       if (s.admissible) {
         ++result.admissible;
-        const std::size_t e = nearestPathIndex(path, s.end.x, s.end.y, idx);
-        const auto& pe = path.points[e];
-        const double dist = std::hypot(s.end.x - pe.x, s.end.y - pe.y);
-        const double progress = std::clamp((pe.s - s0) / reach, -1.0, 1.0);
-        std::size_t la = e;
-        while (la + 1 < path.points.size() && path.points[la].s < pe.s + p.lookahead_m) ++la;
-        double heading = 0;
-        const double to_goal = std::hypot(goal.x - s.end.x, goal.y - s.end.y);
-        if (to_goal > 0.1) {
-          const auto& pl = path.points[la];
-          const double dir = std::hypot(pl.x - s.end.x, pl.y - s.end.y) > 1e-6 ? std::atan2(pl.y - s.end.y, pl.x - s.end.x) : pl.yaw;
-          heading = std::abs(core::angleDiff(dir, s.end.yaw)) / core::kPi;
-        }
-        const double obstacle = std::max(0.0, 1.0 - s.min_clearance / p.clearance_ref_m);
-        const double vel = (p.max_v_mps - sv) / p.max_v_mps;
-        const double smooth = std::abs(sv - cmd_v) / p.max_v_mps + std::abs(s.omega - cmd_omega) / p.max_omega_radps;
-        s.cost = p.w_obstacle * obstacle + p.w_path * dist + p.w_progress * (1.0 - progress) + p.w_heading * heading +
-                 p.w_velocity * vel + p.w_smoothness * smooth;
-        // Standing still makes no progress; choose it only when everything else is much worse.
-        if (std::abs(sv) < 0.02 && std::abs(sw) < 0.05) s.cost += p.w_progress;
         if (!result.ok || s.cost < result.best.cost) {
           result.ok = true;
           result.best = s;
@@ -246,6 +202,76 @@ DwaResult DwaPlanner::compute(const Costmap& cm, const core::Path& path, std::si
     result.omega = result.best.omega;
   }
   return result;
+}
+
+double DwaPlanner::cycleMargin(const Costmap& cm, const core::Pose2& pose) const {
+  // Already inside the margin: this cycle's margin is the present clearance.
+  const double margin = footprint_.safety_margin_m;
+  const double now = footprintClearance(cm, footprint_.bare(), pose, margin + 1e-6);
+  return now >= margin ? margin : std::clamp(now - 1e-3, 0.0, margin);
+}
+
+void DwaPlanner::sampleGrid(int attempt, double cmd_v, double cmd_omega, double path_kappa, double max_v,
+                            std::vector<std::pair<double, double>>* grid, std::size_t* n_arcs) const {
+  if (attempt == 0) {
+    sampleVelocities(cmd_v, cmd_omega, path_kappa, max_v, grid);
+  } else {
+    // Nothing admissible in the window: widen to everything the limits allow.
+    DwaParams wide = params_;
+    wide.sampling = DwaSampling::kRectangle;
+    wide.window_s = 1e3;
+    DwaPlanner(wide, footprint_).sampleVelocities(cmd_v, cmd_omega, path_kappa, max_v, grid);
+  }
+  *n_arcs = grid->size();
+  if (!params_.path_samples) return;
+  // One path-tracking rollout per distinct moving speed of the grid.
+  std::vector<double> speeds;
+  for (const auto& g : *grid) {
+    if (std::abs(g.first) > 0.02 && (speeds.empty() || std::abs(speeds.back() - g.first) > 1e-9)) speeds.push_back(g.first);
+  }
+  for (double sv : speeds) grid->emplace_back(sv, 0.0);
+}
+
+DwaSample DwaPlanner::evaluate(const Cycle& cycle, double v, double w, bool tracking) const {
+  DwaSample s;
+  s.v = v;
+  s.omega = w;
+  s.tracking = tracking;
+  DwaRolloutOptions options;
+  options.margin = cycle.margin;
+  if (tracking) {
+    options.track = cycle.path;
+    options.track_hint = cycle.index;
+    options.first_w = &s.omega;
+  }
+  s.admissible = rollout(*cycle.costmap, cycle.pose, cycle.v, cycle.omega, v, w, &s.min_clearance, &s.end, options);
+  if (s.admissible) s.cost = cost(cycle, s, w);
+  return s;
+}
+
+double DwaPlanner::cost(const Cycle& cycle, const DwaSample& s, double w) const {
+  const auto& p = params_;
+  const core::Path& path = *cycle.path;
+  const std::size_t e = nearestPathIndex(path, s.end.x, s.end.y, cycle.index);
+  const auto& pe = path.points[e];
+  const double dist = std::hypot(s.end.x - pe.x, s.end.y - pe.y);
+  const double progress = std::clamp((pe.s - path.points[cycle.index].s) / cycle.reach, -1.0, 1.0);
+  double heading = 0;
+  const auto& goal = path.points.back();
+  const double to_goal = std::hypot(goal.x - s.end.x, goal.y - s.end.y);
+  if (to_goal > 0.1) {
+    const auto& pl = path.points[pathIndexAhead(path, e, p.lookahead_m)];
+    const double dir = std::hypot(pl.x - s.end.x, pl.y - s.end.y) > 1e-6 ? std::atan2(pl.y - s.end.y, pl.x - s.end.x) : pl.yaw;
+    heading = std::abs(core::angleDiff(dir, s.end.yaw)) / core::kPi;
+  }
+  const double obstacle = std::max(0.0, 1.0 - s.min_clearance / p.clearance_ref_m);
+  const double vel = (p.max_v_mps - s.v) / p.max_v_mps;
+  const double smooth = std::abs(s.v - cycle.cmd_v) / p.max_v_mps + std::abs(s.omega - cycle.cmd_omega) / p.max_omega_radps;
+  double c = p.w_obstacle * obstacle + p.w_path * dist + p.w_progress * (1.0 - progress) + p.w_heading * heading +
+             p.w_velocity * vel + p.w_smoothness * smooth;
+  // Standing still makes no progress; choose it only when everything else is much worse.
+  if (std::abs(s.v) < 0.02 && std::abs(w) < 0.05) c += p.w_progress;
+  return c;
 }
 
 }  // namespace carbench::planning

@@ -44,8 +44,13 @@
 
 namespace carbench::planning {
 
+// How the velocity grid is sampled (DwaParams::sampling).
+enum class DwaSampling { kFan, kRectangle };
+inline constexpr core::EnumName<DwaSampling> kDwaSamplingNames[] = {{DwaSampling::kFan, "fan"},
+                                                                   {DwaSampling::kRectangle, "rectangle"}};
+
 struct DwaParams {
-  std::string sampling = "fan";
+  DwaSampling sampling = DwaSampling::kFan;
   int v_samples = 16;
   int omega_samples = 8;
   double max_v_mps = 0.5;
@@ -74,7 +79,7 @@ struct DwaParams {
 
   template <class V>
   void visit(V& v) {
-    v.choice("sampling", sampling, {"fan", "rectangle"}, "velocity sampling: dynamic fan centred on the current command, or the classic rectangle over the dynamic window");
+    v.choice("sampling", sampling, kDwaSamplingNames, "velocity sampling: dynamic fan centred on the current command, or the classic rectangle over the dynamic window");
     v.integer("v_samples", v_samples, {.unit = "", .min = 1, .max = 200, .doc = "linear speed samples"});
     v.integer("omega_samples", omega_samples, {.unit = "", .min = 1, .max = 200, .doc = "angular speed samples"});
     v.num("max_v_mps", max_v_mps, {.unit = "m/s", .min = 0.01, .max = 10, .doc = "largest forward speed"});
@@ -100,6 +105,11 @@ struct DwaParams {
     v.num("w_heading", w_heading, {.unit = "", .min = 0, .max = 1000, .doc = "weight of the heading error to the path ahead"});
     v.num("w_velocity", w_velocity, {.unit = "", .min = 0, .max = 1000, .doc = "weight of driving slower than max_v_mps"});
     v.num("w_smoothness", w_smoothness, {.unit = "", .min = 0, .max = 1000, .doc = "weight of changes in v and omega against the current command"});
+  }
+  // min_v_mps <= max_v_mps, and a simulation step no longer than the horizon.
+  void validate(const core::ParamCheck& check) const {
+    check.notAbove("min_v_mps", min_v_mps, "max_v_mps", max_v_mps);
+    check.notAbove("sim_dt_s", sim_dt_s, "horizon_s", horizon_s);
   }
 };
 
@@ -155,11 +165,40 @@ class DwaPlanner {
   const FootprintParams& footprint() const { return footprint_; }
 
  private:
+  // What every sample of one cycle is scored against.
+  struct Cycle {
+    const Costmap* costmap;
+    const core::Path* path;
+    std::size_t index;   // the robot's projection on the path
+    core::Pose2 pose;    // the estimated state ...
+    double v, omega;     // ... and velocity
+    double cmd_v, cmd_omega;
+    double reach;        // m, the distance max_v covers over the horizon
+    double margin;       // m, this cycle's safety margin
+  };
+  // The safety margin of this cycle: the footprint's, or the present clearance when the car
+  // already is inside it.
+  double cycleMargin(const Costmap& costmap, const core::Pose2& pose) const;
+  // The velocity grid of `attempt` (1: everything the limits allow), with the path-tracking
+  // speeds appended; `n_arcs` receives the number of sampled arcs before them.
+  void sampleGrid(int attempt, double cmd_v, double cmd_omega, double path_kappa, double max_v,
+                  std::vector<std::pair<double, double>>* grid, std::size_t* n_arcs) const;
+  // Rolls out one sample and scores it when it is admissible.
+  DwaSample evaluate(const Cycle& cycle, double v, double w, bool tracking) const;
+  double cost(const Cycle& cycle, const DwaSample& sample, double w) const;
+
   DwaParams params_;
   FootprintParams footprint_;
 };
 
 // Nearest point of `path` to (x, y), searching from `hint` back 20 and ahead 200 points.
 std::size_t nearestPathIndex(const core::Path& path, double x, double y, std::size_t hint);
+
+// The first point of `path` at least `distance_m` of arc length beyond point `from` (the last
+// point when the path is shorter); `from` itself when the path has no point after it.
+std::size_t pathIndexAhead(const core::Path& path, std::size_t from, double distance_m);
+
+// The largest |curvature| of `path` from point `from` over the next `distance_m` of arc length.
+double maxCurvatureAhead(const core::Path& path, std::size_t from, double distance_m);
 
 }  // namespace carbench::planning

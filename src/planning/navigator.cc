@@ -120,9 +120,7 @@ bool Navigator::replan(const core::Pose2& from, double t) {
 }
 
 bool Navigator::footprintFree(const core::Pose2& pose) const {
-  FootprintParams bare = params_.footprint;
-  bare.safety_margin_m = 0;
-  return footprintClearance(*costmap_, bare, pose, params_.footprint.safety_margin_m + 1e-6) >=
+  return footprintClearance(*costmap_, params_.footprint.bare(), pose, params_.footprint.safety_margin_m + 1e-6) >=
          params_.footprint.safety_margin_m * 0.5;
 }
 
@@ -178,8 +176,7 @@ core::Twist Navigator::compute(double t, const core::Odometry& est, double cmd_v
   }
   // Recovery: rotate towards the path ahead if the footprint can turn, else back up, else stop.
   ++debug_.recoveries;
-  std::size_t la = hint_;
-  while (la + 1 < path_.points.size() && path_.points[la].s < path_.points[hint_].s + 0.5) ++la;
+  const std::size_t la = pathIndexAhead(path_, hint_, 0.5);
   const double dir = path_.points.empty() ? 0.0
                                           : std::atan2(path_.points[la].y - pose.y, path_.points[la].x - pose.x);
   const double err = core::angleDiff(dir, pose.yaw);

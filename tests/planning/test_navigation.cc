@@ -1,10 +1,13 @@
 // Costmap, A*, DWA and the navigator on hand-made grids and scans: no simulator.
 #include <gtest/gtest.h>
 
+#include "support/config_error.h"
+
 #include <algorithm>
 #include <cmath>
 
 #include "core/angles.h"
+#include "core/params.h"
 #include "planning/costmap.h"
 #include "planning/dwa.h"
 #include "planning/global_planner.h"
@@ -351,7 +354,7 @@ TEST(Dwa, FanCentresOnTheCommandAndRectangleSpansTheWindow) {
   const double straight = spread(0.0), curving = spread(1.0);
   EXPECT_LE(straight, p.fan_kappa_min + 1e-9);
   EXPECT_GT(curving, straight);  // a curving path widens the fan
-  p.sampling = "rectangle";
+  p.sampling = DwaSampling::kRectangle;
   DwaPlanner rect(p, boxRobot());
   rect.sampleVelocities(0.3, 0.2, 0.0, 10.0, &s);
   vmin = 1e9, vmax = -1e9;
@@ -491,6 +494,24 @@ TEST(Navigator, ProgressCheckerDeclaresStuck) {
   }
   EXPECT_TRUE(nav.outcome() == NavOutcome::kStuck || nav.outcome() == NavOutcome::kNoPath) << navOutcomeName(nav.outcome());
   EXPECT_LT(pose.x, 2.5);
+}
+
+std::string plannerError(const char* json) {
+  const core::Json j = core::Json::parse(json);
+  return test_support::errorOf([&] { core::readComponentParams<NavigatorParams>(&j, "nav.json", "planner."); });
+}
+
+TEST(NavigatorParams, CrossFieldRulesAreLoadTimeErrors) {
+  EXPECT_EQ(plannerError(R"({"dwa": {"min_v_mps": 0.5, "max_v_mps": 0.5}})"), "(no error)");
+  EXPECT_EQ(plannerError(R"({"dwa": {"min_v_mps": 0.6, "max_v_mps": 0.5}})"),
+            "nav.json: planner.dwa.min_v_mps = 0.6 must not exceed planner.dwa.max_v_mps = 0.5");
+  EXPECT_EQ(plannerError(R"({"dwa": {"sim_dt_s": 0.5, "horizon_s": 0.2}})"),
+            "nav.json: planner.dwa.sim_dt_s = 0.5 must not exceed planner.dwa.horizon_s = 0.2");
+  // Enumerated choices keep the string choice's error.
+  EXPECT_EQ(plannerError(R"({"footprint": {"shape": "oval"}})"),
+            "nav.json: planner.footprint.shape = \"oval\" is not one of: rectangle, circle");
+  EXPECT_EQ(plannerError(R"({"dwa": {"sampling": "grid"}})"),
+            "nav.json: planner.dwa.sampling = \"grid\" is not one of: fan, rectangle");
 }
 
 TEST(BarnScore, MatchesHandComputedValues) {
