@@ -84,6 +84,26 @@ bool pathBlocked(const Costmap& cm, const core::Path& path, std::size_t from, do
 
 namespace {
 
+// A cell the robot may cross: closer to an obstacle than the inscribed radius only within
+// start_escape_m of the start cell (the robot may start in the inflated band), never lethal.
+class Traversability {
+ public:
+  Traversability(const Costmap& cm, int sx, int sy, double start_escape_m)
+      : cm_(cm), sx_(sx), sy_(sy), escape2_(std::pow(start_escape_m / cm.resolution(), 2)) {}
+  bool operator()(int x, int y) const {
+    const std::uint8_t c = cm_.cost(x, y);
+    if (c < Costmap::kInscribed) return true;
+    if (c == Costmap::kLethal) return false;
+    const double dx = x - sx_, dy = y - sy_;
+    return dx * dx + dy * dy <= escape2_;
+  }
+
+ private:
+  const Costmap& cm_;
+  int sx_, sy_;
+  double escape2_;
+};
+
 // Distance field bilinearly interpolated between cell centres, and its gradient.
 double distanceBilinear(const Costmap& cm, double x, double y, double* gx, double* gy) {
   const auto& g = cm.grid();
@@ -99,9 +119,8 @@ double distanceBilinear(const Costmap& cm, double x, double y, double* gx, doubl
   return (1 - u) * (1 - v) * d00 + u * (1 - v) * d10 + (1 - u) * v * d01 + u * v * d11;
 }
 
-template <class Traversable>
 void refinePath(const Costmap& cm, const GlobalPlannerParams& params, std::vector<std::pair<double, double>>* pts,
-                const Traversable& traversable) {
+                const Traversability& traversable) {
   auto& p = *pts;
   if (p.size() < 3 || params.refine_iterations <= 0) return;
   const double res = cm.resolution();
@@ -135,27 +154,92 @@ void refinePath(const Costmap& cm, const GlobalPlannerParams& params, std::vecto
   }
 }
 
+// Waypoints of a cell path: the start, the inner cell centres, the goal.
+std::vector<std::pair<double, double>> cellWaypoints(const Costmap& cm, const std::vector<std::pair<int, int>>& cells,
+                                                     const core::Pose2& start, const core::Pose2& goal) {
+  std::vector<std::pair<double, double>> pts;
+  pts.emplace_back(start.x, start.y);
+  for (std::size_t i = 1; i + 1 < cells.size(); ++i) {
+    double x, y;
+    cm.grid().cellToWorld(cells[i].first, cells[i].second, &x, &y);
+    pts.emplace_back(x, y);
+  }
+  pts.emplace_back(goal.x, goal.y);
+  return pts;
+}
+
+// Replaces stretches of `pts` by straight shortcuts that stay on traversable cells and never
+// pass a cell costlier than the worst of the stretch they replace.
+std::vector<std::pair<double, double>> shortcut(const Costmap& cm, const std::vector<std::pair<double, double>>& pts,
+                                                const Traversability& traversable) {
+  // Worst cost met on the raw path up to each point (the prefix maximum is not enough: use
+  // the maximum over the replaced stretch, computed incrementally).
+  std::vector<int> pc(pts.size());
+  for (std::size_t i = 0; i < pts.size(); ++i) {
+    int cx, cy;
+    cm.grid().worldToCell(pts[i].first, pts[i].second, &cx, &cy);
+    pc[i] = cm.cost(cx, cy);
+  }
+  std::vector<std::pair<double, double>> kept{pts[0]};
+  std::size_t i = 0;
+  while (i + 1 < pts.size()) {
+    std::size_t best = i + 1;
+    int stretch_max = std::max(pc[i], pc[i + 1]);
+    for (std::size_t j = i + 2; j < pts.size(); ++j) {
+      stretch_max = std::max(stretch_max, pc[j]);
+      const int limit = std::max(stretch_max, 1);
+      const bool ok = alongSegment(cm, pts[i].first, pts[i].second, pts[j].first, pts[j].second, [&](int x, int y) {
+        return traversable(x, y) && cm.cost(x, y) <= limit;
+      });
+      if (ok) best = j;
+      else if (j > best + 8) break;  // far past the last visible point: stop looking
+    }
+    kept.push_back(pts[best]);
+    i = best;
+  }
+  return kept;
+}
+
+// The polyline through `pts` resampled every ds_m (or slightly less, per leg).
+std::vector<std::pair<double, double>> resample(const std::vector<std::pair<double, double>>& pts, double ds_m) {
+  std::vector<std::pair<double, double>> dense{pts[0]};
+  for (std::size_t i = 1; i < pts.size(); ++i) {
+    const double dx = pts[i].first - pts[i - 1].first, dy = pts[i].second - pts[i - 1].second;
+    const int k = std::max(1, static_cast<int>(std::ceil(std::hypot(dx, dy) / ds_m)));
+    for (int j = 1; j <= k; ++j) dense.emplace_back(pts[i - 1].first + dx * j / k, pts[i - 1].second + dy * j / k);
+  }
+  return dense;
+}
+
+// The path through `pts`, legs longer than ds_m subdivided, with its geometry filled in; a
+// one-point path takes the goal's yaw.
+core::Path toPath(const std::vector<std::pair<double, double>>& pts, double ds_m, double goal_yaw) {
+  core::Path path;
+  path.points.push_back({pts[0].first, pts[0].second, 0, 0, 0, 0, 0});
+  for (std::size_t i = 1; i < pts.size(); ++i) {
+    const double dx = pts[i].first - pts[i - 1].first, dy = pts[i].second - pts[i - 1].second;
+    const double len = std::hypot(dx, dy);
+    const int k = std::max(1, static_cast<int>(std::ceil(len / ds_m)));
+    for (int j = 1; j <= k; ++j) {
+      const double t = static_cast<double>(j) / k;
+      path.points.push_back({pts[i - 1].first + t * dx, pts[i - 1].second + t * dy, 0, 0, 0, 0, 0});
+    }
+  }
+  fillPathGeometry(path);
+  if (path.points.size() == 1) path.points[0].yaw = goal_yaw;
+  return path;
+}
+
 }  // namespace
 
-PlanResult GlobalPlanner::plan(const Costmap& cm, const core::Pose2& start, const core::Pose2& goal) {
-  PlanResult out;
-  int sx, sy, gx, gy;
-  cm.grid().worldToCell(start.x, start.y, &sx, &sy);
-  cm.grid().worldToCell(goal.x, goal.y, &gx, &gy);
-  if (!cm.inside(sx, sy)) {
-    out.status = PlanStatus::kStartOutsideMap;
-    return out;
-  }
-  if (!cm.inside(gx, gy)) {
-    out.status = PlanStatus::kGoalOutsideMap;
-    return out;
-  }
-  if (cm.cost(gx, gy) >= Costmap::kInscribed) {
-    out.status = PlanStatus::kGoalInObstacle;
-    return out;
-  }
-  const int w = cm.width(), h = cm.height();
-  const std::size_t n = static_cast<std::size_t>(w) * h;
+PlanStatus GlobalPlanner::checkEndpoints(const Costmap& cm, int sx, int sy, int gx, int gy) {
+  if (!cm.inside(sx, sy)) return PlanStatus::kStartOutsideMap;
+  if (!cm.inside(gx, gy)) return PlanStatus::kGoalOutsideMap;
+  if (cm.cost(gx, gy) >= Costmap::kInscribed) return PlanStatus::kGoalInObstacle;
+  return PlanStatus::kOk;
+}
+
+void GlobalPlanner::prepareScratch(std::size_t n) {
   if (g_.size() != n) {
     g_.assign(n, 0.0f);
     parent_.assign(n, -1);
@@ -164,15 +248,13 @@ PlanResult GlobalPlanner::plan(const Costmap& cm, const core::Pose2& start, cons
     stamp_ = 0;
   }
   ++stamp_;
+}
+
+bool GlobalPlanner::search(const Costmap& cm, int sx, int sy, int gx, int gy, PlanResult* out) {
+  const int w = cm.width(), h = cm.height();
+  prepareScratch(static_cast<std::size_t>(w) * h);
   const double res = cm.resolution();
-  const double escape2 = std::pow(params_.start_escape_m / res, 2);
-  auto traversable = [&](int x, int y) {
-    const std::uint8_t c = cm.cost(x, y);
-    if (c < Costmap::kInscribed) return true;
-    if (c == Costmap::kLethal) return false;
-    const double dx = x - sx, dy = y - sy;
-    return dx * dx + dy * dy <= escape2;
-  };
+  const Traversability traversable(cm, sx, sy, params_.start_escape_m);
   auto heuristic = [&](int x, int y) {
     const double dx = std::abs(x - gx), dy = std::abs(y - gy);
     return static_cast<float>((std::max(dx, dy) + (kSqrt2 - 1) * std::min(dx, dy)) * res);
@@ -185,16 +267,16 @@ PlanResult GlobalPlanner::plan(const Costmap& cm, const core::Pose2& start, cons
   open.push({heuristic(sx, sy), start_idx});
   static const int kDx[8] = {1, -1, 0, 0, 1, 1, -1, -1};
   static const int kDy[8] = {0, 0, 1, -1, 1, -1, 1, -1};
-  bool found = false;
   while (!open.empty()) {
     const Node node = open.top();
     open.pop();
     if (closed_stamp_[node.idx] == stamp_) continue;
     closed_stamp_[node.idx] = stamp_;
-    if (++out.expansions > params_.max_expansions) break;
+    if (++out->expansions > params_.max_expansions) return false;
     if (node.idx == goal_idx) {
-      found = true;
-      break;
+      for (int i = goal_idx; i >= 0; i = parent_[i]) out->cells.emplace_back(i % w, i / w);
+      std::reverse(out->cells.begin(), out->cells.end());
+      return true;
     }
     const int x = node.idx % w, y = node.idx / w;
     for (int k = 0; k < 8; ++k) {
@@ -214,73 +296,26 @@ PlanResult GlobalPlanner::plan(const Costmap& cm, const core::Pose2& start, cons
       open.push({g + heuristic(nx, ny), ni});
     }
   }
-  if (!found) {
+  return false;
+}
+
+PlanResult GlobalPlanner::plan(const Costmap& cm, const core::Pose2& start, const core::Pose2& goal) {
+  PlanResult out;
+  int sx, sy, gx, gy;
+  cm.grid().worldToCell(start.x, start.y, &sx, &sy);
+  cm.grid().worldToCell(goal.x, goal.y, &gx, &gy);
+  out.status = checkEndpoints(cm, sx, sy, gx, gy);
+  if (out.status != PlanStatus::kOk) return out;
+  if (!search(cm, sx, sy, gx, gy, &out)) {
     out.status = PlanStatus::kNoPath;
     return out;
   }
-  for (int i = goal_idx; i >= 0; i = parent_[i]) out.cells.emplace_back(i % w, i / w);
-  std::reverse(out.cells.begin(), out.cells.end());
-
-  // Waypoints: the start, the cell centres, the goal; then shortcut.
-  std::vector<std::pair<double, double>> pts;
-  pts.emplace_back(start.x, start.y);
-  for (std::size_t i = 1; i + 1 < out.cells.size(); ++i) {
-    double x, y;
-    cm.grid().cellToWorld(out.cells[i].first, out.cells[i].second, &x, &y);
-    pts.emplace_back(x, y);
-  }
-  pts.emplace_back(goal.x, goal.y);
-  if (params_.smooth && pts.size() > 2) {
-    // Worst cost met on the raw path up to each point (the prefix maximum is not enough: use
-    // the maximum over the replaced stretch, computed incrementally).
-    std::vector<int> pc(pts.size());
-    for (std::size_t i = 0; i < pts.size(); ++i) {
-      int cx, cy;
-      cm.grid().worldToCell(pts[i].first, pts[i].second, &cx, &cy);
-      pc[i] = cm.cost(cx, cy);
-    }
-    std::vector<std::pair<double, double>> kept{pts[0]};
-    std::size_t i = 0;
-    while (i + 1 < pts.size()) {
-      std::size_t best = i + 1;
-      int stretch_max = std::max(pc[i], pc[i + 1]);
-      for (std::size_t j = i + 2; j < pts.size(); ++j) {
-        stretch_max = std::max(stretch_max, pc[j]);
-        const int limit = std::max(stretch_max, 1);
-        const bool ok = alongSegment(cm, pts[i].first, pts[i].second, pts[j].first, pts[j].second, [&](int x, int y) {
-          return traversable(x, y) && cm.cost(x, y) <= limit;
-        });
-        if (ok) best = j;
-        else if (j > best + 8) break;  // far past the last visible point: stop looking
-      }
-      kept.push_back(pts[best]);
-      i = best;
-    }
-    pts = kept;
-  }
-  // Resample every ds_m, then refine.
-  std::vector<std::pair<double, double>> dense{pts[0]};
-  for (std::size_t i = 1; i < pts.size(); ++i) {
-    const double dx = pts[i].first - pts[i - 1].first, dy = pts[i].second - pts[i - 1].second;
-    const int k = std::max(1, static_cast<int>(std::ceil(std::hypot(dx, dy) / params_.ds_m)));
-    for (int j = 1; j <= k; ++j) dense.emplace_back(pts[i - 1].first + dx * j / k, pts[i - 1].second + dy * j / k);
-  }
+  const Traversability traversable(cm, sx, sy, params_.start_escape_m);
+  std::vector<std::pair<double, double>> pts = cellWaypoints(cm, out.cells, start, goal);
+  if (params_.smooth && pts.size() > 2) pts = shortcut(cm, pts, traversable);
+  std::vector<std::pair<double, double>> dense = resample(pts, params_.ds_m);
   refinePath(cm, params_, &dense, traversable);
-  pts = std::move(dense);
-  core::Path path;
-  path.points.push_back({pts[0].first, pts[0].second, 0, 0, 0, 0, 0});
-  for (std::size_t i = 1; i < pts.size(); ++i) {
-    const double dx = pts[i].first - pts[i - 1].first, dy = pts[i].second - pts[i - 1].second;
-    const double len = std::hypot(dx, dy);
-    const int k = std::max(1, static_cast<int>(std::ceil(len / params_.ds_m)));
-    for (int j = 1; j <= k; ++j) {
-      const double t = static_cast<double>(j) / k;
-      path.points.push_back({pts[i - 1].first + t * dx, pts[i - 1].second + t * dy, 0, 0, 0, 0, 0});
-    }
-  }
-  fillPathGeometry(path);
-  if (path.points.size() == 1) path.points[0].yaw = goal.yaw;
-  out.path = std::move(path);
+  out.path = toPath(dense, params_.ds_m, goal.yaw);
   out.status = PlanStatus::kOk;
   return out;
 }

@@ -62,6 +62,12 @@ class GlobalPlanner {
   const GlobalPlannerParams& params() const { return params_; }
 
  private:
+  static PlanStatus checkEndpoints(const Costmap& costmap, int sx, int sy, int gx, int gy);
+  // Sizes the scratch to `n` cells and starts a new search stamp.
+  void prepareScratch(std::size_t n);
+  // A* from cell (sx, sy) to (gx, gy); fills out->cells and out->expansions, false when no path.
+  bool search(const Costmap& costmap, int sx, int sy, int gx, int gy, PlanResult* out);
+
   GlobalPlannerParams params_;
   // Scratch reused between plans (sized to the costmap).
   std::vector<float> g_;

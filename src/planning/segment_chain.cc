@@ -98,8 +98,13 @@ SegmentChain::SegmentChain(const core::Pose2& start, const std::vector<Segment>&
   if (!std::isfinite(start.x) || !std::isfinite(start.y) || !std::isfinite(start.yaw)) {
     throw std::invalid_argument("generateFromSegments: the start pose is not finite");
   }
+  addPieces(segments);
+  addTransitions(transition_m);
+}
+
+void SegmentChain::addPieces(const std::vector<Segment>& segments) {
   double s = 0.0;
-  double yaw = start.yaw;
+  double yaw = start_.yaw;
   for (std::size_t i = 0; i < segments.size(); ++i) {
     const Segment& seg = segments[i];
     if (const SegmentProblem problem = checkSegment(seg); !problem.key.empty()) {
@@ -127,32 +132,14 @@ SegmentChain::SegmentChain(const core::Pose2& start, const std::vector<Segment>&
     yaw = p.exit_yaw;
   }
   length_ = s;
+}
 
-  auto make_window = [&](double a, double b, std::size_t left, std::size_t right, double psi_a, double psi_b) {
-    Window w;
-    w.a = a;
-    w.b = b;
-    w.left = left;
-    w.right = right;
-    w.psi_a = psi_a;
-    const int n = kBlendTableIntervals;
-    const double h = (b - a) / n;
-    w.blend_integral.assign(n + 1, 0.0);
-    for (int j = 0; j < n; ++j) {
-      const double s0 = a + j * h;
-      w.blend_integral[j + 1] =
-          w.blend_integral[j] + h / 6.0 * (blend(w, s0) + 4.0 * blend(w, s0 + 0.5 * h) + blend(w, s0 + h));
-    }
-    // The bump supplies the rest of the heading change, so the heading at b is exactly psi_b.
-    w.bump = (psi_b - psi_a) - w.blend_integral.back();
-    windows_.push_back(std::move(w));
-  };
-
+void SegmentChain::addTransitions(double transition_m) {
   // A sine leaves the start pose along its axis: one-sided transition inside the first piece.
   const Piece& first = pieces_.front();
   if (std::abs(pieceHeading(first, 0.0)) > kHeadingKinkTolerance) {
     const double t = std::min(transition_m, 0.5 * first.length);
-    make_window(0.0, t, 0, 0, first.axis_yaw, first.axis_yaw + pieceHeading(first, t));
+    addWindow(0.0, t, 0, 0, first.axis_yaw, first.axis_yaw + pieceHeading(first, t));
   }
   for (std::size_t i = 0; i + 1 < pieces_.size(); ++i) {
     const Piece& l = pieces_[i];
@@ -163,15 +150,35 @@ SegmentChain::SegmentChain(const core::Pose2& start, const std::vector<Segment>&
     const double t = std::min(transition_m, 0.5 * std::min(l.length, r.length));
     const double a = r.s0 - 0.5 * t;
     const double b = r.s0 + 0.5 * t;
-    make_window(a, b, i, i + 1, l.axis_yaw + pieceHeading(l, a - l.s0), r.axis_yaw + pieceHeading(r, b - r.s0));
+    addWindow(a, b, i, i + 1, l.axis_yaw + pieceHeading(l, a - l.s0), r.axis_yaw + pieceHeading(r, b - r.s0));
   }
   // ... and the path ends heading along the last axis.
   const Piece& last = pieces_.back();
   if (std::abs(last.exit_yaw - (last.axis_yaw + pieceHeading(last, last.length))) > kHeadingKinkTolerance) {
     const double t = std::min(transition_m, 0.5 * last.length);
     const std::size_t k = pieces_.size() - 1;
-    make_window(length_ - t, length_, k, k, last.axis_yaw + pieceHeading(last, last.length - t), last.exit_yaw);
+    addWindow(length_ - t, length_, k, k, last.axis_yaw + pieceHeading(last, last.length - t), last.exit_yaw);
   }
+}
+
+void SegmentChain::addWindow(double a, double b, std::size_t left, std::size_t right, double psi_a, double psi_b) {
+  Window w;
+  w.a = a;
+  w.b = b;
+  w.left = left;
+  w.right = right;
+  w.psi_a = psi_a;
+  const int n = kBlendTableIntervals;
+  const double h = (b - a) / n;
+  w.blend_integral.assign(n + 1, 0.0);
+  for (int j = 0; j < n; ++j) {
+    const double s0 = a + j * h;
+    w.blend_integral[j + 1] =
+        w.blend_integral[j] + h / 6.0 * (blend(w, s0) + 4.0 * blend(w, s0 + 0.5 * h) + blend(w, s0 + h));
+  }
+  // The bump supplies the rest of the heading change, so the heading at b is exactly psi_b.
+  w.bump = (psi_b - psi_a) - w.blend_integral.back();
+  windows_.push_back(std::move(w));
 }
 
 double SegmentChain::pieceCurvature(const Piece& p, double sigma) const {

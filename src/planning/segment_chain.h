@@ -90,6 +90,13 @@ class SegmentChain {
     std::vector<double> blend_integral;
   };
 
+  // The pieces of the exact chain from the start pose, and its length.
+  void addPieces(const std::vector<Segment>& segments);
+  // A transition wherever the exact chain's curvature jumps or its heading kinks, and at a
+  // sine's start and end.
+  void addTransitions(double transition_m);
+  // The transition [a, b] between pieces `left` and `right`, from heading psi_a to psi_b.
+  void addWindow(double a, double b, std::size_t left, std::size_t right, double psi_a, double psi_b);
   double pieceCurvature(const Piece& p, double sigma) const;
   double pieceHeading(const Piece& p, double sigma) const;  // relative to p.axis_yaw
   double blend(const Window& w, double s) const;
