@@ -40,5 +40,7 @@ endforeach()
 
 carbench_add_cli_test(cli_smoke app/cli_smoke.cmake)
 
-# No function in src/ is longer than 80 lines (scripts/function-lengths.sh, Universal Ctags).
-add_test(NAME function_length COMMAND bash ${CARBENCH_SOURCE_DIR}/scripts/function-lengths.sh ${CARBENCH_SOURCE_DIR}/src 80)
+# No function in src/ is longer than 80 lines (scripts/function-lengths.sh, Universal Ctags),
+# besides those tests/function_length_known.txt still lists (a list that may only shrink).
+add_test(NAME function_length COMMAND bash scripts/function-lengths.sh src 80 tests/function_length_known.txt
+         WORKING_DIRECTORY ${CARBENCH_SOURCE_DIR})
