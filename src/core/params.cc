@@ -25,6 +25,8 @@ std::string describe(const Json& j) {
 
 }  // namespace
 
+std::string params_detail::describeJson(const Json& j) { return describe(j); }
+
 JsonReader::JsonReader(const Json* object, std::string source, std::string prefix)
     : object_(object), source_(std::move(source)), prefix_(std::move(prefix)) {
   if (object_ != nullptr && !object_->is_object()) {
@@ -37,6 +39,14 @@ std::string JsonReader::path(std::string_view key) const { return prefix_ + std:
 
 void JsonReader::fail(std::string_view key, const std::string& what) const {
   throw ConfigError(fmt::format("{}: {} {}", source_, path(key), what));
+}
+
+void JsonReader::failAt(const std::string& where, const std::string& what) const {
+  throw ConfigError(fmt::format("{}: {} {}", source_, where, what));
+}
+
+void JsonReader::failInvalid(const std::string& error) const {
+  throw ConfigError(fmt::format("{}: {}{}", source_, prefix_, error));
 }
 
 const Json* JsonReader::find(std::string_view key) {
@@ -108,6 +118,46 @@ void JsonReader::text(std::string_view key, std::string& value, const char*) {
   }
 }
 
+void JsonReader::num(std::string_view key, std::optional<double>& value, const NumSpec& spec) {
+  if (find(key) == nullptr) return;
+  double v = 0.0;
+  num(key, v, spec);
+  value = v;
+}
+
+void JsonReader::integer(std::string_view key, std::optional<std::int64_t>& value, const IntSpec& spec) {
+  if (find(key) == nullptr) return;
+  std::int64_t v = 0;
+  integer(key, v, spec);
+  value = v;
+}
+
+void JsonReader::text(std::string_view key, std::optional<std::string>& value, const char* doc) {
+  if (find(key) == nullptr) return;
+  std::string v;
+  text(key, v, doc);
+  value = v;
+}
+
+void JsonReader::value(std::string_view key, Json& value, const char*) {
+  if (const Json* j = find(key)) value = *j;
+}
+
+void JsonReader::readElement(const Json& j, const std::string& where, std::string& out) const {
+  if (!j.is_string()) failAt(where, "must be a string, got " + describe(j));
+  out = j.get<std::string>();
+}
+
+void JsonReader::readElement(const Json& j, const std::string& where, double& out) const {
+  if (!j.is_number() || !std::isfinite(j.get<double>())) failAt(where, "must be a finite number, got " + describe(j));
+  out = j.get<double>();
+}
+
+void JsonReader::readElement(const Json& j, const std::string& where, std::int64_t& out) const {
+  if (!j.is_number_integer()) failAt(where, "must be an integer, got " + describe(j));
+  out = j.get<std::int64_t>();
+}
+
 void JsonReader::finish() const {
   if (object_ == nullptr) return;
   std::string unknown;
@@ -150,6 +200,28 @@ void DocCollector::choice(std::string_view key, std::string& value, std::initial
 
 void DocCollector::text(std::string_view key, std::string& value, const char* doc) {
   rows_.push_back({prefix_ + std::string(key), "string", "", "\"" + value + "\"", "", doc});
+}
+
+void DocCollector::num(std::string_view key, std::optional<double>& value, const NumSpec& spec) {
+  double v = 0.0;
+  num(key, v, spec);
+  rows_.back().default_value = value ? formatNumber(*value) : "(none)";
+}
+
+void DocCollector::integer(std::string_view key, std::optional<std::int64_t>& value, const IntSpec& spec) {
+  std::int64_t v = 0;
+  integer(key, v, spec);
+  rows_.back().default_value = value ? std::to_string(*value) : "(none)";
+}
+
+void DocCollector::text(std::string_view key, std::optional<std::string>& value, const char* doc) {
+  std::string v;
+  text(key, v, doc);
+  rows_.back().default_value = value ? "\"" + *value + "\"" : "(none)";
+}
+
+void DocCollector::value(std::string_view key, Json& value, const char* doc) {
+  rows_.push_back({prefix_ + std::string(key), "value", "", value.is_null() ? "(none)" : value.dump(), "any JSON value", doc});
 }
 
 std::string componentType(const Json* object, const std::string& source, const std::string& prefix,

@@ -1,9 +1,14 @@
 #include <gtest/gtest.h>
 
+#include <map>
+#include <optional>
 #include <string>
+#include <variant>
+#include <vector>
 
 #include "core/error.h"
 #include "core/params.h"
+#include "support/config_error.h"
 
 namespace carbench::core {
 namespace {
@@ -103,6 +108,95 @@ TEST(Params, OverridesParseJsonOrString) {
   EXPECT_FALSE(j["on"].get<bool>());
   EXPECT_THROW(applyOverride(j, "novalue"), ConfigError);
   EXPECT_THROW(applyOverride(j, "motor.tau_s.x=1"), ConfigError);
+}
+
+// A file with lists, a map, optional keys, a string-or-object value and a cross-field check.
+struct Range {
+  std::optional<double> lo;
+  double hi = 1.0;
+  template <class V>
+  void visit(V& v) {
+    v.num("lo", lo, {.unit = "m", .min = 0, .max = 10, .doc = "low end"});
+    v.num("hi", hi, {.unit = "m", .min = 0, .max = 10, .doc = "high end"});
+  }
+  bool isValid(std::string* error) const {
+    if (!lo || *lo <= hi) return true;
+    *error = "lo must be <= hi";
+    return false;
+  }
+};
+
+struct Plan {
+  std::vector<std::int64_t> seeds;
+  std::vector<Range> ranges;
+  std::map<std::string, Range> named;
+  std::variant<std::monostate, std::string, Range> target;
+  Json extra = nullptr;
+  template <class V>
+  void visit(V& v) {
+    v.list("seeds", seeds, {.min_size = 1, .doc = "seeds"});
+    v.list("ranges", ranges, {.doc = "ranges"});
+    v.map("named", named, {.item = "label", .doc = "named ranges"});
+    v.oneOf("target", target, "a name or a range");
+    v.value("extra", extra, "anything");
+  }
+};
+
+std::string planError(const char* text) {
+  const Json j = Json::parse(text);
+  return test_support::errorOf([&] { readParams<Plan>(&j, "plan.json"); });
+}
+
+TEST(ParamsCollections, ReadListsMapsAndVariants) {
+  const Json j = Json::parse(R"({"seeds": [3, 1], "ranges": [{"lo": 0.5}], "named": {"a": {"hi": 2}},
+                                 "target": "home", "extra": {"k": [1]}})");
+  const Plan p = readParams<Plan>(&j, "plan.json");
+  EXPECT_EQ(p.seeds, (std::vector<std::int64_t>{3, 1}));
+  ASSERT_EQ(p.ranges.size(), 1u);
+  EXPECT_EQ(p.ranges[0].lo, 0.5);
+  EXPECT_EQ(p.named.at("a").hi, 2.0);
+  EXPECT_FALSE(p.named.at("a").lo.has_value());
+  EXPECT_EQ(std::get<std::string>(p.target), "home");
+  EXPECT_EQ(p.extra, Json::parse(R"({"k": [1]})"));
+  const Json object_target = Json::parse(R"({"target": {"lo": 1, "hi": 3}})");
+  EXPECT_EQ(std::get<Range>(readParams<Plan>(&object_target, "x").target).hi, 3.0);
+  EXPECT_TRUE(std::holds_alternative<std::monostate>(readParams<Plan>(nullptr, "x").target));
+}
+
+TEST(ParamsCollections, ErrorsNameTheFileAndTheFullKey) {
+  EXPECT_EQ(planError(R"({"seeds": []})"), "plan.json: seeds must not be empty");
+  EXPECT_EQ(planError(R"({"seeds": [1, "two"]})"), "plan.json: seeds[1] must be an integer, got string \"two\"");
+  EXPECT_EQ(planError(R"({"ranges": [{"hi": 1}, {"lo": 11}]})"), "plan.json: ranges[1].lo = 11 is out of range [0, 10] m");
+  EXPECT_EQ(planError(R"({"named": {"a": {"hi": 1, "colour": 2}}})"),
+            "plan.json: unknown key named.a.colour (run `carbench params` for the list of keys)");
+  EXPECT_EQ(planError(R"({"named": []})"), "plan.json: named must be an object, got array []");
+  EXPECT_EQ(planError(R"({"target": 3})"), "plan.json: target must be a string or an object {lo, hi}, got number 3");
+}
+
+TEST(ParamsCollections, CrossFieldChecksRunWhereTheStructIsRead) {
+  EXPECT_EQ(planError(R"({"ranges": [{"lo": 2}]})"), "plan.json: ranges[0].lo must be <= hi");
+  EXPECT_EQ(planError(R"({"named": {"b": {"lo": 5, "hi": 4}}})"), "plan.json: named.b.lo must be <= hi");
+  EXPECT_EQ(planError(R"({"target": {"lo": 3}})"), "plan.json: target.lo must be <= hi");
+  const Json top = Json::parse(R"({"lo": 3})");
+  EXPECT_EQ(test_support::errorOf([&] { readParams<Range>(&top, "r.json"); }), "r.json: lo must be <= hi");
+}
+
+TEST(ParamsCollections, WriteAndDocument) {
+  const Json j = Json::parse(R"({"seeds": [2], "named": {"a": {"lo": 0.5, "hi": 2}}, "target": "home"})");
+  const Json written = toJson(readParams<Plan>(&j, "x"));
+  EXPECT_EQ(written["named"], j["named"]);
+  EXPECT_EQ(written["target"], "home");
+  EXPECT_FALSE(toJson(Plan{}).contains("target")) << "an absent variant stays absent";
+  EXPECT_FALSE(toJson(Range{}).contains("lo")) << "an absent optional stays absent";
+  std::vector<std::string> keys;
+  for (const auto& row : describeParams<Plan>()) keys.push_back(row.key);
+  EXPECT_EQ(keys, (std::vector<std::string>{"seeds", "ranges", "ranges[].lo", "ranges[].hi", "named", "named.<label>.lo",
+                                            "named.<label>.hi", "target", "target.lo", "target.hi", "extra"}));
+  const auto rows = describeParams<Plan>();
+  EXPECT_EQ(rows[2].default_value, "(none)");
+  EXPECT_EQ(rows[7].default_value, "(none)");
+  EXPECT_EQ(rows[7].range, "a string or an object {lo, hi}");
+  EXPECT_EQ(rows[0].range, "a list, at least 1");
 }
 
 TEST(Params, MissingAndMalformedFiles) {
