@@ -1,6 +1,6 @@
 #include "scenario/scenario.h"
 
-#include <cmath>
+#include <algorithm>
 #include <filesystem>
 
 #include <fmt/format.h>
@@ -47,29 +47,55 @@ Json splitComponent(const Json* object, const std::string& source, const std::st
   return rest;
 }
 
-std::vector<Criterion> readCriteria(const Json* object, const std::string& source) {
-  std::vector<Criterion> out;
-  if (object == nullptr) return out;
-  if (!object->is_object()) throw core::ConfigError(fmt::format("{}: criteria must be an object like {{\"lateral_rms_m\": {{\"max\": 0.03}}}}", source));
+// Every metric a criterion can bound: the scorer's, localization's and navigation's.
+std::vector<std::string> criterionMetrics() {
   std::vector<std::string> names = metricNames();
   for (const auto& n : slam::localizationMetricNames()) names.push_back(n);  // SLAM / AMCL runs
   names.insert(names.end(), navMetricNames().begin(), navMetricNames().end());
-  for (const auto& [metric, bounds] : object->items()) {
-    if (std::find(names.begin(), names.end(), metric) == names.end()) {
-      throw core::ConfigError(fmt::format("{}: criteria.{} is not a metric; metrics: {}", source, metric, fmt::join(names, ", ")));
+  return names;
+}
+
+// "goal" and "criteria", read with the other top-level keys but kept out of TopLevel: the
+// effective configuration records them as written.
+struct Targets {
+  GoalValue goal;
+  std::map<std::string, CriterionBounds> criteria;
+
+  template <class V>
+  void visit(V& v) {
+    v.oneOf("goal", goal, "goal mode instead of path: \"world\" for the goal the world defines (its \"goal\" site), or a pose; planner.type navigation drives");
+    v.map("criteria", criteria, {.item = "metric", .doc = "pass/fail bounds on the result's metrics"});
+  }
+
+  bool isValid(std::string* error) const {
+    if (const auto* name = std::get_if<std::string>(&goal); name != nullptr && *name != "world") {
+      *error = fmt::format("goal = \"{}\" is not one of: world (or write a pose {{\"x\": m, \"y\": m, \"yaw\": rad}})", *name);
+      return false;
     }
-    if (!bounds.is_object() || bounds.empty()) {
-      throw core::ConfigError(fmt::format("{}: criteria.{} must be an object with \"max\" and/or \"min\"", source, metric));
-    }
-    for (const auto& [op, value] : bounds.items()) {
-      if (op != "max" && op != "min") {
-        throw core::ConfigError(fmt::format("{}: criteria.{}.{}: expected \"max\" or \"min\"", source, metric, op));
+    const std::vector<std::string> names = criterionMetrics();
+    for (const auto& [metric, bounds] : criteria) {
+      if (std::find(names.begin(), names.end(), metric) == names.end()) {
+        *error = fmt::format("criteria.{} is not a metric; metrics: {}", metric, fmt::join(names, ", "));
+        return false;
       }
-      if (!value.is_number()) throw core::ConfigError(fmt::format("{}: criteria.{}.{} must be a number", source, metric, op));
-      out.push_back({metric, op, value.get<double>()});
     }
+    return true;
+  }
+};
+
+std::vector<Criterion> criteriaOf(const Targets& t) {
+  std::vector<Criterion> out;
+  for (const auto& [metric, bounds] : t.criteria) {
+    if (bounds.max) out.push_back({metric, "max", *bounds.max});
+    if (bounds.min) out.push_back({metric, "min", *bounds.min});
   }
   return out;
+}
+
+std::optional<GoalSpec> goalOf(const Targets& t) {
+  if (std::holds_alternative<std::string>(t.goal)) return GoalSpec{true, {}};
+  if (const auto* pose = std::get_if<GoalPose>(&t.goal)) return GoalSpec{false, {*pose->x, *pose->y, pose->yaw}};
+  return std::nullopt;
 }
 
 const Json* member(const Json& j, const char* key) {
@@ -77,23 +103,21 @@ const Json* member(const Json& j, const char* key) {
   return it == j.end() ? nullptr : &*it;
 }
 
-// "goal": {"x", "y", "yaw"} or "world".
-GoalSpec readGoal(const Json& g, const std::string& source) {
-  GoalSpec spec;
-  if (g.is_string() && g.get<std::string>() == "world") {
-    spec.from_world = true;
-    return spec;
+// A suite's "scenarios" entry as a resolved file and its overrides.
+SuiteEntry resolveEntry(const std::string& suite_file, std::size_t index, const std::variant<std::string, SuiteEntryFile>& written) {
+  SuiteEntry entry;
+  if (const auto* name = std::get_if<std::string>(&written)) {
+    entry.file = *name;
+  } else {
+    const auto& object = std::get<SuiteEntryFile>(written);
+    entry.file = object.file;
+    for (const auto& [k, v] : object.set) entry.overrides.push_back(k + "=" + v.dump());
   }
-  if (!g.is_object()) throw core::ConfigError(fmt::format("{}: goal must be {{\"x\": m, \"y\": m, \"yaw\": rad}} or \"world\"", source));
-  for (const auto& [k, v] : g.items()) {
-    if (k != "x" && k != "y" && k != "yaw") throw core::ConfigError(fmt::format("{}: unknown key goal.{} (a goal has x, y, yaw)", source, k));
-    if (!v.is_number() || !std::isfinite(v.get<double>()) || std::abs(v.get<double>()) > 1e4) {
-      throw core::ConfigError(fmt::format("{}: goal.{} must be a finite number (|value| <= 1e4)", source, k));
-    }
+  entry.file = (fs::path(suite_file).parent_path() / entry.file).lexically_normal().string();
+  if (!fs::is_regular_file(entry.file)) {
+    throw core::ConfigError(fmt::format("{}: scenarios[{}].file: {} does not exist", suite_file, index, entry.file));
   }
-  if (!g.contains("x") || !g.contains("y")) throw core::ConfigError(fmt::format("{}: goal needs x and y", source));
-  spec.pose = {g["x"].get<double>(), g["y"].get<double>(), g.value("yaw", 0.0)};
-  return spec;
+  return entry;
 }
 
 }  // namespace
@@ -104,12 +128,15 @@ Scenario parseScenario(const Json& j_in, const std::string& source) {
   Scenario s;
   s.source = source;
   s.name = fs::path(source).stem().string();
+  Targets targets;
   {
     TopLevel top{&s};
     core::JsonReader reader(&j, source, "");
-    for (const char* k : {"estimator", "controller", "planner", "path", "goal", "criteria", "localization"}) reader.ignore(k);
+    for (const char* k : {"estimator", "controller", "planner", "path", "localization"}) reader.ignore(k);
     top.visit(reader);
+    targets.visit(reader);
     reader.finish();
+    reader.checkValid(targets);
   }
   sim::validateSimParams(s.sim, source);
 
@@ -137,7 +164,7 @@ Scenario parseScenario(const Json& j_in, const std::string& source) {
   if (goal != nullptr) {
     if (path != nullptr) throw core::ConfigError(fmt::format("{}: give either path or goal, not both", source));
     if (planner_type != "navigation") throw core::ConfigError(fmt::format("{}: a goal needs planner.type \"navigation\"", source));
-    s.goal = readGoal(*goal, source);
+    s.goal = goalOf(targets);
   } else {
     if (planner_type == "navigation") throw core::ConfigError(fmt::format("{}: planner \"navigation\" needs a goal", source));
     if (path == nullptr) throw core::ConfigError(fmt::format("{}: path is required", source));
@@ -148,7 +175,7 @@ Scenario parseScenario(const Json& j_in, const std::string& source) {
     }
     s.path = planning::readPathSpec(path_json, source, "path.");
   }
-  s.criteria = readCriteria(member(j, "criteria"), source);
+  s.criteria = criteriaOf(targets);
   s.localization = slam::readLocalizationSpec(member(j, "localization"), source);
 
   // The effective configuration: defaults filled in for everything carbench owns.
@@ -183,7 +210,7 @@ std::vector<core::ParamDoc> describeScenarioKeys() {
   append(core::describeParams<ControllerTiming>("controller."));
   append(control::describeControllers());
   rows.push_back({"car.preset", "string", "", "\"smart_car\"", "smart_car, jackal", "fills car and sensors.lidar with a preset (sim/car_presets.h); keys written beside it override it"});
-  rows.push_back({"goal", "object", "m, rad", "(none)", "{x, y, yaw} or \"world\"", "goal mode instead of path: drive to this pose (yaw optional) or to the goal the world defines"});
+  append(core::describeParams<Targets>());
   rows.push_back({"planner.type", "string", "", "\"path_follow\"", "path_follow, navigation", "path_follow tracks path; navigation (the default with a goal) plans to the goal with the keys planner.* below"});
   append(core::describeParams<planning::NavigatorParams>("planner."));
   append(core::describeParams<EstimatorTiming>("estimator."));
@@ -206,38 +233,38 @@ bool isSuiteFile(const std::string& file) {
 
 Suite loadSuite(const std::string& file) {
   const Json j = core::loadJsonFile(file);
-  Suite suite;
-  suite.name = fs::path(file).stem().string();
-  for (const auto& [k, v] : j.items()) {
-    if (k == "name") suite.name = v.get<std::string>();
-    else if (k == "description") suite.description = v.get<std::string>();
-    else if (k == "grid") suite.grid = v;
-    else if (k == "seeds") suite.seeds = v;
-    else if (k != "scenarios") throw core::ConfigError(fmt::format("{}: unknown key {} (a suite has name, description, scenarios, and for a league grid, seeds)", file, k));
-  }
-  const Json& list = j.at("scenarios");
-  if (!list.is_array() || list.empty()) throw core::ConfigError(fmt::format("{}: scenarios must be a non-empty array", file));
-  for (std::size_t i = 0; i < list.size(); ++i) {
-    const Json& e = list[i];
-    const std::string key = fmt::format("scenarios[{}]", i);
-    SuiteEntry entry;
-    if (e.is_string()) {
-      entry.file = e.get<std::string>();
-    } else if (e.is_object() && e.contains("file") && e["file"].is_string()) {
-      entry.file = e["file"].get<std::string>();
-      for (const auto& [k, v] : e.items()) {
-        if (k == "file") continue;
-        if (k != "set" || !v.is_object()) throw core::ConfigError(fmt::format("{}: {}.{}: expected \"file\" and an optional \"set\" object", file, key, k));
-        for (const auto& [sk, sv] : v.items()) entry.overrides.push_back(sk + "=" + sv.dump());
-      }
-    } else {
-      throw core::ConfigError(fmt::format("{}: {} must be a file name or {{\"file\": ..., \"set\": {{...}}}}", file, key));
-    }
-    entry.file = (fs::path(file).parent_path() / entry.file).lexically_normal().string();
-    if (!fs::is_regular_file(entry.file)) throw core::ConfigError(fmt::format("{}: {}.file: {} does not exist", file, key, entry.file));
-    suite.entries.push_back(entry);
-  }
+  SuiteFile written;
+  written.name = fs::path(file).stem().string();
+  core::readParamsInto(written, &j, file);
+  Suite suite{written.name, written.description, {}, written.grid, written.seeds};
+  for (std::size_t i = 0; i < written.scenarios.size(); ++i) suite.entries.push_back(resolveEntry(file, i, written.scenarios[i]));
   return suite;
+}
+
+std::vector<core::ParamDoc> describeSuiteKeys() { return core::describeParams<SuiteFile>(); }
+
+bool CriterionBounds::isValid(std::string* error) const {
+  if (max || min) return true;
+  *error = "max or min is required (a criterion bounds its metric from above, below or both)";
+  return false;
+}
+
+bool GoalPose::isValid(std::string* error) const {
+  if (x && y) return true;
+  *error = fmt::format("{} is required (a goal needs x and y)", x ? "y" : "x");
+  return false;
+}
+
+bool SuiteEntryFile::isValid(std::string* error) const {
+  if (!file.empty()) return true;
+  *error = "file is required (the scenario file of this entry)";
+  return false;
+}
+
+bool SuiteFile::isValid(std::string* error) const {
+  if (!scenarios.empty()) return true;
+  *error = "scenarios is required: a non-empty list of scenario files";
+  return false;
 }
 
 }  // namespace carbench::scenario

@@ -4,8 +4,10 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "core/params.h"
@@ -53,6 +55,37 @@ struct Criterion {
   double expected = 0.0;
 };
 
+// One entry of "criteria" as written: {"lateral_rms_m": {"max": 0.03}}; at least one bound.
+struct CriterionBounds {
+  std::optional<double> max;
+  std::optional<double> min;
+
+  template <class V>
+  void visit(V& v) {
+    v.num("max", max, {.unit = "", .doc = "pass when the metric is <= this"});
+    v.num("min", min, {.unit = "", .doc = "pass when the metric is >= this"});
+  }
+  bool isValid(std::string* error) const;
+};
+
+// A goal pose as written in "goal": {"x": m, "y": m, "yaw": rad}; x and y are required.
+struct GoalPose {
+  std::optional<double> x;
+  std::optional<double> y;
+  double yaw = 0.0;
+
+  template <class V>
+  void visit(V& v) {
+    v.num("x", x, {.unit = "m", .min = -1e4, .max = 1e4, .doc = "goal x in the world frame"});
+    v.num("y", y, {.unit = "m", .min = -1e4, .max = 1e4, .doc = "goal y in the world frame"});
+    v.num("yaw", yaw, {.unit = "rad", .min = -1e4, .max = 1e4, .doc = "goal heading"});
+  }
+  bool isValid(std::string* error) const;
+};
+
+// "goal" as written: absent (path mode), "world" or a pose.
+using GoalValue = std::variant<std::monostate, std::string, GoalPose>;
+
 // Goal mode: the scenario's "goal" instead of a "path": {"x": m, "y": m, "yaw": rad (optional,
 // default 0)} in the world frame, or "world" for the goal the world defines (its "goal" site:
 // generated corridor/clutter worlds and BARN). The planner {"type": "navigation", ...} drives.
@@ -95,6 +128,38 @@ struct SuiteEntry {
   std::string file;                    // resolved relative to the suite file
   std::vector<std::string> overrides;  // key=value, applied after the command line's
 };
+
+// A suite entry written as an object: {"file": "../x.json", "set": {"duration_s": 5}}.
+struct SuiteEntryFile {
+  std::string file;
+  std::map<std::string, core::Json> set;
+
+  template <class V>
+  void visit(V& v) {
+    v.text("file", file, "scenario file, relative to the suite file");
+    v.map("set", set, {.item = "key", .doc = "overrides of this entry's scenario keys (as --set), applied after the command line's"});
+  }
+  bool isValid(std::string* error) const;
+};
+
+// The keys of a suite file as written; loadSuite resolves them into a Suite.
+struct SuiteFile {
+  std::string name;  // the file name without .json when absent
+  std::string description;
+  std::vector<std::variant<std::string, SuiteEntryFile>> scenarios;
+  core::Json grid = nullptr;
+  core::Json seeds = nullptr;
+
+  template <class V>
+  void visit(V& v) {
+    v.text("name", name, "suite name (results go to results/<name>/); the file name when absent");
+    v.text("description", description, "what the suite covers");
+    v.list("scenarios", scenarios, {.min_size = 1, .doc = "the scenarios: a file name, or {file, set} to override some of its keys"});
+    v.value("grid", grid, "a league: a grid as in a sweep file, swept over every scenario by `carbench sweep`");
+    v.value("seeds", seeds, "a league: the seeds as in a sweep file");
+  }
+  bool isValid(std::string* error) const;
+};
 struct Suite {
   std::string name;
   std::string description;
@@ -109,6 +174,9 @@ bool isSuiteFile(const std::string& file);
 // the simulation's, the path's, and every controller's and estimator's (for `carbench params`
 // and docs/parameters.md).
 std::vector<core::ParamDoc> describeScenarioKeys();
+// Every key a suite file can hold.
+std::vector<core::ParamDoc> describeSuiteKeys();
+// Reads a suite file; throws core::ConfigError naming the file and the key.
 Suite loadSuite(const std::string& file);
 
 }  // namespace carbench::scenario
