@@ -17,6 +17,7 @@
 #include "core/angles.h"
 #include "core/error.h"
 #include "core/params.h"
+#include "batch/sweep.h"
 #include "sim/car_params.h"
 #include "sim/mujoco_util.h"
 #include "scenario/results.h"
@@ -96,12 +97,13 @@ void addCheck(CLI::App& app) {
 
 // carbench params: the parameter table.
 void addParams(CLI::App& app) {
-  auto* cmd = app.add_subcommand("params", "List every scenario key (simulation, path, controllers, estimators) with its default, unit and range");
+  auto* cmd = app.add_subcommand("params", "List every scenario key (simulation, path, controllers, estimators), then every suite and sweep key, with its default, unit and range");
   auto json = std::make_shared<bool>(false);
   cmd->add_flag("--json", *json, "print the simulation defaults as a JSON configuration instead");
   commands().push_back({cmd, [json] {
     if (*json) fmt::print("{}\n", core::toJson(sim::SimParams{}).dump(2));
-    else fmt::print("{}", core::formatParamTable(scenario::describeScenarioKeys()));
+    else fmt::print("{}\n## Suite files\n\n{}\n## Sweep files\n\n{}", core::formatParamTable(scenario::describeScenarioKeys()),
+                    core::formatParamTable(scenario::describeSuiteKeys()), core::formatParamTable(batch::describeSweepKeys()));
     return 0;
   }});
 }

@@ -34,57 +34,87 @@ bool validName(const std::string& s) {
   });
 }
 
-double number(const std::string& file, const std::string& key, const Json& v) {
-  if (!v.is_number()) fail(file, key, fmt::format("expected a number, got {}", v.dump()));
-  const double d = v.get<double>();
-  if (!std::isfinite(d)) fail(file, key, "expected a finite number");
-  return d;
+bool validAxisKey(const std::string& key) {
+  return !key.empty() && key.find('=') == std::string::npos && key.front() != '.' && key.back() != '.' &&
+         key.find("..") == std::string::npos;
 }
 
-std::int64_t integer(const std::string& file, const std::string& key, const Json& v, std::int64_t lo, std::int64_t hi) {
-  if (!v.is_number_integer()) fail(file, key, fmt::format("expected an integer, got {}", v.dump()));
-  const auto i = v.get<std::int64_t>();
-  if (i < lo || i > hi) fail(file, key, fmt::format("{} is outside [{}, {}]", i, lo, hi));
-  return i;
-}
-
-void checkAxisKey(const std::string& file, const std::string& section, const std::string& key) {
-  if (key.empty() || key.find('=') != std::string::npos || key.front() == '.' || key.back() == '.' ||
-      key.find("..") != std::string::npos) {
-    fail(file, section, fmt::format("\"{}\" is not a scenario key like car.motor.tau_s", key));
+// Every key of `entries` must be a scenario key; `section` names them in the error.
+template <class M>
+bool checkKeys(const M& entries, const std::string& section, std::string* error) {
+  for (const auto& [k, v] : entries) {
+    if (validAxisKey(k)) continue;
+    *error = fmt::format("{}: \"{}\" is not a scenario key like car.motor.tau_s", section, k);
+    return false;
   }
+  return true;
 }
 
-// One grid axis: a non-empty list of distinct values, or {"from", "to", "steps"}.
-std::vector<Json> gridValues(const std::string& file, const std::string& key, const Json& spec) {
-  const std::string where = "grid." + key;
+// Keys of `axes` must not also be fixed in "set".
+template <class M>
+bool notInSet(const M& axes, const std::map<std::string, Json>& set, const std::string& section, std::string* error) {
+  for (const auto& [k, v] : axes) {
+    if (!set.contains(k)) continue;
+    *error = fmt::format("{}.{} is also in \"set\"", section, k);
+    return false;
+  }
+  return true;
+}
+
+// The values of one grid axis: as listed, or the range's evenly spaced values.
+std::vector<Json> axisValues(const GridAxis& axis) {
+  if (const auto* list = std::get_if<std::vector<Json>>(&axis)) return *list;
+  const GridRange& r = std::get<GridRange>(axis);
   std::vector<Json> values;
-  if (spec.is_array()) {
-    for (const auto& v : spec) values.push_back(v);
-  } else if (spec.is_object()) {
-    for (const auto& [k, v] : spec.items()) {
-      if (k != "from" && k != "to" && k != "steps") fail(file, where + "." + k, "unknown key (a range has from, to, steps)");
-    }
-    if (!spec.contains("from") || !spec.contains("to") || !spec.contains("steps")) {
-      fail(file, where, "a range needs \"from\", \"to\" and \"steps\"");
-    }
-    const double from = number(file, where + ".from", spec["from"]);
-    const double to = number(file, where + ".to", spec["to"]);
-    const auto steps = integer(file, where + ".steps", spec["steps"], 0, 100000);
-    for (std::int64_t i = 0; i < steps; ++i) {
-      const double v = steps == 1 ? from : from + (to - from) * static_cast<double>(i) / static_cast<double>(steps - 1);
-      values.emplace_back(round12(v));
-    }
-  } else {
-    fail(file, where, "expected a list of values or {\"from\", \"to\", \"steps\"}");
-  }
-  if (values.empty()) fail(file, where, "no values: the grid's product would be empty");
-  for (std::size_t i = 0; i < values.size(); ++i) {
-    for (std::size_t j = 0; j < i; ++j) {
-      if (values[i] == values[j]) fail(file, where, fmt::format("value {} is listed twice", values[i].dump()));
-    }
+  const std::int64_t steps = r.steps.value_or(0);
+  for (std::int64_t i = 0; i < steps; ++i) {
+    const double v = steps == 1 ? *r.from : *r.from + (*r.to - *r.from) * static_cast<double>(i) / static_cast<double>(steps - 1);
+    values.emplace_back(round12(v));
   }
   return values;
+}
+
+bool checkAxisValues(const std::string& key, const std::vector<Json>& values, std::string* error) {
+  if (values.empty()) {
+    *error = fmt::format("grid.{}: no values: the grid's product would be empty", key);
+    return false;
+  }
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    for (std::size_t j = 0; j < i; ++j) {
+      if (values[i] != values[j]) continue;
+      *error = fmt::format("grid.{}: value {} is listed twice", key, values[i].dump());
+      return false;
+    }
+  }
+  return true;
+}
+
+// The seeds of a sweep, or nullopt for each base scenario's own seed.
+std::optional<std::vector<std::int64_t>> seedList(const SeedSpec& spec) {
+  if (const auto* list = std::get_if<std::vector<std::int64_t>>(&spec)) return *list;
+  const auto* range = std::get_if<SeedRange>(&spec);
+  if (range == nullptr) return std::nullopt;
+  std::vector<std::int64_t> seeds;
+  for (auto s = *range->from; s <= *range->to; ++s) seeds.push_back(s);
+  return seeds;
+}
+
+bool checkSeeds(const SeedSpec& spec, std::string* error) {
+  const auto seeds = seedList(spec);
+  if (!seeds) return true;
+  if (seeds->empty()) {
+    *error = "seeds must not be empty: the sweep would have no cases";
+    return false;
+  }
+  std::set<std::int64_t> seen;
+  for (std::size_t i = 0; i < seeds->size(); ++i) {
+    const auto seed = (*seeds)[i];
+    if (seed < 0) *error = fmt::format("seeds[{}] = {} is out of range [0, inf]", i, seed);
+    else if (!seen.insert(seed).second) *error = fmt::format("seeds: seed {} is listed twice", seed);
+    else continue;
+    return false;
+  }
+  return true;
 }
 
 struct RandomAxis {
@@ -93,27 +123,15 @@ struct RandomAxis {
   Json args;
 };
 
-RandomAxis randomAxis(const std::string& file, const std::string& key, const Json& spec) {
-  const std::string where = "random.axes." + key;
-  if (!spec.is_object() || spec.size() != 1) {
-    fail(file, where, "expected one of {\"uniform\": [lo, hi]}, {\"log_uniform\": [lo, hi]}, {\"normal\": [mean, std]}, {\"choice\": [values]}");
+std::vector<RandomAxis> randomAxes(const SweepFile& spec) {
+  std::vector<RandomAxis> axes;
+  if (const auto* r = std::get_if<RandomSpec>(&spec.random)) {
+    for (const auto& [k, d] : r->axes) {
+      const auto [dist, args] = d.given();
+      axes.push_back({k, dist, Json(*args)});
+    }
   }
-  RandomAxis a{key, spec.begin().key(), spec.begin().value()};
-  const std::string at = where + "." + a.dist;
-  if (a.dist == "choice") {
-    if (!a.args.is_array() || a.args.empty()) fail(file, at, "expected a non-empty list of values");
-    return a;
-  }
-  if (a.dist != "uniform" && a.dist != "log_uniform" && a.dist != "normal") {
-    fail(file, at, "unknown distribution (uniform, log_uniform, normal, choice)");
-  }
-  if (!a.args.is_array() || a.args.size() != 2) fail(file, at, "expected two numbers");
-  const double p0 = number(file, at + "[0]", a.args[0]);
-  const double p1 = number(file, at + "[1]", a.args[1]);
-  if (a.dist == "normal" && p1 < 0) fail(file, at, "the standard deviation must be >= 0");
-  if (a.dist != "normal" && p0 > p1) fail(file, at, "expected lo <= hi");
-  if (a.dist == "log_uniform" && p0 <= 0) fail(file, at, "log_uniform needs 0 < lo");
-  return a;
+  return axes;
 }
 
 Json drawValue(const RandomAxis& a, core::RandomStream& rng) {
@@ -129,29 +147,113 @@ Json drawValue(const RandomAxis& a, core::RandomStream& rng) {
   return round12(rng.normal(p0, p1));
 }
 
-std::vector<std::int64_t> parseSeeds(const std::string& file, const Json& spec) {
-  std::vector<std::int64_t> seeds;
-  if (spec.is_array()) {
-    for (std::size_t i = 0; i < spec.size(); ++i) {
-      seeds.push_back(integer(file, fmt::format("seeds[{}]", i), spec[i], 0, INT64_MAX));
-    }
-  } else if (spec.is_object()) {
-    for (const auto& [k, v] : spec.items()) {
-      if (k != "from" && k != "to") fail(file, "seeds." + k, "unknown key (seeds are a list or {\"from\", \"to\"})");
-    }
-    if (!spec.contains("from") || !spec.contains("to")) fail(file, "seeds", "a seed range needs \"from\" and \"to\"");
-    const auto from = integer(file, "seeds.from", spec["from"], 0, INT64_MAX);
-    const auto to = integer(file, "seeds.to", spec["to"], from, from + 99999);
-    for (auto s = from; s <= to; ++s) seeds.push_back(s);
-  } else {
-    fail(file, "seeds", "expected a list of integers or {\"from\", \"to\"}");
+// A base of the sweep: a scenario file and the overrides its suite entry gives it.
+struct Base {
+  std::string file;
+  std::vector<std::string> overrides;
+};
+
+std::vector<Base> suiteBases(const std::string& suite_file) {
+  std::vector<Base> bases;
+  for (const auto& e : scenario::loadSuite(suite_file).entries) bases.push_back({e.file, e.overrides});
+  return bases;
+}
+
+// A sweep file or a league, read and checked: what to sweep, and over which bases.
+struct SweepInput {
+  SweepFile spec;
+  std::string name;
+  std::string base;       // as recorded in sweep.json
+  std::string base_kind;  // "scenario" | "suite"
+  std::vector<Base> bases;
+};
+
+// The scenario or suite a sweep file names, checked to exist and to be of that kind.
+std::vector<Base> fileBases(const std::string& file, const SweepFile& spec) {
+  const bool is_base = !spec.base.empty();
+  const std::string key = is_base ? "base" : "suite";
+  const std::string path = (fs::path(file).parent_path() / (is_base ? spec.base : spec.suite)).lexically_normal().string();
+  if (!fs::is_regular_file(path)) fail(file, key, fmt::format("{} does not exist", path));
+  const bool is_suite = scenario::isSuiteFile(path);
+  if (is_base && is_suite) fail(file, "base", fmt::format("{} is a suite: write \"suite\": ...", path));
+  if (!is_base && !is_suite) fail(file, "suite", fmt::format("{} is not a suite (no \"scenarios\")", path));
+  return is_base ? std::vector<Base>{{path, {}}} : suiteBases(path);
+}
+
+SweepInput readSweepFile(const std::string& file, const Json& j) {
+  SweepInput in;
+  core::readParamsInto(in.spec, &j, file);
+  in.name = in.spec.name.value_or(fs::path(file).stem().string());
+  in.base = in.spec.base.empty() ? in.spec.suite : in.spec.base;
+  in.base_kind = in.spec.base.empty() ? "suite" : "scenario";
+  in.bases = fileBases(file, in.spec);
+  return in;
+}
+
+// A league: a suite file with a grid and/or seeds, swept over its own scenarios.
+SweepInput readLeague(const std::string& file, const Json& j) {
+  const scenario::Suite suite = scenario::loadSuite(file);
+  if (j.contains("name") && !validName(suite.name)) {
+    fail(file, "name", "expected a name of letters, digits, '_', '-', '.' (it names the output folder)");
   }
-  if (seeds.empty()) fail(file, "seeds", "no seeds: the sweep would be empty");
-  std::set<std::int64_t> seen;
-  for (auto s : seeds) {
-    if (!seen.insert(s).second) fail(file, "seeds", fmt::format("seed {} is listed twice", s));
+  Json axes = Json::object();
+  if (!suite.grid.is_null()) axes["grid"] = suite.grid;
+  if (!suite.seeds.is_null()) axes["seeds"] = suite.seeds;
+  SweepInput in;
+  in.spec.axes = core::readParams<SweepAxes>(&axes, file);
+  in.spec.description = suite.description;
+  in.name = suite.name;
+  in.base = fs::path(file).filename().string();
+  in.base_kind = "suite";
+  for (const auto& e : suite.entries) in.bases.push_back({e.file, e.overrides});
+  return in;
+}
+
+using GridValues = std::vector<std::pair<std::string, std::vector<Json>>>;  // sorted by key
+
+GridValues gridValues(const SweepAxes& axes) {
+  GridValues grid;
+  if (const auto* g = std::get_if<Grid>(&axes.grid)) {
+    for (const auto& [k, axis] : *g) grid.emplace_back(k, axisValues(axis));
   }
-  return seeds;
+  return grid;
+}
+
+// Every combination of the grid's values; the last axis varies fastest.
+std::vector<Json> gridProduct(const GridValues& grid) {
+  std::vector<Json> combos;
+  if (grid.empty()) return combos;
+  std::vector<std::size_t> index(grid.size(), 0);
+  while (true) {
+    Json p = Json::object();
+    for (std::size_t a = 0; a < grid.size(); ++a) p[grid[a].first] = grid[a].second[index[a]];
+    combos.push_back(p);
+    std::size_t a = grid.size();
+    while (a > 0 && ++index[a - 1] == grid[a - 1].second.size()) index[--a] = 0;
+    if (a == 0) return combos;
+  }
+}
+
+// Parameter combinations: the grid's product, then the random draws (or one empty
+// combination for a seeds-only sweep).
+std::vector<Json> parameterCombos(const std::string& file, const SweepInput& in, const GridValues& grid,
+                                  const std::vector<RandomAxis>& random_axes) {
+  std::vector<Json> combos = gridProduct(grid);
+  if (const auto* r = std::get_if<RandomSpec>(&in.spec.random)) {
+    core::RandomStream rng(static_cast<std::uint64_t>(r->seed), "sweep.random");
+    for (std::int64_t d = 0; d < *r->draws; ++d) {
+      Json p = Json::object();
+      for (const auto& a : random_axes) p[a.key] = drawValue(a, rng);
+      combos.push_back(p);
+    }
+  }
+  if (combos.empty()) {
+    if (std::holds_alternative<Grid>(in.spec.axes.grid)) {
+      fail(file, "grid", "empty: the sweep would have no axes (leave \"grid\" out for a seeds-only sweep)");
+    }
+    combos.push_back(Json::object());
+  }
+  return combos;
 }
 
 std::string paramText(const Json& params, std::int64_t seed) {
@@ -161,6 +263,87 @@ std::string paramText(const Json& params, std::int64_t seed) {
 }
 
 std::string configSha(const scenario::Scenario& s) { return scenario::sha256Hex(s.resolved.dump(2) + "\n"); }
+
+// The base scenario with its suite entry's overrides and the fixed ones.
+scenario::Scenario loadBase(const std::string& file, const Base& base, const std::vector<std::string>& overrides) {
+  try {
+    return scenario::loadScenario(base.file, overrides);
+  } catch (const core::ConfigError& e) {
+    throw core::ConfigError(fmt::format("{}: base {} with \"set\": {}", file, base.file, e.what()));
+  }
+}
+
+// The validated configuration of one parameter combination on a base.
+std::string comboConfigSha(const std::string& file, const Base& base, const std::vector<std::string>& overrides,
+                           const Json& params, const std::string& base_name, std::int64_t first_seed) {
+  try {
+    return configSha(scenario::loadScenario(base.file, overrides));
+  } catch (const core::ConfigError& e) {
+    throw core::ConfigError(fmt::format("{}: the case {} on {} is invalid: {}", file, paramText(params, first_seed),
+                                        base_name, e.what()));
+  }
+}
+
+// Every case of one base (each combination x each seed), validated before anything runs.
+// `seen` maps the ids so far to what they run, to report two cases with the same parameters.
+void addBaseCases(const std::string& file, const Base& base, const std::vector<std::string>& fixed,
+                  const std::vector<Json>& combos, const std::optional<std::vector<std::int64_t>>& seeds, Sweep& sw,
+                  std::map<std::string, std::string>& seen) {
+  std::vector<std::string> base_overrides = base.overrides;
+  base_overrides.insert(base_overrides.end(), fixed.begin(), fixed.end());
+  const scenario::Scenario base_scenario = loadBase(file, base, base_overrides);
+  sw.scenarios.push_back(base_scenario.name);
+  const std::vector<std::int64_t> case_seeds = seeds ? *seeds : std::vector<std::int64_t>{base_scenario.seed};
+  for (const auto& p : combos) {
+    std::vector<std::string> overrides = base_overrides;
+    for (const auto& [k, v] : p.items()) overrides.push_back(k + "=" + v.dump());
+    const std::string config_sha = comboConfigSha(file, base, overrides, p, base_scenario.name, case_seeds.front());
+    for (const auto seed : case_seeds) {
+      SweepCase c{caseId(base_scenario.name, p, seed), base_scenario.name, p, seed, base.file, overrides, config_sha};
+      const std::string what = fmt::format("{} on {}", paramText(p, seed), c.scenario);
+      if (auto [it, fresh] = seen.emplace(c.id, what); !fresh) {
+        fail(file, "cases", fmt::format("two cases have the same parameters ({}; and {}): make them differ", it->second, what));
+      }
+      sw.cases.push_back(std::move(c));
+    }
+  }
+}
+
+// The fixed overrides as recorded: the file's "set", then the command line's (parsed as JSON
+// when they are JSON, as --set does).
+Json setJson(const std::map<std::string, Json>& set, const std::vector<std::string>& extra_overrides) {
+  Json out = core::JsonWriter::element(set);
+  for (const auto& o : extra_overrides) {
+    const auto eq = o.find('=');
+    if (eq == std::string::npos) continue;
+    Json value;
+    try {
+      value = Json::parse(o.substr(eq + 1));
+    } catch (const Json::parse_error&) {
+      value = o.substr(eq + 1);
+    }
+    out[o.substr(0, eq)] = value;
+  }
+  return out;
+}
+
+// What the sweep explores, as recorded in sweep.json: the axes (grid first, then random, each
+// sorted by key), the fixed overrides, the random draws' seed and the seeds; and the sweep's
+// identity, the hash of its expanded case list.
+void recordExploration(const SweepInput& in, const GridValues& grid, const std::vector<RandomAxis>& random_axes,
+                       const std::optional<std::vector<std::int64_t>>& seeds,
+                       const std::vector<std::string>& extra_overrides, Sweep& sw) {
+  sw.axes = Json::array();
+  for (const auto& [k, values] : grid) sw.axes.push_back({{"key", k}, {"kind", "grid"}, {"values", values}});
+  for (const auto& a : random_axes) sw.axes.push_back({{"key", a.key}, {"kind", "random"}, {"distribution", Json{{a.dist, a.args}}}});
+  sw.set = setJson(in.spec.set, extra_overrides);
+  const auto* r = std::get_if<RandomSpec>(&in.spec.random);
+  sw.random = r == nullptr ? Json(nullptr) : Json{{"seed", r->seed}, {"draws", *r->draws}};
+  sw.seeds = seeds ? Json(*seeds) : Json(nullptr);
+  Json list = Json::array();
+  for (const auto& c : sw.cases) list.push_back({{"id", c.id}, {"seed", c.seed}, {"config_sha256", c.config_sha256}});
+  sw.sha256 = scenario::sha256Hex(Json{{"version", scenario::version()}, {"cases", list}}.dump());
+}
 
 }  // namespace
 
@@ -205,214 +388,101 @@ std::vector<SweepCase> shardCases(const std::vector<SweepCase>& sorted_cases, co
 
 Sweep loadSweep(const std::string& file, const std::vector<std::string>& extra_overrides) {
   const Json j = core::loadJsonFile(file);
-  if (!j.is_object()) throw core::ConfigError(fmt::format("{}: a sweep must be a JSON object", file));
   // A suite file with a grid or seeds (a league) is a sweep over its own scenarios.
-  const bool league = j.contains("scenarios");
-  static const std::set<std::string> kKeys{"name", "description", "base", "suite", "set", "grid", "random", "seeds"};
-  static const std::set<std::string> kLeagueKeys{"name", "description", "scenarios", "grid", "seeds"};
-  for (const auto& [k, v] : j.items()) {
-    if (league && !kLeagueKeys.count(k)) fail(file, k, "unknown key (a suite swept as a league has name, description, scenarios, grid, seeds)");
-    if (!league && !kKeys.count(k)) {
-      fail(file, k, "unknown key (a sweep has name, description, base or suite, set, grid, random, seeds)");
-    }
-  }
+  const SweepInput in = j.is_object() && j.contains("scenarios") ? readLeague(file, j) : readSweepFile(file, j);
   Sweep sw;
   sw.file = file;
-  sw.name = fs::path(file).stem().string();
-  if (j.contains("name")) {
-    if (!j["name"].is_string() || !validName(j["name"].get<std::string>())) {
-      fail(file, "name", "expected a name of letters, digits, '_', '-', '.' (it names the output folder)");
-    }
-    sw.name = j["name"].get<std::string>();
-  }
-  if (j.contains("description")) {
-    if (!j["description"].is_string()) fail(file, "description", "expected a string");
-    sw.description = j["description"].get<std::string>();
-  }
-
-  // Bases: one scenario, or every entry of a suite (with the suite's own overrides).
-  struct Base {
-    std::string file;
-    std::vector<std::string> overrides;
-  };
-  std::vector<Base> bases;
-  const fs::path dir = fs::path(file).parent_path();
-  if (league) {
-    sw.base = fs::path(file).filename().string();
-    sw.base_kind = "suite";
-    for (const auto& e : scenario::loadSuite(file).entries) bases.push_back({e.file, e.overrides});
-  } else {
-    if (j.contains("base") == j.contains("suite")) fail(file, "base", "give exactly one of \"base\" (a scenario file) or \"suite\"");
-    const std::string base_key = j.contains("base") ? "base" : "suite";
-    if (!j[base_key].is_string()) fail(file, base_key, "expected a file name relative to the sweep file");
-    sw.base = j[base_key].get<std::string>();
-    sw.base_kind = base_key == "base" ? "scenario" : "suite";
-    const std::string base_path = (dir / sw.base).lexically_normal().string();
-    if (!fs::is_regular_file(base_path)) fail(file, base_key, fmt::format("{} does not exist", base_path));
-    if (base_key == "base") {
-      if (scenario::isSuiteFile(base_path)) fail(file, "base", fmt::format("{} is a suite: write \"suite\": ...", base_path));
-      bases.push_back({base_path, {}});
-    } else {
-      if (!scenario::isSuiteFile(base_path)) fail(file, "suite", fmt::format("{} is not a suite (no \"scenarios\")", base_path));
-      for (const auto& e : scenario::loadSuite(base_path).entries) bases.push_back({e.file, e.overrides});
-    }
-  }
-
-  // Fixed overrides.
+  sw.name = in.name;
+  sw.description = in.spec.description;
+  sw.base = in.base;
+  sw.base_kind = in.base_kind;
+  const GridValues grid = gridValues(in.spec.axes);
+  const std::vector<RandomAxis> random_axes = randomAxes(in.spec);
+  const std::vector<Json> combos = parameterCombos(file, in, grid, random_axes);
+  const auto seeds = seedList(in.spec.axes.seeds);
   std::vector<std::string> fixed;
-  Json set = Json::object();
-  if (j.contains("set")) {
-    if (!j["set"].is_object()) fail(file, "set", "expected an object {\"key\": value}");
-    set = j["set"];
-    for (const auto& [k, v] : set.items()) {
-      checkAxisKey(file, "set", k);
-      fixed.push_back(k + "=" + v.dump());
-    }
-  }
+  for (const auto& [k, v] : in.spec.set) fixed.push_back(k + "=" + v.dump());
   fixed.insert(fixed.end(), extra_overrides.begin(), extra_overrides.end());
-
-  // Grid axes (sorted by key: nlohmann objects are ordered maps).
-  std::vector<std::pair<std::string, std::vector<Json>>> grid;
-  bool has_grid = false;
-  if (j.contains("grid")) {
-    if (!j["grid"].is_object()) fail(file, "grid", "expected an object {\"key\": [values] or {\"from\", \"to\", \"steps\"}}");
-    for (const auto& [k, v] : j["grid"].items()) {
-      checkAxisKey(file, "grid", k);
-      if (set.contains(k)) fail(file, "grid." + k, "is also in \"set\"");
-      grid.emplace_back(k, gridValues(file, k, v));
-    }
-    has_grid = !grid.empty();
-  }
-
-  // Random axes.
-  std::vector<RandomAxis> random_axes;
-  std::int64_t random_seed = 1;
-  std::int64_t draws = 0;
-  if (j.contains("random")) {
-    const Json& r = j["random"];
-    if (!r.is_object()) fail(file, "random", "expected {\"seed\", \"draws\", \"axes\"}");
-    for (const auto& [k, v] : r.items()) {
-      if (k != "seed" && k != "draws" && k != "axes") fail(file, "random." + k, "unknown key (random has seed, draws, axes)");
-    }
-    if (!r.contains("draws")) fail(file, "random.draws", "missing (how many random cases)");
-    draws = integer(file, "random.draws", r["draws"], 0, 1000000);
-    if (draws == 0) fail(file, "random.draws", "0 draws: the random part would be empty");
-    if (r.contains("seed")) random_seed = integer(file, "random.seed", r["seed"], 0, INT64_MAX);
-    if (!r.contains("axes") || !r["axes"].is_object() || r["axes"].empty()) {
-      fail(file, "random.axes", "expected a non-empty object {\"key\": {\"uniform\": [lo, hi]}, ...}");
-    }
-    for (const auto& [k, v] : r["axes"].items()) {
-      checkAxisKey(file, "random.axes", k);
-      if (set.contains(k)) fail(file, "random.axes." + k, "is also in \"set\"");
-      random_axes.push_back(randomAxis(file, k, v));
-    }
-  }
-
-  std::optional<std::vector<std::int64_t>> seeds;
-  if (j.contains("seeds")) seeds = parseSeeds(file, j["seeds"]);
-
-  // Parameter combinations: the grid's product, then the random draws.
-  std::vector<Json> combos;
-  if (has_grid) {
-    std::vector<std::size_t> index(grid.size(), 0);
-    bool done = false;
-    while (!done) {
-      Json p = Json::object();
-      for (std::size_t a = 0; a < grid.size(); ++a) p[grid[a].first] = grid[a].second[index[a]];
-      combos.push_back(p);
-      // Odometer: the last axis varies fastest.
-      std::size_t a = grid.size();
-      while (true) {
-        if (a == 0) {
-          done = true;
-          break;
-        }
-        --a;
-        if (++index[a] < grid[a].second.size()) break;
-        index[a] = 0;
-      }
-    }
-  }
-  if (!random_axes.empty()) {
-    core::RandomStream rng(static_cast<std::uint64_t>(random_seed), "sweep.random");
-    for (std::int64_t d = 0; d < draws; ++d) {
-      Json p = Json::object();
-      for (const auto& a : random_axes) p[a.key] = drawValue(a, rng);
-      combos.push_back(p);
-    }
-  }
-  if (!has_grid && random_axes.empty()) {
-    if (j.contains("grid")) fail(file, "grid", "empty: the sweep would have no axes (leave \"grid\" out for a seeds-only sweep)");
-    combos.push_back(Json::object());  // a seeds-only sweep
-  }
-
-  // Cases, each validated before anything runs.
   std::map<std::string, std::string> seen;  // id -> description, to report collisions
-  for (const auto& base : bases) {
-    std::vector<std::string> base_overrides = base.overrides;
-    base_overrides.insert(base_overrides.end(), fixed.begin(), fixed.end());
-    scenario::Scenario base_scenario;
-    try {
-      base_scenario = scenario::loadScenario(base.file, base_overrides);
-    } catch (const core::ConfigError& e) {
-      throw core::ConfigError(fmt::format("{}: base {} with \"set\": {}", file, base.file, e.what()));
-    }
-    sw.scenarios.push_back(base_scenario.name);
-    const std::vector<std::int64_t> case_seeds = seeds ? *seeds : std::vector<std::int64_t>{base_scenario.seed};
-    for (const auto& p : combos) {
-      std::vector<std::string> overrides = base_overrides;
-      for (const auto& [k, v] : p.items()) overrides.push_back(k + "=" + v.dump());
-      std::string config_sha;
-      try {
-        config_sha = configSha(scenario::loadScenario(base.file, overrides));
-      } catch (const core::ConfigError& e) {
-        throw core::ConfigError(fmt::format("{}: the case {} on {} is invalid: {}", file, paramText(p, case_seeds.front()),
-                                            base_scenario.name, e.what()));
-      }
-      for (const auto seed : case_seeds) {
-        SweepCase c;
-        c.scenario = base_scenario.name;
-        c.params = p;
-        c.seed = seed;
-        c.id = caseId(c.scenario, c.params, c.seed);
-        c.base_file = base.file;
-        c.overrides = overrides;
-        c.config_sha256 = config_sha;
-        const std::string what = fmt::format("{} on {}", paramText(p, seed), c.scenario);
-        if (auto [it, fresh] = seen.emplace(c.id, what); !fresh) {
-          fail(file, "cases", fmt::format("two cases have the same parameters ({}; and {}): make them differ", it->second, what));
-        }
-        sw.cases.push_back(std::move(c));
-      }
-    }
-  }
+  for (const auto& base : in.bases) addBaseCases(file, base, fixed, combos, seeds, sw, seen);
   std::sort(sw.cases.begin(), sw.cases.end(), [](const SweepCase& a, const SweepCase& b) { return a.id < b.id; });
-
-  // What the sweep explores, as recorded in sweep.json: the axes (grid first, then random,
-  // each sorted by key), the fixed overrides, the random draws' seed and the seeds.
-  sw.axes = Json::array();
-  for (const auto& [k, values] : grid) sw.axes.push_back({{"key", k}, {"kind", "grid"}, {"values", values}});
-  for (const auto& a : random_axes) sw.axes.push_back({{"key", a.key}, {"kind", "random"}, {"distribution", Json{{a.dist, a.args}}}});
-  Json set_json = set;
-  for (const auto& o : extra_overrides) {
-    const auto eq = o.find('=');
-    if (eq == std::string::npos) continue;
-    Json value;
-    try {
-      value = Json::parse(o.substr(eq + 1));
-    } catch (const Json::parse_error&) {
-      value = o.substr(eq + 1);
-    }
-    set_json[o.substr(0, eq)] = value;
-  }
-  sw.set = set_json;
-  sw.random = random_axes.empty() ? Json(nullptr) : Json{{"seed", random_seed}, {"draws", draws}};
-  sw.seeds = seeds ? Json(*seeds) : Json(nullptr);
-
-  Json list = Json::array();
-  for (const auto& c : sw.cases) list.push_back({{"id", c.id}, {"seed", c.seed}, {"config_sha256", c.config_sha256}});
-  sw.sha256 = scenario::sha256Hex(Json{{"version", scenario::version()}, {"cases", list}}.dump());
+  recordExploration(in, grid, random_axes, seeds, extra_overrides, sw);
   return sw;
+}
+
+std::vector<core::ParamDoc> describeSweepKeys() { return core::describeParams<SweepFile>(); }
+
+bool GridRange::isValid(std::string* error) const {
+  if (from && to && steps) return true;
+  *error = fmt::format("{} is required (a range needs from, to and steps)", !from ? "from" : !to ? "to" : "steps");
+  return false;
+}
+
+bool SeedRange::isValid(std::string* error) const {
+  if (!from || !to) {
+    *error = fmt::format("{} is required (a seed range needs from and to)", !from ? "from" : "to");
+    return false;
+  }
+  if (*to >= *from && *to - *from <= 99999) return true;
+  *error = fmt::format("to = {} is out of range [{}, {}]", *to, *from, *from + 99999);
+  return false;
+}
+
+std::pair<std::string, const std::vector<Json>*> Distribution::given() const {
+  if (!uniform.empty()) return {"uniform", &uniform};
+  if (!log_uniform.empty()) return {"log_uniform", &log_uniform};
+  if (!normal.empty()) return {"normal", &normal};
+  return {"choice", &choice};
+}
+
+bool Distribution::isValid(std::string* error) const {
+  if (uniform.empty() + log_uniform.empty() + normal.empty() + choice.empty() != 3) {
+    *error = "uniform, log_uniform, normal or choice: give exactly one distribution";
+    return false;
+  }
+  const auto [dist, args] = given();
+  if (dist == "choice") return true;
+  const bool numbers = args->size() == 2 && std::all_of(args->begin(), args->end(), [](const Json& v) {
+    return v.is_number() && std::isfinite(v.get<double>());
+  });
+  if (!numbers) *error = dist + " must be two finite numbers";
+  else if (dist == "normal" && (*args)[1].get<double>() < 0) *error = "normal: the standard deviation must be >= 0";
+  else if (dist != "normal" && (*args)[0].get<double>() > (*args)[1].get<double>()) *error = dist + ": expected lo <= hi";
+  else if (dist == "log_uniform" && (*args)[0].get<double>() <= 0) *error = "log_uniform needs 0 < lo";
+  else return true;
+  return false;
+}
+
+bool RandomSpec::isValid(std::string* error) const {
+  if (!draws) *error = "draws is required (how many random cases)";
+  else if (axes.empty()) *error = "axes must not be empty: {\"key\": {\"uniform\": [lo, hi]}, ...}";
+  else return checkKeys(axes, "axes", error);
+  return false;
+}
+
+bool SweepAxes::isValid(std::string* error) const {
+  if (const auto* g = std::get_if<Grid>(&grid)) {
+    if (!checkKeys(*g, "grid", error)) return false;
+    for (const auto& [k, axis] : *g) {
+      if (!checkAxisValues(k, axisValues(axis), error)) return false;
+    }
+  }
+  return checkSeeds(seeds, error);
+}
+
+bool SweepFile::isValid(std::string* error) const {
+  if (name && !validName(*name)) {
+    *error = fmt::format("name = \"{}\": expected letters, digits, '_', '-', '.' (it names the output folder)", *name);
+    return false;
+  }
+  if (base.empty() == suite.empty()) {
+    *error = "base: give exactly one of \"base\" (a scenario file) or \"suite\"";
+    return false;
+  }
+  if (!checkKeys(set, "set", error) || !axes.isValid(error)) return false;
+  if (const auto* g = std::get_if<Grid>(&axes.grid); g != nullptr && !notInSet(*g, set, "grid", error)) return false;
+  const auto* r = std::get_if<RandomSpec>(&random);
+  return r == nullptr || notInSet(r->axes, set, "random.axes", error);
 }
 
 }  // namespace carbench::batch

@@ -21,14 +21,123 @@
 #pragma once
 
 #include <cstdint>
+#include <map>
 #include <optional>
 #include <string>
+#include <variant>
 #include <vector>
 
 #include "core/params.h"
 #include "scenario/scenario.h"
 
 namespace carbench::batch {
+
+// The keys of a sweep file as written (read with core::JsonReader; loadSweep expands them).
+
+// A grid axis written as a range: `steps` values from `from` to `to`, evenly spaced.
+struct GridRange {
+  std::optional<double> from;
+  std::optional<double> to;
+  std::optional<std::int64_t> steps;
+
+  template <class V>
+  void visit(V& v) {
+    v.num("from", from, {.unit = "", .doc = "first value of the range"});
+    v.num("to", to, {.unit = "", .doc = "last value of the range"});
+    v.integer("steps", steps, {.unit = "", .min = 0, .max = 100000, .doc = "number of values (1: from only)"});
+  }
+  bool isValid(std::string* error) const;
+};
+// A grid axis: a list of distinct values, or a range.
+using GridAxis = std::variant<std::vector<core::Json>, GridRange>;
+using Grid = std::map<std::string, GridAxis>;  // scenario key -> axis
+
+// Seeds written as a range: every seed from `from` to `to`.
+struct SeedRange {
+  std::optional<std::int64_t> from;
+  std::optional<std::int64_t> to;
+
+  template <class V>
+  void visit(V& v) {
+    v.integer("from", from, {.unit = "", .min = 0, .max = INT64_MAX, .doc = "first seed"});
+    v.integer("to", to, {.unit = "", .min = 0, .max = INT64_MAX, .doc = "last seed (at most from + 99999)"});
+  }
+  bool isValid(std::string* error) const;
+};
+// "seeds": absent (each base scenario's own seed), a list of distinct seeds, or a range.
+using SeedSpec = std::variant<std::monostate, std::vector<std::int64_t>, SeedRange>;
+
+// A random axis: exactly one distribution.
+struct Distribution {
+  std::vector<core::Json> uniform;
+  std::vector<core::Json> log_uniform;
+  std::vector<core::Json> normal;
+  std::vector<core::Json> choice;
+
+  template <class V>
+  void visit(V& v) {
+    v.list("uniform", uniform, {.min_size = 1, .doc = "[lo, hi]: uniform in lo .. hi"});
+    v.list("log_uniform", log_uniform, {.min_size = 1, .doc = "[lo, hi]: log-uniform in lo .. hi, 0 < lo"});
+    v.list("normal", normal, {.min_size = 1, .doc = "[mean, std]: normal"});
+    v.list("choice", choice, {.min_size = 1, .doc = "[values]: one of the values, each equally likely"});
+  }
+  bool isValid(std::string* error) const;
+  // The distribution given ("uniform", "log_uniform", "normal" or "choice") and its list.
+  std::pair<std::string, const std::vector<core::Json>*> given() const;
+};
+
+// "random": `draws` cases, each axis drawn from its distribution by a stream seeded `seed`.
+struct RandomSpec {
+  std::int64_t seed = 1;
+  std::optional<std::int64_t> draws;
+  std::map<std::string, Distribution> axes;
+
+  template <class V>
+  void visit(V& v) {
+    v.integer("seed", seed, {.unit = "", .min = 0, .max = INT64_MAX, .doc = "seed of the random draws (not of the runs)"});
+    v.integer("draws", draws, {.unit = "", .min = 1, .max = 1000000, .doc = "number of random cases (required)"});
+    v.map("axes", axes, {.item = "key", .doc = "scenario key -> distribution (required)"});
+  }
+  bool isValid(std::string* error) const;
+};
+
+// The grid and seeds: the keys a sweep file shares with a league (a suite with them).
+struct SweepAxes {
+  std::variant<std::monostate, Grid> grid;
+  SeedSpec seeds;
+
+  template <class V>
+  void visit(V& v) {
+    v.oneOf("grid", grid, "scenario key -> values: every combination of the axes' values is a case");
+    v.oneOf("seeds", seeds, "every case runs with each seed; absent: each base scenario's own seed");
+  }
+  bool isValid(std::string* error) const;
+};
+
+struct SweepFile {
+  std::optional<std::string> name;  // the file name without .json when absent
+  std::string description;
+  std::string base;   // a scenario file, relative to the sweep file
+  std::string suite;  // or a suite file
+  std::map<std::string, core::Json> set;
+  SweepAxes axes;
+  std::variant<std::monostate, RandomSpec> random;
+
+  template <class V>
+  void visit(V& v) {
+    v.text("name", name, "sweep name: letters, digits, '_', '-', '.' (results go to results/sweeps/<name>/); the file name when absent");
+    v.text("description", description, "what the sweep explores");
+    v.text("base", base, "the base scenario file, relative to the sweep file (or give suite)");
+    v.text("suite", suite, "a suite file: each of its scenarios is a base (or give base)");
+    v.map("set", set, {.item = "key", .doc = "fixed overrides of scenario keys, applied to every case"});
+    axes.visit(v);
+    v.oneOf("random", random, "random axes, drawn after the grid's combinations");
+  }
+  bool isValid(std::string* error) const;
+};
+
+// Every key a sweep file can hold.
+std::vector<core::ParamDoc> describeSweepKeys();
 
 struct SweepCase {
   std::string id;
