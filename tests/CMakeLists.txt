@@ -41,4 +41,7 @@ endforeach()
 if(TARGET carbench)
 add_test(NAME cli_smoke COMMAND ${CMAKE_COMMAND} -DCARBENCH=$<TARGET_FILE:carbench> -DSOURCE_DIR=${CARBENCH_SOURCE_DIR}
          -P ${CMAKE_CURRENT_SOURCE_DIR}/app/cli_smoke.cmake)
+add_test(NAME cli_config_files COMMAND ${CMAKE_COMMAND} -DCARBENCH=$<TARGET_FILE:carbench> -DSOURCE_DIR=${CARBENCH_SOURCE_DIR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/app/config_files.cmake)
+set_tests_properties(cli_config_files PROPERTIES TIMEOUT 600)
 endif()

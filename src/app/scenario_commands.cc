@@ -1,6 +1,7 @@
 // carbench run / validate / list: scenarios and suites.
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -9,6 +10,8 @@
 
 #include "app/cli.h"
 #include "app/video_options.h"
+#include "batch/gate.h"
+#include "batch/sweep.h"
 #include "control/controller.h"
 #include "core/error.h"
 #include "estimation/estimator.h"
@@ -165,25 +168,39 @@ void addRun(CLI::App& app) {
 void addValidate(CLI::App& app) {
   auto files = std::make_shared<std::vector<std::string>>();
   auto sets = std::make_shared<std::vector<std::string>>();
-  auto* cmd = app.add_subcommand("validate", "Check scenario and suite files without running them");
-  cmd->add_option("files", *files, "scenario or suite files")->required();
-  cmd->add_option("--set", *sets, "overrides to check with the files");
-  commands().push_back({cmd, [files, sets] {
+  auto* cmd = app.add_subcommand("validate", "Check scenario, suite, league, sweep and gate files without running them");
+  cmd->add_option("files", *files, "scenario, suite, league (a suite with a grid or seeds), sweep or gate (--gate) files")->required();
+  cmd->add_option("--set", *sets, "overrides to check with the files (not for gate files)");
+  // The kind of a file from its keys: each kind has keys that no other kind accepts.
+  auto validateOne = [sets](const std::string& f) -> std::string {
+    const core::Json j = core::loadJsonFile(f);
+    auto has = [&j](std::initializer_list<const char*> keys) {
+      return j.is_object() && std::any_of(keys.begin(), keys.end(), [&j](const char* k) { return j.contains(k); });
+    };
+    if (has({"scenarios"}) && has({"grid", "seeds"})) return fmt::format("league of {} cases", batch::loadSweep(f, *sets).cases.size());
+    if (has({"base", "suite", "set", "grid", "random", "seeds"})) return fmt::format("sweep of {} cases", batch::loadSweep(f, *sets).cases.size());
+    if (has({"metrics", "ignore"})) {
+      if (!sets->empty()) throw core::ConfigError(fmt::format("{}: a gate file takes no --set", f));
+      batch::loadGateConfig(f);
+      return "gate file";
+    }
+    if (has({"scenarios"})) {
+      const auto suite = scenario::loadSuite(f);
+      for (const auto& e : suite.entries) {
+        std::vector<std::string> s = *sets;
+        s.insert(s.end(), e.overrides.begin(), e.overrides.end());
+        scenario::loadScenario(e.file, s);
+      }
+      return fmt::format("suite of {}", suite.entries.size());
+    }
+    return scenario::loadScenario(f, *sets).name;
+  };
+  commands().push_back({cmd, [files, validateOne] {
     int bad = 0;
     for (const auto& f : *files) {
       try {
-        if (scenario::isSuiteFile(f)) {
-          const auto suite = scenario::loadSuite(f);
-          for (const auto& e : suite.entries) {
-            std::vector<std::string> s = *sets;
-            s.insert(s.end(), e.overrides.begin(), e.overrides.end());
-            scenario::loadScenario(e.file, s);
-          }
-          fmt::print("{}: ok (suite of {})\n", f, suite.entries.size());
-        } else {
-          const auto sc = scenario::loadScenario(f, *sets);
-          fmt::print("{}: ok ({})\n", f, sc.name);
-        }
+        const std::string what = validateOne(f);
+        fmt::print("{}: ok ({})\n", f, what);
       } catch (const core::ConfigError& e) {
         fmt::print(stderr, "{}\n", e.what());
         ++bad;
