@@ -40,7 +40,8 @@ endforeach()
 
 carbench_add_cli_test(cli_smoke app/cli_smoke.cmake)
 
-# No function in src/ is longer than 80 lines (scripts/function-lengths.sh, Universal Ctags),
-# besides those tests/function_length_known.txt still lists (a list that may only shrink).
-add_test(NAME function_length COMMAND bash scripts/function-lengths.sh src 80 tests/function_length_known.txt
+carbench_add_cli_test(cli_config_files app/config_files.cmake TIMEOUT 600)
+
+# No function in src/ is longer than 80 lines (scripts/function-lengths.sh, Universal Ctags).
+add_test(NAME function_length COMMAND bash scripts/function-lengths.sh src 80
          WORKING_DIRECTORY ${CARBENCH_SOURCE_DIR})
