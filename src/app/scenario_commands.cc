@@ -16,9 +16,11 @@
 #include "core/error.h"
 #include "estimation/estimator.h"
 #include "scenario/results.h"
+#include "scenario/run_tasks.h"
 #include "scenario/runner.h"
 #include "scenario/scenario.h"
 #include "sim/world.h"
+#include "slam/localization.h"
 #include "io/bag_recorder.h"
 
 namespace carbench::app {
@@ -199,10 +201,12 @@ void printTable(const char* title, const Table& table) {
 }
 
 void addList(CLI::App& app) {
-  auto* cmd = app.add_subcommand("list", "List controllers, estimators, worlds and scenarios");
+  auto* cmd = app.add_subcommand("list", "List controllers, estimators, planners, localization back ends, worlds and scenarios");
   commands().push_back({cmd, [] {
     printTable("controllers (controller.type)", control::controllerTable());
     printTable("estimators (estimator.type)", estimation::estimatorTable());
+    printTable("planners (planner.type)", scenario::plannerTable());
+    printTable("localization (localization.type)", slam::localizationTable());
     const fs::path data(sim::dataDir());
     auto listDir = [](const fs::path& dir, bool describe) {
       std::vector<fs::path> files;

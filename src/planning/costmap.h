@@ -73,7 +73,7 @@ struct CostmapParams {
     v.num("cost_scaling_factor", cost_scaling_factor, {.unit = "1/m", .min = 0, .max = 100, .doc = "exponential decay rate of the inflation cost beyond the inscribed radius"});
     v.num("obstacle_range_m", obstacle_range_m, {.unit = "m", .min = 0.1, .max = 100, .doc = "scan returns farther than this are not marked"});
     v.flag("use_scan", use_scan, "mark live lidar returns in the obstacle layer (false: static map only)");
-    v.flag("scan_memory", scan_memory, "keep scan obstacles until later beams pass through their cell (ray-trace clearing with evidence counts: a hit +3 up to 9, a pass -1) instead of replacing them with every scan; forced on when planner.use_static_map is false");
+    v.flag("scan_memory", scan_memory, "keep scan obstacles until later beams pass through their cell (ray-trace clearing with evidence counts: a hit +3 up to 9, a pass -1) instead of replacing them with every scan; required when planner.use_static_map is false");
   }
 };
 

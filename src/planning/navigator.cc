@@ -41,14 +41,11 @@ Navigator::Navigator(const NavigatorParams& params, const core::OccupancyGrid& s
   core::OccupancyGrid grid = resampleAndExtend(static_map, params.costmap.resolution_m,
                                                too_far ? std::vector<core::Pose2>{} : std::vector<core::Pose2>{start, goal},
                                                params.map_margin_m);
-  CostmapParams costmap_params = params.costmap;
   if (!params.use_static_map) {
     // No prior map: the map's extent only; obstacles come from the lidar and are remembered.
     std::fill(grid.data.begin(), grid.data.end(), core::OccupancyGrid::kFree);
-    costmap_params.scan_memory = true;
-    costmap_params.use_scan = true;
   }
-  costmap_ = std::make_unique<Costmap>(grid, params.footprint.inscribedRadius(), costmap_params);
+  costmap_ = std::make_unique<Costmap>(grid, params.footprint.inscribedRadius(), params.costmap);
   if (too_far) {
     outcome_ = NavOutcome::kNoPath;
     reason_ = fmt::format("the start or the goal ({:.2f}, {:.2f}) is more than max_map_growth_m = {} m outside the map", goal.x,

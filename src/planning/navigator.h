@@ -79,7 +79,7 @@ struct NavigatorParams {
 
   template <class V>
   void visit(V& v) {
-    v.flag("use_static_map", use_static_map, "plan on the static map (map_file, or the world's ground truth); false: start from an empty map of the same extent and build it from the lidar alone (costmap.use_scan and costmap.scan_memory forced on), as BARN's move_base baseline does");
+    v.flag("use_static_map", use_static_map, "plan on the static map (map_file, or the world's ground truth); false: start from an empty map of the same extent and build it from the lidar alone (needs costmap.use_scan and costmap.scan_memory true), as BARN's move_base baseline does");
     v.text("map_file", map_file, "the static map as a map_server YAML (a SLAM map, a ROS map), relative to the scenario file; empty: the world's ground-truth map. Scoring always uses the ground truth");
     v.section("footprint", footprint);
     v.section("costmap", costmap);
@@ -93,6 +93,12 @@ struct NavigatorParams {
     v.num("no_path_timeout_s", no_path_timeout_s, {.unit = "s", .min = 0, .max = 3600, .doc = "outcome no_path when replanning keeps failing this long"});
     v.num("map_margin_m", map_margin_m, {.unit = "m", .min = 0, .max = 100, .doc = "the map is grown with free cells so start and goal lie at least this far inside"});
     v.num("max_map_growth_m", max_map_growth_m, {.unit = "m", .min = 0, .max = 1000, .doc = "a start or goal farther than this outside the map is outcome no_path (goal outside the map)"});
+  }
+  // Without a prior map the lidar is the only source of obstacles, and what it saw must stay.
+  void validate(const core::ParamCheck& check) const {
+    if (use_static_map) return;
+    check.require(costmap.use_scan, "costmap.use_scan", "must be true when use_static_map is false (the lidar is then the only source of obstacles)");
+    check.require(costmap.scan_memory, "costmap.scan_memory", "must be true when use_static_map is false (obstacles out of the lidar's view would be forgotten)");
   }
 };
 

@@ -29,9 +29,9 @@ std::unique_ptr<planning::Costmap> scorerMap(const core::OccupancyGrid& truth, c
 
 }  // namespace
 
-NavigationStage::NavigationStage(const Scenario& sc, const sim::Simulator& sim)
-    : sc_(sc), start_time_(sc.controller_timing.start_delay_s) {
-  const auto& nav = sc.navigation;
+NavigationStage::NavigationStage(const Scenario& sc, const planning::NavigatorParams& params, const sim::Simulator& sim)
+    : sc_(sc), params_(params), start_time_(sc.controller_timing.start_delay_s) {
+  const auto& nav = params_;
   const auto& world = sc.sim.world;
   if (sc.goal->from_world) {
     const auto g = sim::worldGoal(sim.model());
@@ -95,7 +95,7 @@ void NavigationStage::observe(double t, const core::Pose2& truth, int obstacle_c
   if (have_last_) path_length_ += std::hypot(truth.x - last_.x, truth.y - last_.y);
   last_ = truth;
   have_last_ = true;
-  planning::FootprintParams bare = sc_.navigation.footprint;
+  planning::FootprintParams bare = params_.footprint;
   bare.safety_margin_m = 0.0;
   min_clearance_ = std::min(min_clearance_, std::max(0.0, planning::footprintClearance(*truth_map_, bare, truth, 1.0)));
   if (obstacle_contacts > 0) {
@@ -105,7 +105,7 @@ void NavigationStage::observe(double t, const core::Pose2& truth, int obstacle_c
     min_clearance_ = 0.0;
     return;
   }
-  const auto& gc = sc_.navigation.goal_checker;
+  const auto& gc = params_.goal_checker;
   const double d = std::hypot(goal_.x - truth.x, goal_.y - truth.y);
   const bool yaw_ok = gc.yaw_tolerance_rad >= core::kPi || std::abs(core::angleDiff(goal_.yaw, truth.yaw)) <= gc.yaw_tolerance_rad;
   if (d <= gc.xy_tolerance_m && yaw_ok) {

@@ -23,7 +23,7 @@ namespace carbench::scenario {
 class NavigationStage {
  public:
   // Throws core::ConfigError when the goal comes from a world that defines none.
-  NavigationStage(const Scenario& scenario, const sim::Simulator& sim);
+  NavigationStage(const Scenario& scenario, const planning::NavigatorParams& params, const sim::Simulator& sim);
 
   // The initial global plan with a speed profile: the reference path for metrics and
   // observers (empty when there is no path).
@@ -43,6 +43,7 @@ class NavigationStage {
 
  private:
   const Scenario& sc_;
+  planning::NavigatorParams params_;
   core::Pose2 goal_;
   double start_time_;
   double reference_length_ = 0.0;

@@ -12,6 +12,12 @@ RunContext::RunContext(const Scenario& sc, std::int64_t seed_in, std::vector<Run
 
 RunContext::~RunContext() = default;
 
+void RunContext::setReference(core::Path path) {
+  reference = std::move(path);
+  schedule = reference;
+  for (auto& p : schedule.points) p.t += scenario.controller_timing.start_delay_s;
+}
+
 bool RunContext::started() const { return now >= core::toNanos(scenario.controller_timing.start_delay_s); }
 
 bool RunContext::done() const {

@@ -70,8 +70,8 @@ struct RunContext {
   std::unique_ptr<control::Controller> tracker;
   std::unique_ptr<NavigationStage> navigation;
   std::unique_ptr<slam::LocalizationStage> localization;
+  std::unique_ptr<Task> planner;  // the planner's task (plannerTable()), until makeTasks takes it
   std::unique_ptr<core::OccupancyGrid> truth_map;  // the world's ground truth (localization scoring, AMCL's default map)
-  std::unique_ptr<core::OccupancyGrid> known_map;  // AMCL's map from localization.map_file
   core::Path reference;  // the scored reference path (world frame, path clock)
   core::Path schedule;   // the same with its clock shifted by the start delay (what the tracker follows)
   core::Pose2 start;     // the car's start pose
@@ -91,6 +91,9 @@ struct RunContext {
   double cmd_age_mean_s = 0.0;
 
   double time() const { return core::toSeconds(now); }
+  // Sets the scored reference path and the schedule the car follows (its clock shifted by the
+  // start delay, when the car may move).
+  void setReference(core::Path path);
   // The car may move (the start delay is over).
   bool started() const;
   // The run ends: half a second after the path was completed (the car has stopped), or once

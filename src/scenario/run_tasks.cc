@@ -116,12 +116,18 @@ class ControlTask : public Task {
   double compute_latency_s_;
 };
 
-// Path mode: the path tracker on the latest estimate (map frame when localization drives it).
+// planner.type "path_follow": the scenario's path, and the controller tracking it on the latest
+// estimate (map frame when localization drives it).
 class TrackerTask : public ControlTask {
  public:
-  explicit TrackerTask(const Scenario& sc)
-      : ControlTask("tracker", sc.controller_timing), dt_(1.0 / sc.controller_timing.rate_hz),
-        use_map_frame_(sc.localization.use_for_control) {}
+  TrackerTask(const PathFollowParams&, RunContext& ctx)
+      : ControlTask("tracker", ctx.scenario.controller_timing), dt_(1.0 / ctx.scenario.controller_timing.rate_hz),
+        use_map_frame_(ctx.scenario.localization_use.use_for_control) {
+    const Scenario& sc = ctx.scenario;
+    ctx.setReference(planning::generatePath(sc.path));
+    ctx.tracker = control::makeController(&sc.controller, sc.source);
+    ctx.tracker->setPath(ctx.schedule);
+  }
 
  protected:
   core::Twist command(RunContext& ctx) override {
@@ -139,10 +145,15 @@ class TrackerTask : public ControlTask {
   bool use_map_frame_;
 };
 
-// Goal mode: the navigator (costmap, A*, DWA) on the latest estimate and the delivered scans.
+// planner.type "navigation" (goal mode): the navigation stage (costmap, A*, DWA) on the latest
+// estimate and the delivered scans; its initial global plan is the reference path.
 class NavigatorTask : public ControlTask {
  public:
-  explicit NavigatorTask(const Scenario& sc) : ControlTask("navigator", sc.controller_timing) {}
+  NavigatorTask(const planning::NavigatorParams& params, RunContext& ctx)
+      : ControlTask("navigator", ctx.scenario.controller_timing) {
+    ctx.navigation = std::make_unique<NavigationStage>(ctx.scenario, params, *ctx.sim);
+    ctx.setReference(ctx.navigation->referencePath());
+  }
   void onMessage(RunContext& ctx, const core::SensorMessage& m) override {
     if (const auto* scan = asScan(m)) ctx.navigation->onScan(*scan);
   }
@@ -226,45 +237,39 @@ class ProgressTask : public Task {
 void buildLocalization(RunContext& ctx) {
   const Scenario& sc = ctx.scenario;
   ctx.truth_map = std::make_unique<core::OccupancyGrid>(sim::worldOccupancyGrid(ctx.sim->model()));
-  // AMCL's known map: a map_server file when the scenario names one, else the ground truth.
-  if (!sc.localization.map_file.empty()) {
-    ctx.known_map = std::make_unique<core::OccupancyGrid>(core::readMapYaml(sc.localization.map_file));
-  }
   const auto& mount = sc.sim.lidar.mount;
-  ctx.localization = std::make_unique<slam::LocalizationStage>(
-      sc.localization, ctx.known_map ? ctx.known_map.get() : ctx.truth_map.get(), static_cast<std::uint64_t>(ctx.seed),
-      ctx.start, core::Pose2{mount.x_m, mount.y_m, mount.yaw_rad});
+  const slam::LocalizationInputs inputs{ctx.truth_map.get(), static_cast<std::uint64_t>(ctx.seed), ctx.start,
+                                        core::Pose2{mount.x_m, mount.y_m, mount.yaw_rad}};
+  ctx.localization = std::make_unique<slam::LocalizationStage>(sc.localization, sc.source, inputs);
 }
 
 }  // namespace
+
+const PlannerTable& plannerTable() {
+  static const PlannerTable table("planner", "path_follow", {
+      PlannerTable::row<TrackerTask, PathFollowParams>("path_follow", "the controller tracks the scenario's path"),
+      PlannerTable::row<NavigatorTask, planning::NavigatorParams>(
+          "navigation", "costmap, A* global plan and DWA local planner to the scenario's goal (the default with a goal)"),
+  });
+  return table;
+}
 
 void buildStack(RunContext& ctx) {
   const Scenario& sc = ctx.scenario;
   const auto& world = sc.sim.world;
   ctx.start = {world.start_x_m, world.start_y_m, world.start_yaw_rad};
   ctx.estimate.pose = ctx.start;
-  if (!sc.goal) ctx.reference = planning::generatePath(sc.path);
   ctx.sim = std::make_unique<sim::Simulator>(sc.sim, static_cast<std::uint64_t>(ctx.seed), sc.source);
-  if (sc.goal) {
-    ctx.navigation = std::make_unique<NavigationStage>(sc, *ctx.sim);
-    ctx.reference = ctx.navigation->referencePath();
-  }
+  ctx.planner = plannerTable().make(&sc.planner, sc.source, "planner.", ctx);
   const estimation::CarNominal nominal{sc.sim.car.geometry.wheel_radius_m, sc.sim.car.geometry.track_m,
                                        sc.sim.encoders.ticks_per_rev};
   ctx.estimator = estimation::makeEstimator(&sc.estimator, sc.source, nominal);
   ctx.estimator->reset(ctx.start, 0.0);
-  // The path's clock starts when the car may move.
-  ctx.schedule = ctx.reference;
-  for (auto& p : ctx.schedule.points) p.t += sc.controller_timing.start_delay_s;
-  if (!sc.goal) {
-    ctx.tracker = control::makeController(&sc.controller, sc.source);
-    ctx.tracker->setPath(ctx.schedule);
-  }
   for (auto* o : ctx.observers) o->onStart(sc, *ctx.sim, ctx.schedule);
-  if (sc.localization.type != "none") buildLocalization(ctx);
+  if (sc.localizes()) buildLocalization(ctx);
 }
 
-std::vector<std::unique_ptr<Task>> makeTasks(const RunContext& ctx, ProgressFn progress) {
+std::vector<std::unique_ptr<Task>> makeTasks(RunContext& ctx, ProgressFn progress) {
   const Scenario& sc = ctx.scenario;
   std::vector<std::unique_ptr<Task>> tasks;
   tasks.push_back(std::make_unique<PhysicsTask>());
@@ -272,8 +277,7 @@ std::vector<std::unique_ptr<Task>> makeTasks(const RunContext& ctx, ProgressFn p
   tasks.push_back(std::make_unique<EstimatorTask>(sc.estimator_timing));
   tasks.push_back(std::make_unique<EstimateDeliveryTask>());
   if (ctx.localization) tasks.push_back(std::make_unique<LocalizationTask>());
-  if (ctx.navigation) tasks.push_back(std::make_unique<NavigatorTask>(sc));
-  else tasks.push_back(std::make_unique<TrackerTask>(sc));
+  tasks.push_back(std::move(ctx.planner));
   tasks.push_back(std::make_unique<ScorerTask>(sc));
   if (!ctx.observers.empty()) tasks.push_back(std::make_unique<ObserversTask>());
   if (progress) tasks.push_back(std::make_unique<ProgressTask>(std::move(progress), sc.duration_s));

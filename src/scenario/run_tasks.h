@@ -13,12 +13,18 @@
 //   progress           1 Hz         the caller's progress callback
 //
 // buildStack() makes the components in a RunContext; makeTasks() the list for it.
+//
+// What drives the car is the scenario's planner, a component kind like controllers and
+// estimators: plannerTable() has one row per planner (path_follow: the controller tracks the
+// scenario's path; navigation: costmap + A* + DWA to its goal), and each row builds its part of
+// the stack into the context and is the task that publishes the commands.
 #pragma once
 
 #include <functional>
 #include <memory>
 #include <vector>
 
+#include "core/registry.h"
 #include "scenario/run_context.h"
 
 namespace carbench::scenario {
@@ -33,7 +39,18 @@ using ProgressFn = std::function<void(double sim_time_s, double duration_s)>;
 void buildStack(RunContext& ctx);
 
 // The loop's tasks for a built context, in run order (the table above); the parts a scenario
-// does not use are left out.
-std::vector<std::unique_ptr<Task>> makeTasks(const RunContext& ctx, ProgressFn progress);
+// does not use are left out. Takes the planner's task out of the context.
+std::vector<std::unique_ptr<Task>> makeTasks(RunContext& ctx, ProgressFn progress);
+
+// planner.type "path_follow" has no parameters of its own (the controller's are its).
+struct PathFollowParams {
+  template <class V>
+  void visit(V&) {}
+};
+
+// The planners: built with the context after the simulator exists; each sets ctx.reference (and
+// the schedule) and its components (ctx.tracker, or ctx.navigation).
+using PlannerTable = core::ComponentTable<Task, RunContext&>;
+const PlannerTable& plannerTable();
 
 }  // namespace carbench::scenario

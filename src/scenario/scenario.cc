@@ -8,6 +8,7 @@
 #include "control/controller.h"
 #include "core/error.h"
 #include "estimation/estimator.h"
+#include "scenario/run_tasks.h"
 #include "sim/car_presets.h"
 
 namespace carbench::scenario {
@@ -145,17 +146,11 @@ Scenario parseScenario(const Json& j_in, const std::string& source) {
   control::makeController(&s.controller, source);            // validates
 
   const Json* goal = member(j, "goal");
-  const Json* planner = member(j, "planner");
-  const std::string planner_type =
-      core::componentType(planner, source, "planner.", goal != nullptr ? "navigation" : "path_follow", {"path_follow", "navigation"});
-  if (planner_type == "path_follow") {
-    if (planner != nullptr && planner->size() > 1) throw core::ConfigError(fmt::format("{}: planner \"path_follow\" takes no parameters", source));
-    s.planner = Json{{"type", "path_follow"}};
-  } else {
-    s.navigation = core::readComponentParams<planning::NavigatorParams>(planner, source, "planner.");
-    s.planner = core::toJson(s.navigation);
-    s.planner["type"] = "navigation";
-  }
+  // The planner's type defaults to navigation with a goal, else path_follow.
+  Json planner = member(j, "planner") != nullptr ? *member(j, "planner") : Json::object();
+  if (planner.is_object() && !planner.contains("type")) planner["type"] = goal != nullptr ? "navigation" : "path_follow";
+  s.planner = plannerTable().effective(&planner, source, "planner.");
+  const std::string planner_type = s.planner["type"];
   const Json* path = member(j, "path");
   Json path_json;
   if (goal != nullptr) {
@@ -173,7 +168,8 @@ Scenario parseScenario(const Json& j_in, const std::string& source) {
     s.path = planning::readPathSpec(path_json, source, "path.");
   }
   s.criteria = criteriaOf(targets);
-  s.localization = slam::readLocalizationSpec(member(j, "localization"), source);
+  s.localization = splitComponent(member(j, "localization"), source, "localization.", &s.localization_use);
+  s.localization = slam::localizationTable().effective(&s.localization, source, "localization.");
 
   // The effective configuration: defaults filled in for everything carbench owns.
   Json resolved = Json::object();
@@ -190,7 +186,11 @@ Scenario parseScenario(const Json& j_in, const std::string& source) {
   if (s.goal) resolved["goal"] = *goal;
   else resolved["path"] = path_json;
   // Only when used: scenarios without localization keep their configuration (and its hash).
-  if (s.localization.type != "none") resolved["localization"] = core::toJson(s.localization);
+  if (s.localizes()) {
+    resolved["localization"] = s.localization;
+    const Json use = core::toJson(s.localization_use);
+    for (const auto& [k, v] : use.items()) resolved["localization"][k] = v;
+  }
   resolved["criteria"] = member(j, "criteria") != nullptr ? *member(j, "criteria") : Json::object();
   s.resolved = resolved;
   return s;
@@ -208,11 +208,11 @@ std::vector<core::ParamDoc> describeScenarioKeys() {
   append(control::describeControllers());
   rows.push_back({"car.preset", "string", "", "\"smart_car\"", "smart_car, jackal", "fills car and sensors.lidar with a preset (sim/car_presets.h); keys written beside it override it"});
   append(core::describeParams<Targets>());
-  rows.push_back({"planner.type", "string", "", "\"path_follow\"", "path_follow, navigation", "path_follow tracks path; navigation (the default with a goal) plans to the goal with the keys planner.* below"});
-  append(core::describeParams<planning::NavigatorParams>("planner."));
+  append(plannerTable().describe("planner."));
   append(core::describeParams<EstimatorTiming>("estimator."));
   append(estimation::describeEstimators());
-  append(core::describeParams<slam::LocalizationSpec>("localization."));
+  append(core::describeParams<LocalizationUse>("localization."));
+  append(slam::localizationTable().describe("localization."));
   return rows;
 }
 

@@ -94,6 +94,15 @@ struct GoalSpec {
   core::Pose2 pose;
 };
 
+// The runner's localization key, beside the back end's (as a controller's timing keys).
+struct LocalizationUse {
+  bool use_for_control = false;
+  template <class V>
+  void visit(V& v) {
+    v.flag("use_for_control", use_for_control, "the controller runs on the map-frame pose (map -> odom applied to the estimator's pose)");
+  }
+};
+
 struct Scenario {
   std::string name;
   std::string description;
@@ -101,17 +110,18 @@ struct Scenario {
   sim::SimParams sim;
   core::Json estimator;   // {"type": ..., params} without the runner keys
   core::Json controller;  // {"type": ..., params} without the runner keys
-  core::Json planner;
+  core::Json planner;     // {"type": "path_follow" | "navigation", params} (run_tasks.h plannerTable())
   ControllerTiming controller_timing;
   EstimatorTiming estimator_timing;
   planning::PathSpec path;
   std::optional<GoalSpec> goal;             // goal mode when set (then `path` is unused)
-  planning::NavigatorParams navigation;     // planner.type "navigation"
   ScoringParams scoring;
   double duration_s = 60.0;
   std::int64_t seed = 1;
   std::vector<Criterion> criteria;
-  slam::LocalizationSpec localization;  // "localization": {"type": "none" | "slam" | "amcl", ...}
+  core::Json localization;  // {"type": "none" | "slam" | "amcl", params} without the runner keys (slam::localizationTable())
+  LocalizationUse localization_use;
+  bool localizes() const { return localization.value("type", "none") != "none"; }
   core::Json resolved;  // the effective configuration, written as config.json
 };
 

@@ -1,6 +1,7 @@
-// The localization stage of the robot stack: SLAM or AMCL (one at a time, chosen by the
-// scenario's "localization" object), fed with delivered scans and the estimator's odometry,
-// publishing map -> odom. Also the SLAM / AMCL metrics as pure functions of sampled poses.
+// The localization stage of the robot stack: a back end from localizationTable() (SLAM or AMCL,
+// chosen by the scenario's "localization" object, its keys written next to "type"), fed with
+// delivered scans and the estimator's odometry, publishing map -> odom. Also the SLAM / AMCL
+// metrics as pure functions of sampled poses.
 #pragma once
 
 #include <deque>
@@ -12,44 +13,87 @@
 #include "core/messages.h"
 #include "core/occupancy_grid.h"
 #include "core/params.h"
+#include "core/registry.h"
 #include "slam/amcl.h"
 #include "slam/lidar_slam.h"
 
 namespace carbench::slam {
 
-struct LocalizationSpec {
-  std::string type = "none";
-  bool use_for_control = false;
+struct LocalizationSample {
+  double t = 0.0;
+  core::Pose2 truth;
+  core::Pose2 estimate;  // map frame
+};
+
+// What every back end is built with besides its parameters.
+struct LocalizationInputs {
+  const core::OccupancyGrid* truth_map = nullptr;  // the world's ground truth (AMCL's map without map_file)
+  std::uint64_t seed = 0;
+  core::Pose2 start;        // the true start pose
+  core::Pose2 laser_mount;  // the laser's pose on base_link
+};
+
+// A localization back end (localization.type): fed with scans and the odometry at each scan's
+// stamp, it publishes map -> odom and scores itself.
+class LocalizationBackend {
+ public:
+  virtual ~LocalizationBackend() = default;
+  virtual void update(const core::LaserScan& scan, const core::Odometry& odom_at_scan) = 0;
+  virtual void finish() {}
+  virtual core::Pose2 mapToOdom() const = 0;
+  // Its metrics from the scorer's samples (estimate in the map frame) and the truth map.
+  virtual void addMetrics(const std::vector<LocalizationSample>& samples, const core::OccupancyGrid* truth_map,
+                          std::map<std::string, double>* metrics) const = 0;
+};
+
+// localization.type "none": no localization stage (map -> odom stays identity).
+struct NoLocalizationParams {
+  template <class V>
+  void visit(V&) {}
+};
+
+// localization.type "slam": lidar SLAM while driving.
+struct SlamBackendParams {
+  double loop_true_distance_m = 0.5;
+  SlamParams slam;
+  template <class V>
+  void visit(V& v) {
+    v.num("loop_true_distance_m", loop_true_distance_m, {.unit = "m", .min = 0.0, .max = 100, .doc = "a loop closure is true when its two true poses are this close (loop_closure_precision)"});
+    slam.visit(v);
+  }
+};
+
+// localization.type "amcl": AMCL on a known map, started from a given (possibly wrong) pose.
+struct AmclBackendParams {
   double initial_error_x_m = 0.0;
   double initial_error_y_m = 0.0;
   double initial_error_yaw_rad = 0.0;
   double converged_position_m = 0.1;
-  double loop_true_distance_m = 0.5;
   std::string map_file;
-  SlamParams slam;
   AmclParams amcl;
   template <class V>
   void visit(V& v) {
-    v.choice("type", type, {"none", "slam", "amcl"}, "localization stage: none, slam (map while driving) or amcl (known map: the world's ground truth)");
-    v.flag("use_for_control", use_for_control, "the controller runs on the map-frame pose (map -> odom applied to the estimator's pose)");
-    v.num("initial_error_x_m", initial_error_x_m, {.unit = "m", .min = -10, .max = 10, .doc = "AMCL: the initial pose given is off the true start by this along x"});
-    v.num("initial_error_y_m", initial_error_y_m, {.unit = "m", .min = -10, .max = 10, .doc = "AMCL: ... along y"});
-    v.num("initial_error_yaw_rad", initial_error_yaw_rad, {.unit = "rad", .min = -3.2, .max = 3.2, .doc = "AMCL: ... in yaw"});
-    v.num("converged_position_m", converged_position_m, {.unit = "m", .min = 0.001, .max = 10, .doc = "AMCL: converged once the position error drops below this (amcl_converged_s)"});
-    v.num("loop_true_distance_m", loop_true_distance_m, {.unit = "m", .min = 0.0, .max = 100, .doc = "a loop closure is true when its two true poses are this close (loop_closure_precision)"});
-    v.text("map_file", map_file, "AMCL: the known map as a map_server YAML (e.g. DIR/map.yaml of `carbench slam`, or `carbench map export`), relative to the scenario file; empty: the world's ground-truth map");
-    v.section("slam", slam);
-    v.section("amcl", amcl);
+    v.num("initial_error_x_m", initial_error_x_m, {.unit = "m", .min = -10, .max = 10, .doc = "the initial pose given is off the true start by this along x"});
+    v.num("initial_error_y_m", initial_error_y_m, {.unit = "m", .min = -10, .max = 10, .doc = "... along y"});
+    v.num("initial_error_yaw_rad", initial_error_yaw_rad, {.unit = "rad", .min = -3.2, .max = 3.2, .doc = "... in yaw"});
+    v.num("converged_position_m", converged_position_m, {.unit = "m", .min = 0.001, .max = 10, .doc = "converged once the position error drops below this (amcl_converged_s)"});
+    v.text("map_file", map_file, "the known map as a map_server YAML (e.g. DIR/map.yaml of `carbench slam`, or `carbench map export`), relative to the scenario file; empty: the world's ground-truth map");
+    amcl.visit(v);
+  }
+  void validate(const core::ParamCheck& check) const {
+    check.notAbove("min_particles", amcl.min_particles, "max_particles", amcl.max_particles);
   }
 };
 
-LocalizationSpec readLocalizationSpec(const core::Json* object, const std::string& source);
+// The back ends, one row each; "none" (the default) builds no stage.
+using LocalizationTable = core::ComponentTable<LocalizationBackend, const LocalizationInputs&>;
+const LocalizationTable& localizationTable();
 
+// The stage the runner drives: keeps the recent odometry to place each scan, and the back end
+// that `component` ({"type": "slam" | "amcl", ...}, validated by the table) names.
 class LocalizationStage {
  public:
-  // `known_map` is required for AMCL (ignored otherwise). `start` is the true start pose.
-  LocalizationStage(const LocalizationSpec& spec, const core::OccupancyGrid* known_map, std::uint64_t seed,
-                    const core::Pose2& start, const core::Pose2& laser_mount);
+  LocalizationStage(const core::Json& component, const std::string& source, const LocalizationInputs& inputs);
   ~LocalizationStage();
 
   // Every published estimator output (odom frame), in time order.
@@ -58,23 +102,13 @@ class LocalizationStage {
   void finish();
 
   core::Pose2 mapToOdom() const { return map_to_odom_; }
-  const LidarSlam* slam() const { return slam_.get(); }
-  const Amcl* amcl() const { return amcl_.get(); }
-  const LocalizationSpec& spec() const { return spec_; }
+  const LocalizationBackend& backend() const { return *backend_; }
 
  private:
   bool odomAt(double t, core::Odometry* out) const;
-  LocalizationSpec spec_;
-  std::unique_ptr<LidarSlam> slam_;
-  std::unique_ptr<Amcl> amcl_;
+  std::unique_ptr<LocalizationBackend> backend_;
   std::deque<core::Odometry> history_;
   core::Pose2 map_to_odom_;
-};
-
-struct LocalizationSample {
-  double t = 0.0;
-  core::Pose2 truth;
-  core::Pose2 estimate;  // map frame
 };
 
 // ate_rmse_m, rpe_trans_rmse_m, rpe_rot_rmse_rad, and for SLAM loop_closures,

@@ -57,6 +57,7 @@ TEST_F(NavRunTest, WithoutAStaticMapTheLidarBuildsTheMap) {
   core::Json j = officeGoal();
   j["goal"] = {{"x", 4.0}, {"y", 0.0}, {"yaw", 0.0}};
   j["planner"]["use_static_map"] = false;
+  j["planner"]["costmap"]["scan_memory"] = true;
   const RunResult r = runScenario(parseScenario(j, "nav.json"), 1);
   ASSERT_TRUE(r.ok()) << r.reason;
   EXPECT_STREQ(planning::navOutcomeName(r.outcome), "success") << r.outcome_reason;
@@ -73,7 +74,7 @@ TEST_F(NavRunTest, StaticMapFromAMapFile) {
   {
     const Scenario s = parseScenario(j, "nav.json");
     sim::Simulator sim(s.sim, 1);
-    core::writeMapYaml(sim::worldOccupancyGrid(sim.model(), {.resolution_m = s.navigation.costmap.resolution_m}), base);
+    core::writeMapYaml(sim::worldOccupancyGrid(sim.model(), {.resolution_m = s.planner["costmap"]["resolution_m"].get<double>()}), base);
   }
   j["planner"]["map_file"] = base + ".yaml";
   const RunResult r = runScenario(parseScenario(j, "nav.json"), 1);
@@ -139,6 +140,18 @@ TEST(NavScenario, BadGoalsNameTheKey) {
   j = officeGoal();
   j["planner"] = {{"type", "path_follow"}};
   EXPECT_NE(errorOf(j).find("planner.type \"navigation\""), std::string::npos) << errorOf(j);
+  j = officeGoal();
+  j["planner"]["use_static_map"] = false;
+  EXPECT_EQ(errorOf(j), "nav.json: planner.costmap.scan_memory must be true when use_static_map is false (obstacles out of the lidar's view would be forgotten)");
+  j["planner"]["costmap"]["scan_memory"] = true;
+  j["planner"]["costmap"]["use_scan"] = false;
+  EXPECT_NE(errorOf(j).find("planner.costmap.use_scan must be true"), std::string::npos) << errorOf(j);
+  j = officeGoal();
+  j["planner"]["type"] = "path_follow";
+  j.erase("goal");
+  j["path"] = {{"type", "segments"}};
+  j["planner"] = {{"type", "path_follow"}, {"use_static_map", false}};
+  EXPECT_NE(errorOf(j).find("planner.use_static_map"), std::string::npos) << "path_follow has no parameters: " << errorOf(j);
   // goal "world" on a world that defines none: an error naming the world, not a failed run.
   j = officeGoal();
   j["goal"] = "world";

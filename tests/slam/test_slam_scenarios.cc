@@ -75,9 +75,9 @@ TEST(SlamScenario, AmclOnAMapFileMatchesTheGroundTruthMap) {
 
 TEST(SlamScenario, BadLocalizationKeysAreErrors) {
   EXPECT_THROW(loadScenario(dataPath("scenarios/slam_office.json"), {"localization.type=gmapping"}), core::ConfigError);
-  EXPECT_THROW(loadScenario(dataPath("scenarios/slam_office.json"), {"localization.slam.icp.max_iterationz=3"}),
+  EXPECT_THROW(loadScenario(dataPath("scenarios/slam_office.json"), {"localization.icp.max_iterationz=3"}),
                core::ConfigError);
-  EXPECT_THROW(loadScenario(dataPath("scenarios/amcl_office.json"), {"localization.amcl.min_particles=5000"}),
+  EXPECT_THROW(loadScenario(dataPath("scenarios/amcl_office.json"), {"localization.min_particles=5000"}),
                core::ConfigError);
 }
 
