@@ -43,8 +43,10 @@ void addPoseGraphCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--ground-truth", o->truth, "true poses `x y theta` per vertex: also print the ATE (m)");
   cmd->footer(
-      "Prints the initial and final cost (0.5 * sum of squared information-weighted residuals, Ceres' figure),\n"
-      "the iterations and the solve time. Pose 0 is held fixed; sparse normal Cholesky, analytic SE(2) Jacobians.\n"
+      "Edges are read and scored as g2o defines them: the error t2v(Z^-1 (X_i^-1 X_j)), its translation in the\n"
+      "measurement's frame, weighted there by the edge's information. Every cost is printed twice, labelled:\n"
+      "g2o's chi2 (sum e^T Omega e) and Ceres' cost (0.5 * chi2). Pose 0 is held fixed; sparse normal Cholesky,\n"
+      "analytic SE(2) Jacobians. Prints the iterations and the solve time.\n"
       "Examples:\n"
       "  carbench posegraph ../shared/data/slam/posegraph/input_M3500_g2o.g2o --out m3500_opt.g2o\n"
       "  carbench posegraph manhattanOlson3500_g2o.g2o --ground-truth manhattanOlson3500_nodes_groundTruth.dat\n"
@@ -63,9 +65,10 @@ void addPoseGraphCommand(CLI::App& app) {
     po.max_iterations = o->max_iterations;
     po.loop_huber = o->loop_huber;
     const auto s = slam::optimizePoseGraph(g, po);
-    fmt::print("cost of the file's poses: {:.6g}\n", file_cost);
-    fmt::print("initial guess: {} (cost {:.6g})\n", s.initial_guess, s.initial_cost);
-    fmt::print("final cost: {:.6g}  iterations: {}  time: {:.1f} ms  {}\n", s.final_cost, s.iterations, s.time_ms,
+    auto costs = [](double ceres_cost) { return fmt::format("chi2 {:.6g}, Ceres cost {:.6g}", 2.0 * ceres_cost, ceres_cost); };
+    fmt::print("file's poses: {}\n", costs(file_cost));
+    fmt::print("initial guess: {}: {}\n", s.initial_guess, costs(s.initial_cost));
+    fmt::print("final: {}  iterations: {}  time: {:.1f} ms  {}\n", costs(s.final_cost), s.iterations, s.time_ms,
                s.converged ? "converged" : "NOT converged");
     fmt::print("solver: {}\n", s.message);
     if (!o->truth.empty()) {

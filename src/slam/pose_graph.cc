@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include <Eigen/Cholesky>
+#include <Eigen/Geometry>
 #include <Eigen/SparseCholesky>
 #include <Eigen/SparseCore>
 #include <ceres/ceres.h>
@@ -25,21 +26,37 @@ Eigen::Matrix3d sqrtInformation(const Eigen::Matrix3d& info) {
   return llt.matrixL().transpose();
 }
 
-Eigen::Vector3d edgeError(const core::Pose2& a, const core::Pose2& b, const core::Pose2& z) {
+// The error in the frame of pose a: [R_a^T (t_b - t_a) - t_z; wrap(yaw_b - yaw_a - yaw_z)].
+Eigen::Vector3d frameError(const core::Pose2& a, const core::Pose2& b, const core::Pose2& z) {
   const double c = std::cos(a.yaw), s = std::sin(a.yaw);
   const double dx = b.x - a.x, dy = b.y - a.y;
   return {c * dx + s * dy - z.x, -s * dx + c * dy - z.y, core::wrapAngle(b.yaw - a.yaw - z.yaw)};
 }
 
-// Analytic SE(2) edge: parameter blocks are [x, y, yaw] of the two poses.
+// blockdiag(R_z^T, 1): takes the error from pose a's frame into the measurement's frame.
+Eigen::Matrix3d toMeasurementFrame(const core::Pose2& z) {
+  const double c = std::cos(z.yaw), s = std::sin(z.yaw);
+  Eigen::Matrix3d m;
+  m << c, s, 0, -s, c, 0, 0, 0, 1;
+  return m;
+}
+
+// g2o's EdgeSE2 error t2v(Z^-1 (X_a^-1 X_b)): the translation in the measurement's frame.
+Eigen::Vector3d edgeError(const core::Pose2& a, const core::Pose2& b, const core::Pose2& z) {
+  return toMeasurementFrame(z) * frameError(a, b, z);
+}
+
+// Analytic SE(2) edge: parameter blocks are [x, y, yaw] of the two poses. The residual is
+// L M e_a with e_a the error in pose a's frame and M = toMeasurementFrame(z), a constant, so the
+// Jacobians are L M times those of e_a.
 class Se2EdgeCost final : public ceres::SizedCostFunction<3, 3, 3> {
  public:
-  Se2EdgeCost(const core::Pose2& z, const Eigen::Matrix3d& sqrt_info) : z_(z), l_(sqrt_info) {}
+  Se2EdgeCost(const core::Pose2& z, const Eigen::Matrix3d& sqrt_info) : z_(z), l_(sqrt_info * toMeasurementFrame(z)) {}
 
   bool Evaluate(double const* const* p, double* residuals, double** jacobians) const override {
     const core::Pose2 a{p[0][0], p[0][1], p[0][2]};
     const core::Pose2 b{p[1][0], p[1][1], p[1][2]};
-    const Eigen::Vector3d e = edgeError(a, b, z_);
+    const Eigen::Vector3d e = frameError(a, b, z_);
     Eigen::Map<Eigen::Vector3d> r(residuals);
     r = l_ * e;
     if (jacobians == nullptr) return true;
@@ -83,6 +100,7 @@ PoseGraph parseG2o(const std::string& text, const std::string& source, int* skip
     PoseGraphEdge e;
   };
   std::vector<RawEdge> raw;
+  std::vector<std::pair<int, int>> fix;  // (file id, line)
   int skip = 0;
   std::istringstream in(text);
   std::string line;
@@ -118,6 +136,11 @@ PoseGraph parseG2o(const std::string& text, const std::string& source, int* skip
       }
       r.line = line_no;
       raw.push_back(r);
+    } else if (tag == "FIX") {
+      int id;
+      if (!(ls >> id)) failLine(source, line_no, "FIX needs: id [id ...]");
+      do fix.push_back({id, line_no});
+      while (ls >> id);
     } else {
       ++skip;
     }
@@ -137,6 +160,10 @@ PoseGraph parseG2o(const std::string& text, const std::string& source, int* skip
       g.ids.push_back(id);
       g.poses.push_back({});
     }
+  }
+  for (const auto& [id, fix_line] : fix) {
+    if (!index_of.count(id)) failLine(source, fix_line, fmt::format("FIX of unknown vertex {}", id));
+    g.fixed.push_back(index_of.at(id));
   }
   for (auto& r : raw) {
     r.e.from = index_of.at(r.a);
@@ -165,6 +192,7 @@ std::string formatG2o(const PoseGraph& graph) {
                        p.x, p.y, p.yaw);
   }
   auto id = [&](int idx) { return graph.ids.empty() ? idx : graph.ids[static_cast<std::size_t>(idx)]; };
+  for (int i : graph.fixed) out += fmt::format("FIX {}\n", id(i));
   for (const auto& e : graph.edges) {
     const auto& I = e.information;
     out += fmt::format("EDGE_SE2 {} {} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g} {:.9g}\n", id(e.from),
@@ -176,14 +204,16 @@ std::string formatG2o(const PoseGraph& graph) {
 
 void writeG2o(const PoseGraph& graph, const std::string& file) { core::writeFileAtomic(file, formatG2o(graph)); }
 
-double poseGraphCost(const PoseGraph& graph) {
-  double cost = 0.0;
+double poseGraphChi2(const PoseGraph& graph) {
+  double chi2 = 0.0;
   for (const auto& e : graph.edges) {
     const Eigen::Vector3d err = edgeError(graph.poses[e.from], graph.poses[e.to], e.measurement);
-    cost += 0.5 * err.dot(e.information * err);
+    chi2 += err.dot(e.information * err);
   }
-  return cost;
+  return chi2;
 }
+
+double poseGraphCost(const PoseGraph& graph) { return 0.5 * poseGraphChi2(graph); }
 
 std::vector<core::Pose2> spanningTreeGuess(const PoseGraph& graph) {
   const std::size_t n = graph.poses.size();
@@ -262,16 +292,16 @@ std::vector<core::Pose2> lagoGuess(const PoseGraph& graph) {
     out[0] = tree[0];
     for (int i = 1; i < n; ++i) out[i].yaw = th(i - 1);
   }
-  // Positions: t_to - t_from = R(theta_from) z_t, weighted by the rotated translation information.
+  // Positions: t_to - t_from = R(theta_from) z_t, weighted by the translation information
+  // rotated from the measurement's frame (g2o's convention) into the world: R(theta_from + z_yaw).
   {
     std::vector<Triplet> t;
     Eigen::VectorXd b = Eigen::VectorXd::Zero(2 * (n - 1));
     const Eigen::Vector2d t0(out[0].x, out[0].y);
     for (const auto& e : graph.edges) {
-      const double c = std::cos(out[e.from].yaw), s = std::sin(out[e.from].yaw);
-      Eigen::Matrix2d R;
-      R << c, -s, s, c;
-      const Eigen::Matrix2d W = R * e.information.topLeftCorner<2, 2>() * R.transpose();
+      const Eigen::Matrix2d R = Eigen::Rotation2Dd(out[e.from].yaw).toRotationMatrix();
+      const Eigen::Matrix2d Rm = Eigen::Rotation2Dd(out[e.from].yaw + e.measurement.yaw).toRotationMatrix();
+      const Eigen::Matrix2d W = Rm * e.information.topLeftCorner<2, 2>() * Rm.transpose();
       const Eigen::Vector2d z = R * Eigen::Vector2d(e.measurement.x, e.measurement.y);
       const int i = e.from - 1, j = e.to - 1;
       auto addBlock = [&](int r, int col, const Eigen::Matrix2d& m) {
@@ -301,6 +331,47 @@ std::vector<core::Pose2> lagoGuess(const PoseGraph& graph) {
   return out;
 }
 
+namespace {
+
+// Moves a computed start rigidly so the first fixed vertex is at its pose in `file`, and puts
+// every fixed vertex at its file pose (the guesses already keep pose 0, the default anchor).
+void anchorToFixed(const std::vector<int>& fixed, const std::vector<core::Pose2>& file, std::vector<core::Pose2>* poses) {
+  if (fixed.empty()) return;
+  const int anchor = fixed.front();
+  const core::Pose2 move = file[anchor].compose((*poses)[anchor].inverse());
+  for (auto& p : *poses) p = move.compose(p);
+  for (int i : fixed) (*poses)[i] = file[i];
+}
+
+// Sets the graph's poses to the start `options.initial_guess` asks for ("auto": the lowest-cost
+// of the file's poses, LAGO and the spanning tree) and returns its name.
+std::string chooseStart(PoseGraph& graph, const PoseGraphOptions& options) {
+  const std::string guess = options.initial_guess;
+  if (guess == "file") return guess;
+  std::vector<std::pair<std::string, std::vector<core::Pose2>>> cands;
+  if (guess == "auto" || guess == "lago") cands.push_back({"lago", lagoGuess(graph)});
+  if (guess == "auto" || guess == "spanning_tree") cands.push_back({"spanning_tree", spanningTreeGuess(graph)});
+  const bool file_too = guess == "auto" && graph.vertices_from_file;
+  double best = file_too ? poseGraphCost(graph) : 1e300;
+  std::string chosen = file_too ? "file" : cands.front().first;
+  const std::vector<core::Pose2> original = graph.poses;
+  std::vector<core::Pose2> best_poses = original;
+  for (auto& [name, poses] : cands) {
+    anchorToFixed(graph.fixed, original, &poses);
+    graph.poses = poses;
+    const double c = poseGraphCost(graph);
+    if (c < best) {
+      best = c;
+      chosen = name;
+      best_poses = poses;
+    }
+  }
+  graph.poses = best_poses;
+  return chosen;
+}
+
+}  // namespace
+
 PoseGraphSummary optimizePoseGraph(PoseGraph& graph, const PoseGraphOptions& options) {
   PoseGraphSummary summary;
   const auto t0 = std::chrono::steady_clock::now();
@@ -310,29 +381,7 @@ PoseGraphSummary optimizePoseGraph(PoseGraph& graph, const PoseGraphOptions& opt
     summary.initial_cost = summary.final_cost = poseGraphCost(graph);
     return summary;
   }
-  std::string guess = options.initial_guess;
-  if (guess != "file") {
-    // Candidates in order of preference; "auto" keeps the one with the lowest cost.
-    std::vector<std::pair<std::string, std::vector<core::Pose2>>> cands;
-    if (guess == "auto" || guess == "lago") cands.push_back({"lago", lagoGuess(graph)});
-    if (guess == "auto" || guess == "spanning_tree") cands.push_back({"spanning_tree", spanningTreeGuess(graph)});
-    double best = (guess == "auto" && graph.vertices_from_file) ? poseGraphCost(graph) : 1e300;
-    std::string chosen = (guess == "auto" && graph.vertices_from_file) ? "file" : cands.front().first;
-    const std::vector<core::Pose2> original = graph.poses;
-    std::vector<core::Pose2> best_poses = original;
-    for (auto& [name, poses] : cands) {
-      graph.poses = poses;
-      const double c = poseGraphCost(graph);
-      if (c < best) {
-        best = c;
-        chosen = name;
-        best_poses = poses;
-      }
-    }
-    graph.poses = best_poses;
-    guess = chosen;
-  }
-  summary.initial_guess = guess;
+  summary.initial_guess = chooseStart(graph, options);
 
   std::vector<std::array<double, 3>> params(graph.poses.size());
   for (std::size_t i = 0; i < graph.poses.size(); ++i) params[i] = {graph.poses[i].x, graph.poses[i].y, graph.poses[i].yaw};
@@ -344,7 +393,8 @@ PoseGraphSummary optimizePoseGraph(PoseGraph& graph, const PoseGraphOptions& opt
     problem.AddResidualBlock(new Se2EdgeCost(e.measurement, sqrtInformation(e.information)), loss,
                              params[e.from].data(), params[e.to].data());
   }
-  problem.SetParameterBlockConstant(params[0].data());
+  if (graph.fixed.empty()) problem.SetParameterBlockConstant(params[0].data());
+  for (int i : graph.fixed) problem.SetParameterBlockConstant(params[i].data());
 
   ceres::Solver::Options so;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;

@@ -1,9 +1,12 @@
 // 2D pose graphs: SE(2) vertices and relative-pose edges with information matrices, the g2o
 // text format (VERTEX_SE2 / EDGE_SE2) and a Ceres optimizer.
 //
-// Residual of an edge i -> j with measurement z = (x, y, yaw) and information Omega:
-//   e = [R_i^T (t_j - t_i) - t_z ; wrap(yaw_j - yaw_i - yaw_z)],  r = L e with L^T L = Omega,
-// and the cost is 0.5 * sum ||r||^2 (Ceres' convention, the figure g2o and Ceres print).
+// The error of an edge i -> j with measurement Z = (x, y, yaw) and information Omega is g2o's
+// (EdgeSE2::computeError): e = t2v(Z^-1 (X_i^-1 X_j)), i.e.
+//   e = [R_z^T (R_i^T (t_j - t_i) - t_z) ; wrap(yaw_j - yaw_i - yaw_z)],
+// the translation in the *measurement's* frame, where Omega applies. (The Ceres pose_graph_2d
+// example leaves it in pose i's frame; the two agree only for isotropic translation information.)
+// Two figures of the same sum: g2o's chi2 = sum e^T Omega e, and Ceres' cost = 0.5 * chi2.
 #pragma once
 
 #include <cstdint>
@@ -29,10 +32,11 @@ struct PoseGraph {
   std::vector<core::Pose2> poses;   // by index
   std::vector<PoseGraphEdge> edges;
   bool vertices_from_file = false;  // false: the file had edges only; poses were left at zero
+  std::vector<int> fixed;           // indices held fixed (g2o FIX lines); none: pose 0
 };
 
-// Reads a g2o file. Comments (#) and blank lines are skipped; other known g2o tags that are not
-// SE(2) (FIX, VERTEX_XY ...) are counted in `*skipped`; a malformed VERTEX_SE2 / EDGE_SE2 line, an
+// Reads a g2o file. Comments (#) and blank lines are skipped; `FIX id ...` holds those vertices
+// fixed; other g2o tags that are not SE(2) (VERTEX_XY, EDGE_SE2_XY ...) are counted in `*skipped`; a malformed VERTEX_SE2 / EDGE_SE2 line, an
 // edge to an unknown vertex when the file has vertices, or a non-finite / non-positive-definite
 // information matrix throws core::ConfigError naming the file and line. Edges whose vertex ids
 // differ by one are odometry, the rest loop closures.
@@ -66,7 +70,8 @@ struct PoseGraphSummary {
   std::string message;        // the solver's termination message
 };
 
-// The cost of `graph` at its current poses (0.5 * sum of squared whitened residuals).
+// At the graph's current poses: g2o's chi2 (sum e^T Omega e) and Ceres' cost (0.5 * chi2).
+double poseGraphChi2(const PoseGraph& graph);
 double poseGraphCost(const PoseGraph& graph);
 
 // Poses from composing edges outward from pose 0 (odometry chain first, then breadth-first).
@@ -77,7 +82,9 @@ std::vector<core::Pose2> spanningTreeGuess(const PoseGraph& graph);
 // by the spanning tree), then positions from a second.
 std::vector<core::Pose2> lagoGuess(const PoseGraph& graph);
 
-// Optimizes the poses of `graph` in place; pose 0 is held fixed. Angles are wrapped to [-pi, pi).
+// Optimizes the poses of `graph` in place; the FIX vertices (pose 0 when there are none) are held
+// where the file has them (a computed start is moved rigidly onto the first). Angles are wrapped
+// to [-pi, pi).
 PoseGraphSummary optimizePoseGraph(PoseGraph& graph, const PoseGraphOptions& options = {});
 
 }  // namespace carbench::slam
