@@ -92,16 +92,51 @@ class Se2EdgeCost final : public ceres::SizedCostFunction<3, 3, 3> {
 
 }  // namespace
 
-PoseGraph parseG2o(const std::string& text, const std::string& source, int* skipped) {
-  PoseGraph g;
-  std::map<int, int> index_of;  // file id -> index
-  struct RawEdge {
+namespace {
+
+// What a g2o file says, before vertex ids become indices.
+struct G2oLines {
+  struct Edge {
     int a, b, line;
     PoseGraphEdge e;
   };
-  std::vector<RawEdge> raw;
+  PoseGraph graph;               // vertices so far, by index
+  std::map<int, int> index_of;   // file id -> index
+  std::vector<Edge> edges;
   std::vector<std::pair<int, int>> fix;  // (file id, line)
-  int skip = 0;
+  int skipped = 0;
+};
+
+void readVertexLine(std::istringstream& ls, const std::string& source, int line_no, G2oLines* out) {
+  int id;
+  double x, y, th;
+  if (!(ls >> id >> x >> y >> th)) failLine(source, line_no, "VERTEX_SE2 needs: id x y theta");
+  if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(th)) failLine(source, line_no, "non-finite pose");
+  if (out->index_of.count(id)) failLine(source, line_no, fmt::format("vertex {} defined twice", id));
+  out->index_of[id] = static_cast<int>(out->graph.poses.size());
+  out->graph.ids.push_back(id);
+  out->graph.poses.push_back({x, y, th});
+}
+
+// EDGE_SE2 id1 id2 dx dy dtheta I11 I12 I13 I22 I23 I33 (the information's upper triangle).
+void readEdgeLine(std::istringstream& ls, const std::string& source, int line_no, G2oLines* out) {
+  G2oLines::Edge r{};
+  double v[9];
+  if (!(ls >> r.a >> r.b)) failLine(source, line_no, "EDGE_SE2 needs: id1 id2 dx dy dtheta and 6 information values");
+  for (double& d : v) {
+    if (!(ls >> d)) failLine(source, line_no, "EDGE_SE2 needs: id1 id2 dx dy dtheta and 6 information values");
+    if (!std::isfinite(d)) failLine(source, line_no, "non-finite value");
+  }
+  r.e.measurement = {v[0], v[1], v[2]};
+  Eigen::Matrix3d& I = r.e.information;
+  I << v[3], v[4], v[5], v[4], v[6], v[7], v[5], v[7], v[8];
+  if (Eigen::LLT<Eigen::Matrix3d>(I).info() != Eigen::Success) failLine(source, line_no, "information matrix is not positive definite");
+  r.line = line_no;
+  out->edges.push_back(r);
+}
+
+G2oLines readG2oLines(const std::string& text, const std::string& source) {
+  G2oLines out;
   std::istringstream in(text);
   std::string line;
   int line_no = 0;
@@ -112,41 +147,29 @@ PoseGraph parseG2o(const std::string& text, const std::string& source, int* skip
     std::string tag;
     if (!(ls >> tag) || tag[0] == '#') continue;
     if (tag == "VERTEX_SE2") {
-      int id;
-      double x, y, th;
-      if (!(ls >> id >> x >> y >> th)) failLine(source, line_no, "VERTEX_SE2 needs: id x y theta");
-      if (!std::isfinite(x) || !std::isfinite(y) || !std::isfinite(th)) failLine(source, line_no, "non-finite pose");
-      if (index_of.count(id)) failLine(source, line_no, fmt::format("vertex {} defined twice", id));
-      index_of[id] = static_cast<int>(g.poses.size());
-      g.ids.push_back(id);
-      g.poses.push_back({x, y, th});
+      readVertexLine(ls, source, line_no, &out);
     } else if (tag == "EDGE_SE2") {
-      RawEdge r{};
-      double v[9];
-      if (!(ls >> r.a >> r.b)) failLine(source, line_no, "EDGE_SE2 needs: id1 id2 dx dy dtheta and 6 information values");
-      for (double& d : v) {
-        if (!(ls >> d)) failLine(source, line_no, "EDGE_SE2 needs: id1 id2 dx dy dtheta and 6 information values");
-        if (!std::isfinite(d)) failLine(source, line_no, "non-finite value");
-      }
-      r.e.measurement = {v[0], v[1], v[2]};
-      Eigen::Matrix3d& I = r.e.information;
-      I << v[3], v[4], v[5], v[4], v[6], v[7], v[5], v[7], v[8];
-      if (Eigen::LLT<Eigen::Matrix3d>(I).info() != Eigen::Success) {
-        failLine(source, line_no, "information matrix is not positive definite");
-      }
-      r.line = line_no;
-      raw.push_back(r);
+      readEdgeLine(ls, source, line_no, &out);
     } else if (tag == "FIX") {
       int id;
       if (!(ls >> id)) failLine(source, line_no, "FIX needs: id [id ...]");
-      do fix.push_back({id, line_no});
+      do out.fix.push_back({id, line_no});
       while (ls >> id);
     } else {
-      ++skip;
+      ++out.skipped;
     }
   }
+  return out;
+}
+
+}  // namespace
+
+PoseGraph parseG2o(const std::string& text, const std::string& source, int* skipped) {
+  G2oLines lines = readG2oLines(text, source);
+  PoseGraph& g = lines.graph;
+  auto& index_of = lines.index_of;
   g.vertices_from_file = !g.poses.empty();
-  for (auto& r : raw) {
+  for (const auto& r : lines.edges) {
     for (int id : {r.a, r.b}) {
       if (!index_of.count(id)) {
         if (g.vertices_from_file) failLine(source, r.line, fmt::format("edge refers to unknown vertex {}", id));
@@ -161,18 +184,18 @@ PoseGraph parseG2o(const std::string& text, const std::string& source, int* skip
       g.poses.push_back({});
     }
   }
-  for (const auto& [id, fix_line] : fix) {
+  for (const auto& [id, fix_line] : lines.fix) {
     if (!index_of.count(id)) failLine(source, fix_line, fmt::format("FIX of unknown vertex {}", id));
     g.fixed.push_back(index_of.at(id));
   }
-  for (auto& r : raw) {
+  for (auto& r : lines.edges) {
     r.e.from = index_of.at(r.a);
     r.e.to = index_of.at(r.b);
     if (r.e.from == r.e.to) failLine(source, r.line, "edge from a vertex to itself");
     r.e.loop = std::abs(r.b - r.a) != 1;
     g.edges.push_back(r.e);
   }
-  if (skipped) *skipped = skip;
+  if (skipped) *skipped = lines.skipped;
   return g;
 }
 
