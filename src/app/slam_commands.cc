@@ -194,9 +194,10 @@ void printSlamSummary(const SlamCliOptions& o, const ScanLog& log, const slam::L
   if (st.non_finite_ranges > 0) fmt::print(stderr, "carbench slam: warning: {} NaN ranges dropped\n", st.non_finite_ranges);
   fmt::print("{}: {} scans over {:.1f} s, {} keyframes, {} loop closures ({} via Scan Context), {} ICP fallbacks\n", o.log,
              st.scans, log.duration_s, slam.keyframes().size(), slam.loops().size(), scanContextLoops(slam), st.icp_failures);
-  fmt::print("time: read {:.2f} s, slam {:.2f} s (ICP {:.3f} ms/scan, loops {:.0f} ms, pose graph {:.0f} ms), map {:.2f} s: {:.1f}x faster than the log\n",
-             timing.read_s, timing.slam_s, st.icp_ms / std::max(1, st.scans), st.loop_ms, st.optimize_ms, timing.map_s,
-             timing.speedup(log.duration_s));
+  const double other_s = timing.slam_s - (st.icp_ms + st.loop_ms + st.optimize_ms) / 1000.0;
+  fmt::print("time: read {:.2f} s, slam {:.2f} s = ICP {:.2f} s ({:.3f} ms/scan) + loop search {:.2f} s + pose graph {:.2f} s + the rest {:.2f} s, map {:.2f} s: {:.1f}x faster than the log\n",
+             timing.read_s, timing.slam_s, st.icp_ms / 1000.0, st.icp_ms / std::max(1, st.scans), st.loop_ms / 1000.0,
+             st.optimize_ms / 1000.0, other_s, timing.map_s, timing.speedup(log.duration_s));
   fmt::print("written: {}/{{trajectory.tum, map.yaml, map.pgm, map.png, graph.g2o, result.json}}\n", o.out);
 }
 

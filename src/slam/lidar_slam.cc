@@ -82,13 +82,14 @@ void LidarSlam::addKeyframe(double stamp, const Points2& points) {
   }
   keyframes_.push_back(std::move(kf));
   const auto t0 = Clock::now();
+  const double optimize_before = stats_.optimize_ms;
   contexts_.push_back(makeScanContext(points, params_.scan_context));
   if (++since_loop_check_ >= params_.loop_check_every) {
     since_loop_check_ = 0;
     searchLoop(keyframes_.back().index);
   }
   db_->add(keyframes_.back().index, stamp, contexts_.back());
-  stats_.loop_ms += msSince(t0);
+  stats_.loop_ms += msSince(t0) - (stats_.optimize_ms - optimize_before);  // the graph solve is counted once, in optimize_ms
   rebuildSubmap();
 }
 

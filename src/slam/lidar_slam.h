@@ -88,8 +88,8 @@ struct SlamStats {
   int loop_rejected = 0;
   int optimizations = 0;
   double icp_ms = 0.0;       // wall clock, timing only
-  double loop_ms = 0.0;
-  double optimize_ms = 0.0;
+  double loop_ms = 0.0;      // Scan Context and loop verification, without the graph solves it triggers
+  double optimize_ms = 0.0;  // every pose-graph solve
   PoseGraphSummary last_optimization;
 };
 
