@@ -1,6 +1,9 @@
 // carbench posegraph / slam / eval-relations: the SLAM tools on files (pose graphs, laser logs,
 // trajectories). Thin: the work is in src/slam.
+#include <unistd.h>
+
 #include <chrono>
+#include <cstdio>
 #include <filesystem>
 #include <memory>
 
@@ -94,6 +97,44 @@ struct SlamCliOptions {
   std::string params;
   std::vector<std::string> sets;
   int max_lines = 0;
+  bool quiet = false;
+};
+
+// Progress of the scan loop on stderr (wall clock, for display only): on a terminal one line
+// updated in place (scans done / total, keyframes, loop closures, ETA); otherwise a plain line at
+// every tenth of the scans; nothing with --quiet.
+class SlamProgress {
+ public:
+  SlamProgress(std::size_t total, bool quiet)
+      : total_(total), terminal_(!quiet && isatty(fileno(stderr)) != 0), lines_(!quiet && !terminal_) {}
+  void update(std::size_t done, const slam::LidarSlam& slam) {
+    const auto now = Clock::now();
+    if (terminal_) {
+      if (now - last_ < std::chrono::milliseconds(250) && done < total_) return;
+      last_ = now;
+      std::fprintf(stderr, "\r\033[K%s", line(done, slam, now).c_str());
+    } else if (lines_ && total_ > 0 && done * 10 / total_ != done_tenths_) {
+      done_tenths_ = done * 10 / total_;
+      std::fprintf(stderr, "%s\n", line(done, slam, now).c_str());
+    }
+  }
+  ~SlamProgress() {
+    if (terminal_) std::fprintf(stderr, "\r\033[K");
+  }
+
+ private:
+  using Clock = std::chrono::steady_clock;
+  std::string line(std::size_t done, const slam::LidarSlam& slam, Clock::time_point now) const {
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double eta = done > 0 ? elapsed * static_cast<double>(total_ - done) / static_cast<double>(done) : 0.0;
+    return fmt::format("slam: {}/{} scans, {} keyframes, {} loop closures, {:.0f} s left", done, total_,
+                       slam.keyframes().size(), slam.loops().size(), eta);
+  }
+  std::size_t total_;
+  bool terminal_, lines_;
+  std::size_t done_tenths_ = 0;
+  Clock::time_point start_ = Clock::now();
+  Clock::time_point last_{};
 };
 
 // The scans of a log with the odometry pose at each, from a CARMEN log or a bag.
@@ -211,7 +252,14 @@ int runSlamCommand(const SlamCliOptions& o) {
   const auto t1 = std::chrono::steady_clock::now();
   slam::LidarSlam slam(params);
   slam.setLaserMount(log.laser_mount);
-  for (const auto& s : log.scans) slam.addScan(s.scan, s.odom, s.v, s.w);
+  {
+    SlamProgress progress(log.scans.size(), o.quiet);
+    for (std::size_t i = 0; i < log.scans.size(); ++i) {
+      const auto& s = log.scans[i];
+      slam.addScan(s.scan, s.odom, s.v, s.w);
+      progress.update(i + 1, slam);
+    }
+  }
   slam.finish();
   timing.slam_s = secondsSince(t1);
   const auto t2 = std::chrono::steady_clock::now();
@@ -237,6 +285,7 @@ void addSlamCommand(CLI::App& app) {
   cmd->add_option("--params", o->params, "a JSON file with SLAM parameters (see carbench params / docs/parameters.md, localization.*)");
   cmd->add_option("--set", o->sets, "override a parameter, e.g. --set icp.max_iterations=10 (repeatable)");
   cmd->add_option("--max-lines", o->max_lines, "read only the first N lines of the log (0: all)");
+  cmd->add_flag("--quiet", o->quiet, "no progress on stderr (the summary still prints)");
   cmd->footer(
       "Odometry is the log's raw odometry (FLASER odom_x odom_y odom_theta; in a bag the --odom-topic pose at each\n"
       "scan's stamp, the laser mount from /tf_static) refined by scan-to-submap ICP; NaN\n"

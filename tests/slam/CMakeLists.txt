@@ -8,3 +8,4 @@ target_compile_definitions(test_slam PRIVATE CARBENCH_SLAM_DATA_DIR="${CARBENCH_
 
 # End to end through the runner: short versions of the SLAM and AMCL scenarios pass their criteria.
 carbench_add_test(test_slam_scenarios SOURCES test_slam_scenarios.cc DEPS carbench::scenario)
+carbench_add_cli_test(slam_cli slam/slam_cli.cmake)
