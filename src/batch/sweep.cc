@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "core/assignment.h"
 #include "core/error.h"
 #include "core/random.h"
 #include "scenario/results.h"
@@ -296,15 +297,9 @@ void addBaseCases(const std::string& file, const Base& base, const std::vector<s
 Json setJson(const std::map<std::string, Json>& set, const std::vector<std::string>& extra_overrides) {
   Json out = core::JsonWriter::element(set);
   for (const auto& o : extra_overrides) {
-    const auto eq = o.find('=');
-    if (eq == std::string::npos) continue;
-    Json value;
-    try {
-      value = Json::parse(o.substr(eq + 1));
-    } catch (const Json::parse_error&) {
-      value = o.substr(eq + 1);
-    }
-    out[o.substr(0, eq)] = value;
+    if (o.find('=') == std::string::npos) continue;
+    auto [key, value] = core::parseAssignment(o);
+    out[key] = std::move(value);
   }
   return out;
 }

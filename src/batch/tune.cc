@@ -12,6 +12,7 @@
 #include <fmt/format.h>
 
 #include "batch/worker_pool.h"
+#include "core/assignment.h"
 #include "core/error.h"
 #include "core/files.h"
 #include "scenario/runner.h"
@@ -365,14 +366,8 @@ std::string evaluationsCsv(const TuneReport& rep) {
 Json overrideObject(const std::vector<std::string>& overrides) {
   Json set = Json::object();
   for (const auto& ov : overrides) {
-    const auto eq = ov.find('=');
-    Json v;
-    try {
-      v = Json::parse(ov.substr(eq + 1));
-    } catch (const Json::parse_error&) {
-      v = ov.substr(eq + 1);
-    }
-    set[ov.substr(0, eq)] = v;
+    auto [key, value] = core::parseAssignment(ov);
+    set[key] = std::move(value);
   }
   return set;
 }

@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "core/assignment.h"
 #include "core/error.h"
 
 namespace carbench::core {
@@ -278,19 +279,21 @@ Json loadJsonFile(const std::string& path) {
   }
 }
 
-void applyOverride(Json& root, std::string_view assignment) {
+std::pair<std::string, Json> parseAssignment(std::string_view assignment) {
   const auto eq = assignment.find('=');
   if (eq == std::string_view::npos || eq == 0) {
     throw ConfigError(fmt::format("--set {}: expected KEY=VALUE, e.g. car.motor.tau_s=0.12", assignment));
   }
-  const std::string key(assignment.substr(0, eq));
   const std::string text(assignment.substr(eq + 1));
-  Json value;
   try {
-    value = Json::parse(text);
+    return {std::string(assignment.substr(0, eq)), Json::parse(text)};
   } catch (const Json::parse_error&) {
-    value = text;
+    return {std::string(assignment.substr(0, eq)), Json(text)};
   }
+}
+
+void applyOverride(Json& root, std::string_view assignment) {
+  const auto [key, value] = parseAssignment(assignment);
   Json* node = &root;
   std::size_t start = 0;
   while (true) {
