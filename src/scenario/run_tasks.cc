@@ -5,7 +5,6 @@
 #include <fmt/format.h>
 
 #include "control/controller.h"
-#include "core/map_io.h"
 #include "estimation/estimator.h"
 #include "planning/trajectory.h"
 #include "scenario/navigation_stage.h"
