@@ -69,6 +69,9 @@ CarmenLog parseCarmen(const std::string& text, const std::string& source, int ma
       if (!std::isfinite(s.odom.x) || !std::isfinite(s.odom.y) || !std::isfinite(s.odom.yaw) || !std::isfinite(s.scan.stamp)) {
         fail(source, n_line, "FLASER has a non-finite pose or time");
       }
+      std::string host;
+      double logger = 0.0;
+      if (ls >> host >> logger && std::isfinite(logger)) s.logger_stamp = logger;
       s.scan.angle_min = -core::kPi / 2;
       // 361 beams span 180 degrees end to end (0.5 degree); 180 beams are 1 degree apart from -90.
       s.scan.angle_increment = (n % 2 == 1) ? core::kPi / (n - 1) : core::kPi / n;
@@ -90,25 +93,39 @@ CarmenLog parseCarmen(const std::string& text, const std::string& source, int ma
   return log;
 }
 
+namespace {
+
+// The text of `file` decompressed by `tool -dc` (xz, gzip); stops reading early once it has more
+// than `max_lines` lines (> 0), the start of a log being all a test needs.
+std::string readDecompressed(const std::string& file, const std::string& tool, int max_lines) {
+  std::ifstream probe(file);
+  if (!probe) throw core::ConfigError(fmt::format("{}: cannot open the log", file));
+  const std::string cmd = fmt::format("{} -dc '{}'", tool, file);
+  FILE* pipe = popen(cmd.c_str(), "r");
+  if (!pipe) throw core::ConfigError(fmt::format("{}: cannot run {} to decompress it", file, tool));
+  std::string text;
+  char buf[1 << 16];
+  std::size_t got;
+  long newlines = 0;
+  bool enough = false;
+  while (!enough && (got = std::fread(buf, 1, sizeof buf, pipe)) > 0) {
+    text.append(buf, got);
+    newlines += std::count(buf, buf + got, '\n');
+    enough = max_lines > 0 && newlines > max_lines;
+  }
+  const int status = pclose(pipe);
+  if (status != 0 && !enough) throw core::ConfigError(fmt::format("{}: {} failed to decompress it", file, tool));
+  return text;
+}
+
+}  // namespace
+
 CarmenLog readCarmen(const std::string& file, int max_lines) {
   std::string text;
   if (endsWith(file, ".xz")) {
-    std::ifstream probe(file);
-    if (!probe) throw core::ConfigError(fmt::format("{}: cannot open the log", file));
-    const std::string cmd = fmt::format("xz -dc '{}'", file);
-    FILE* pipe = popen(cmd.c_str(), "r");
-    if (!pipe) throw core::ConfigError(fmt::format("{}: cannot run xz to decompress it", file));
-    char buf[1 << 16];
-    std::size_t got;
-    long newlines = 0;
-    bool enough = false;
-    while (!enough && (got = std::fread(buf, 1, sizeof buf, pipe)) > 0) {
-      text.append(buf, got);
-      newlines += std::count(buf, buf + got, '\n');
-      enough = max_lines > 0 && newlines > max_lines;  // the start of a log is all a test needs
-    }
-    const int status = pclose(pipe);
-    if (status != 0 && !enough) throw core::ConfigError(fmt::format("{}: xz failed to decompress it", file));
+    text = readDecompressed(file, "xz", max_lines);
+  } else if (endsWith(file, ".gz")) {
+    text = readDecompressed(file, "gzip", max_lines);
   } else {
     std::ifstream in(file);
     if (!in) throw core::ConfigError(fmt::format("{}: cannot open the log", file));

@@ -6,6 +6,7 @@
 //   FLASER n r_1 ... r_n x y theta odom_x odom_y odom_theta ipc_timestamp host logger_timestamp
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,9 @@ struct CarmenScan {
   core::LaserScan scan;   // 180 degrees front laser: angle_min -pi/2, n beams over pi
   core::Pose2 laser_pose;  // the pose the log gives for the laser
   core::Pose2 odom;        // raw odometry at the scan
+  // The line's last field (logger_timestamp, s; often relative to the log's start); NaN when the
+  // line ends after ipc_timestamp. scan.stamp is the ipc_timestamp.
+  double logger_stamp = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct CarmenLog {
@@ -36,7 +40,7 @@ struct CarmenLog {
 
 // `max_lines` > 0 reads only that many lines (tests use the start of a log).
 CarmenLog parseCarmen(const std::string& text, const std::string& source, int max_lines = 0);
-// Reads a .clf file (or .clf.xz through `xz -dc`).
+// Reads a .clf file (or a compressed one: .xz through `xz -dc`, .gz through `gzip -dc`).
 CarmenLog readCarmen(const std::string& file, int max_lines = 0);
 
 }  // namespace carbench::slam

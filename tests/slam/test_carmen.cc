@@ -1,5 +1,7 @@
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <string>
 
 #include <gtest/gtest.h>
@@ -45,7 +47,36 @@ TEST(Carmen, ToleratesCommentsAndUnknownMessages) {
   EXPECT_EQ(log.skipped_lines, 4);
   EXPECT_DOUBLE_EQ(log.scans[0].odom.yaw, 0.5);
   EXPECT_DOUBLE_EQ(log.scans[0].scan.stamp, 10.6);
+  EXPECT_DOUBLE_EQ(log.scans[0].logger_stamp, 10.6);
   EXPECT_TRUE(std::isnan(log.scans[0].scan.ranges[2]));  // kept: the scan filter counts and drops it
+}
+
+TEST(Carmen, LoggerStampIsTheLastFieldOrNan) {
+  const CarmenLog log = parseCarmen("FLASER 2 1 2 0 0 0 0 0 0 100.5 host 0.25\nFLASER 2 1 2 0 0 0 0 0 0 101.5\n", "mem.clf");
+  ASSERT_EQ(log.scans.size(), 2u);
+  EXPECT_DOUBLE_EQ(log.scans[0].scan.stamp, 100.5);  // ipc_timestamp
+  EXPECT_DOUBLE_EQ(log.scans[0].logger_stamp, 0.25);
+  EXPECT_TRUE(std::isnan(log.scans[1].logger_stamp));
+}
+
+TEST(Carmen, ReadsGzipLogsAndNamesABrokenOne) {
+  const std::string dir = ::testing::TempDir() + "/carmen_gz";
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream out(dir + "/log.clf");
+    out << "FLASER 2 1.5 2.5 1 2 0.5 1 2 0.5 7.0 host 3.0\n";
+  }
+  ASSERT_EQ(std::system(("gzip -f '" + dir + "/log.clf'").c_str()), 0);
+  const CarmenLog log = readCarmen(dir + "/log.clf.gz");
+  ASSERT_EQ(log.scans.size(), 1u);
+  EXPECT_FLOAT_EQ(log.scans[0].scan.ranges[1], 2.5f);
+  EXPECT_DOUBLE_EQ(log.scans[0].laser_pose.yaw, 0.5);
+  {
+    std::ofstream out(dir + "/broken.clf.gz");
+    out << "not gzip data\n";
+  }
+  const std::string e = test_support::errorOf([&] { readCarmen(dir + "/broken.clf.gz"); });
+  EXPECT_NE(e.find("broken.clf.gz: gzip failed"), std::string::npos) << e;
 }
 
 TEST(Carmen, MalformedLinesNameTheLine) {
