@@ -203,6 +203,23 @@ std::string formatRelations(const std::vector<Relation>& relations) {
   return out;
 }
 
+std::string formatLoops(const std::vector<LoopRecord>& loops) {
+  std::string out = "# t_from\tt_to\tx\ty\tyaw\trmse_m\tscan_context\n";
+  for (const auto& l : loops) {
+    out += fmt::format("{:.6f}\t{:.6f}\t{:.6f}\t{:.6f}\t{:.9f}\t{:.6f}\t{}\n", l.t_from, l.t_to, l.measurement.x,
+                       l.measurement.y, l.measurement.yaw, l.rmse_m, l.scan_context ? 1 : 0);
+  }
+  return out;
+}
+
+std::vector<LoopRecord> readLoops(const std::string& file) {
+  std::vector<LoopRecord> out;
+  for (const auto& v : readNumbers(file, 7, "loop closures: t_from t_to x y yaw rmse_m scan_context")) {
+    out.push_back({v[0], v[1], {v[2], v[3], v[4]}, v[5], v[6] != 0.0});
+  }
+  return out;
+}
+
 std::vector<core::Pose2> readPoseList(const std::string& file) {
   std::vector<core::Pose2> out;
   for (const auto& v : readNumbers(file, 3, "poses: x y theta")) out.push_back({v[0], v[1], v[2]});

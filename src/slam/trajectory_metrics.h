@@ -70,6 +70,21 @@ std::vector<StampedPose> readTum(const std::string& file);
 std::string formatTum(const std::vector<StampedPose>& traj);
 std::vector<Relation> readRelations(const std::string& file);
 std::string formatRelations(const std::vector<Relation>& relations);
+
+// An accepted loop closure as `carbench slam` writes it (loops.tsv): the stamps of its two
+// keyframes, the measured pose of the newer in the older's frame, the ICP RMSE and whether Scan
+// Context found it.
+struct LoopRecord {
+  double t_from = 0.0;
+  double t_to = 0.0;
+  core::Pose2 measurement;
+  double rmse_m = 0.0;
+  bool scan_context = false;
+};
+// loops.tsv: a "# t_from t_to x y yaw rmse_m scan_context" header, then one tab-separated line a
+// closure (times and positions with 6 decimals, yaw 9, scan_context 0 / 1).
+std::string formatLoops(const std::vector<LoopRecord>& loops);
+std::vector<LoopRecord> readLoops(const std::string& file);
 // Plain `x y theta` per line (manhattanOlson3500_nodes_groundTruth.dat).
 std::vector<core::Pose2> readPoseList(const std::string& file);
 

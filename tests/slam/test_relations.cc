@@ -3,7 +3,9 @@
 #include <gtest/gtest.h>
 
 #include "core/angles.h"
+#include "core/files.h"
 #include "slam/trajectory_metrics.h"
+#include "support/config_error.h"
 
 namespace carbench::slam {
 namespace {
@@ -48,6 +50,22 @@ TEST(Relations, FromTruthGiveZeroErrorOnTruthAndCatchDrift) {
   const auto rel = relationsFromTruth(truth, 5, 10);
   EXPECT_NEAR(evaluateRelations(truth, rel).trans_mean_m, 0.0, 1e-9);
   EXPECT_GT(evaluateRelations(drift, rel).trans_mean_m, 0.005);
+}
+
+TEST(Loops, FileRoundTripAndMalformedLineNamed) {
+  const std::vector<LoopRecord> loops = {{10.25, 95.5, {1.5, -0.25, 3.1}, 0.03, true}, {11.0, 96.0, {0.0, 0.5, -0.2}, 0.05, false}};
+  const std::string file = ::testing::TempDir() + "/loops.tsv";
+  core::writeFileAtomic(file, formatLoops(loops));
+  const auto back = readLoops(file);
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_DOUBLE_EQ(back[0].t_to, 95.5);
+  EXPECT_NEAR(back[0].measurement.yaw, 3.1, 1e-9);
+  EXPECT_TRUE(back[0].scan_context);
+  EXPECT_FALSE(back[1].scan_context);
+  EXPECT_DOUBLE_EQ(back[1].rmse_m, 0.05);
+  core::writeFileAtomic(file, formatLoops(loops) + "12 13 0 0 0\n");
+  const std::string e = test_support::errorOf([&] { readLoops(file); });
+  EXPECT_NE(e.find("loops.tsv:4: expected 7 numbers"), std::string::npos) << e;
 }
 
 TEST(TrajectoryMetrics, AteAfterAlignmentAndRpe) {
