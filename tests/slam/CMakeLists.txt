@@ -1,6 +1,6 @@
 carbench_add_test(test_slam
   SOURCES synthetic_scans.cc test_pose_graph.cc test_icp.cc test_scan_context.cc test_grid.cc test_carmen.cc
-          test_relations.cc test_lidar_slam.cc test_amcl.cc
+          test_relations.cc test_reference_relations.cc test_lidar_slam.cc test_amcl.cc
   DEPS carbench::slam)
 # The public SLAM data sets (README there); tests that need them skip when the folder is absent.
 set(CARBENCH_SLAM_DATA_DIR "/work/shared/data/slam" CACHE PATH "Folder with laser_logs/ and posegraph/")
@@ -9,3 +9,5 @@ target_compile_definitions(test_slam PRIVATE CARBENCH_SLAM_DATA_DIR="${CARBENCH_
 # End to end through the runner: short versions of the SLAM and AMCL scenarios pass their criteria.
 carbench_add_test(test_slam_scenarios SOURCES test_slam_scenarios.cc DEPS carbench::scenario)
 carbench_add_cli_test(slam_cli slam/slam_cli.cmake)
+# eval-relations against a corrected log (matching, local / global relations, loop precision, bad input).
+carbench_add_cli_test(eval_relations_cli slam/eval_relations_cli.cmake)
