@@ -3,13 +3,16 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 
 #include <fmt/format.h>
 
 #include "app/cli.h"
+#include "core/angles.h"
 #include "core/error.h"
 #include "core/files.h"
 #include "core/map_io.h"
@@ -18,6 +21,7 @@
 #include "slam/carmen.h"
 #include "slam/lidar_slam.h"
 #include "slam/pose_graph.h"
+#include "slam/reference_relations.h"
 #include "slam/trajectory_metrics.h"
 
 namespace carbench::app {
@@ -239,7 +243,17 @@ void printSlamSummary(const SlamCliOptions& o, const ScanLog& log, const slam::L
   fmt::print("time: read {:.2f} s, slam {:.2f} s = ICP {:.2f} s ({:.3f} ms/scan) + loop search {:.2f} s + pose graph {:.2f} s + the rest {:.2f} s, map {:.2f} s: {:.1f}x faster than the log\n",
              timing.read_s, timing.slam_s, st.icp_ms / 1000.0, st.icp_ms / std::max(1, st.scans), st.loop_ms / 1000.0,
              st.optimize_ms / 1000.0, other_s, timing.map_s, timing.speedup(log.duration_s));
-  fmt::print("written: {}/{{trajectory.tum, map.yaml, map.pgm, map.png, graph.g2o, result.json}}\n", o.out);
+  fmt::print("written: {}/{{trajectory.tum, loops.tsv, map.yaml, map.pgm, map.png, graph.g2o, result.json}}\n", o.out);
+}
+
+// The accepted loop closures with their keyframes' stamps (OUT/loops.tsv).
+std::vector<slam::LoopRecord> loopRecords(const slam::LidarSlam& slam) {
+  std::vector<slam::LoopRecord> out;
+  const auto& kf = slam.keyframes();
+  for (const auto& l : slam.loops()) {
+    out.push_back({kf.at(l.from).stamp, kf.at(l.to).stamp, l.measurement, l.rmse_m, l.scan_context});
+  }
+  return out;
 }
 
 int runSlamCommand(const SlamCliOptions& o) {
@@ -266,6 +280,7 @@ int runSlamCommand(const SlamCliOptions& o) {
   const auto grid = slam.buildMap();
   timing.map_s = secondsSince(t2);
   core::writeFileAtomic(o.out + "/trajectory.tum", slam::formatTum(slam.trajectory()));
+  core::writeFileAtomic(o.out + "/loops.tsv", slam::formatLoops(loopRecords(slam)));
   core::writeMapYaml(grid, o.out + "/map");
   core::writeGridPng(grid, o.out + "/map.png");
   slam::writeG2o(slam.graph(), o.out + "/graph.g2o");
@@ -280,7 +295,7 @@ void addSlamCommand(CLI::App& app) {
   cmd->add_option("log", o->log, "the log: CARMEN .clf / .clf.xz, or a .bag (a carbench run recorded with --bag, or a real car's)")->required();
   cmd->add_option("--scan-topic", o->scan_topic, "bag input: the sensor_msgs/LaserScan topic")->capture_default_str();
   cmd->add_option("--odom-topic", o->odom_topic, "bag input: the nav_msgs/Odometry topic that seeds ICP")->capture_default_str();
-  cmd->add_option("--out", o->out, "output folder: trajectory.tum, map.yaml + map.pgm, map.png, graph.g2o, result.json")
+  cmd->add_option("--out", o->out, "output folder: trajectory.tum, loops.tsv, map.yaml + map.pgm, map.png, graph.g2o, result.json")
       ->capture_default_str();
   cmd->add_option("--params", o->params, "a JSON file with SLAM parameters (see carbench params / docs/parameters.md, localization.*)");
   cmd->add_option("--set", o->sets, "override a parameter, e.g. --set icp.max_iterations=10 (repeatable)");
@@ -289,10 +304,14 @@ void addSlamCommand(CLI::App& app) {
   cmd->footer(
       "Odometry is the log's raw odometry (FLASER odom_x odom_y odom_theta; in a bag the --odom-topic pose at each\n"
       "scan's stamp, the laser mount from /tf_static) refined by scan-to-submap ICP; NaN\n"
-      "ranges are dropped and counted. The trajectory has one TUM line per scan (map frame).\n"
+      "ranges are dropped and counted. The trajectory has one TUM line per scan (map frame), stamped with the\n"
+      "scan's time (CARMEN: the ipc_timestamp). loops.tsv has one line per accepted loop closure, tab-separated\n"
+      "under a header: t_from t_to (the two keyframes' stamps, s), x y yaw (the newer keyframe's pose in the\n"
+      "older's frame, m and rad), rmse_m (ICP), scan_context (1: found by Scan Context, 0: by proximity).\n"
       "Examples:\n"
       "  carbench slam ../shared/data/slam/laser_logs/intel.clf.xz --out results/slam/intel\n"
-      "  carbench eval-relations results/slam/intel/trajectory.tum intel.relations\n"
+      "  carbench eval-relations results/slam/intel/trajectory.tum --reference ../shared/data/slam/reference/intel-corrected.log.gz \\\n"
+      "      --log ../shared/data/slam/laser_logs/intel.clf.xz --loops results/slam/intel/loops.tsv\n"
       "Exit codes: 0 done, 2 bad input (malformed log line, unknown parameter).");
   commands().push_back({cmd, [o] { return runSlamCommand(*o); }});
 }
@@ -300,32 +319,203 @@ void addSlamCommand(CLI::App& app) {
 struct RelationsCliOptions {
   std::string traj;
   std::string relations;
+  std::string reference;
+  std::string log;
+  std::string loops;
+  std::string write_relations;
+  std::string json;
   double max_gap_s = 1.0;
+  double stamp_tolerance_ms = 5.0;
+  int global_pairs = 2000;
+  std::uint64_t seed = 2009;
+  double loop_max_trans_m = 0.2;
+  double loop_max_rot_deg = 2.0;
+  double loop_max_ref_gap_s = 2.0;
 };
+
+// The two forms: TRAJ RELATIONS, or TRAJ --reference CORRECTED --log RAW [--loops ...]. Output
+// files are checked before any work so that a bad path fails first and nothing is half-written.
+void checkEvalRelationsForm(const RelationsCliOptions& o) {
+  const bool file_form = !o.relations.empty(), reference_form = !o.reference.empty() || !o.log.empty();
+  if (file_form == reference_form) {
+    throw core::ConfigError("eval-relations: give either a RELATIONS file or --reference CORRECTED --log RAW (see --help)");
+  }
+  if (reference_form && (o.reference.empty() || o.log.empty())) {
+    throw core::ConfigError("eval-relations: --reference and --log go together (the corrected log and its raw log)");
+  }
+  if (file_form && (!o.loops.empty() || !o.write_relations.empty())) {
+    throw core::ConfigError("eval-relations: --loops and --write-relations need --reference and --log");
+  }
+  if (!o.write_relations.empty()) checkWritable(o.write_relations);
+  if (!o.json.empty()) checkWritable(o.json);
+}
+
+core::Json relationErrorJson(const slam::RelationError& e, std::size_t relations) {
+  return {{"relations", relations},          {"used", e.used},
+          {"skipped", e.skipped},            {"trans_mean_m", e.trans_mean_m},
+          {"trans_std_m", e.trans_std_m},    {"rot_mean_rad", e.rot_mean_rad},
+          {"rot_std_rad", e.rot_std_rad},    {"trans_sq_mean_m2", e.trans_sq_mean_m2},
+          {"rot_sq_mean_rad2", e.rot_sq_mean_rad2}};
+}
+
+int runRelationsFile(const RelationsCliOptions& o, const std::vector<slam::StampedPose>& traj) {
+  const auto rel = slam::readRelations(o.relations);
+  const auto e = slam::evaluateRelations(traj, rel, o.max_gap_s);
+  if (e.used == 0) throw core::ConfigError(fmt::format("{}: no relation falls inside {}", o.relations, o.traj));
+  fmt::print("relations: {} used, {} skipped\n", e.used, e.skipped);
+  fmt::print("translation: mean {:.4f} m  std {:.4f} m  (mean squared {:.6f} m^2)\n", e.trans_mean_m, e.trans_std_m, e.trans_sq_mean_m2);
+  fmt::print("rotation:    mean {:.4f} rad  std {:.4f} rad  (mean squared {:.6f} rad^2)\n", e.rot_mean_rad, e.rot_std_rad, e.rot_sq_mean_rad2);
+  if (!o.json.empty()) core::writeFileAtomic(o.json, core::Json{{"relations", relationErrorJson(e, rel.size())}}.dump(2) + "\n");
+  return 0;
+}
+
+// What the reference form computes, for printing and --json.
+struct ReferenceEvaluation {
+  slam::ReferenceMatch match;
+  std::vector<slam::Relation> local, global;
+  slam::RelationError local_error, global_error;
+  std::optional<slam::LoopPrecision> loops;
+};
+
+slam::ReferenceMatch matchReferenceLogs(const RelationsCliOptions& o) {
+  const slam::CarmenLog corrected = slam::readCarmen(o.reference);
+  if (corrected.scans.empty()) throw core::ConfigError(fmt::format("{}: no FLASER messages", o.reference));
+  const slam::CarmenLog raw = slam::readCarmen(o.log);
+  const auto m = slam::matchReference(raw, corrected, {.stamp_tolerance_s = o.stamp_tolerance_ms / 1000.0});
+  if (m.matched < 2) {
+    throw core::ConfigError(fmt::format("{}: only {} of its {} scans match a scan of {} (by logger stamp {}, by ranges {})",
+                                        o.reference, m.matched, m.reference_scans, o.log, m.matched_by_stamp, m.matched_by_ranges));
+  }
+  return m;
+}
+
+slam::LoopPrecisionOptions loopOptions(const RelationsCliOptions& o) {
+  return {.max_trans_m = o.loop_max_trans_m, .max_rot_rad = core::degToRad(o.loop_max_rot_deg),
+          .max_reference_gap_s = o.loop_max_ref_gap_s};
+}
+
+void printReferenceEvaluation(const RelationsCliOptions& o, const ReferenceEvaluation& r) {
+  const auto& m = r.match;
+  fmt::print("reference: {} of {} scans of {} matched to {} by {} (logger stamp within {} ms: {}, identical ranges: {}), {} unmatched\n",
+             m.matched, m.reference_scans, o.reference, o.log, m.method == slam::MatchMethod::kLoggerStamp ? "logger stamp" : "ranges",
+             o.stamp_tolerance_ms, m.matched_by_stamp, m.matched_by_ranges, m.unmatched);
+  if (m.method == slam::MatchMethod::kLoggerStamp && m.stamp_range_mismatches > 0) {
+    fmt::print(stderr, "carbench eval-relations: warning: {} stamp matches have different ranges\n", m.stamp_range_mismatches);
+  }
+  const auto line = [](const std::string& label, const slam::RelationError& e) {
+    fmt::print("{}: {} used, {} skipped: translation {:.4f} +- {:.4f} m, rotation {:.3f} +- {:.3f} deg\n", label, e.used, e.skipped,
+               e.trans_mean_m, e.trans_std_m, core::radToDeg(e.rot_mean_rad), core::radToDeg(e.rot_std_rad));
+  };
+  line("local relations (consecutive reference scans)", r.local_error);
+  line(fmt::format("global relations ({} seeded pairs)", r.global.size()), r.global_error);
+  if (r.loops) {
+    const auto& p = *r.loops;
+    fmt::print("loop closures: {} correct / {} evaluated ({:.1f} %), {} skipped (no reference scan within {} s); within {} m and {} deg; "
+               "mean error {:.4f} m, {:.3f} deg\n",
+               p.correct, p.evaluated(), 100.0 * p.precision(), p.skipped, o.loop_max_ref_gap_s, o.loop_max_trans_m,
+               o.loop_max_rot_deg, p.trans_mean_m, core::radToDeg(p.rot_mean_rad));
+  }
+}
+
+core::Json referenceJson(const RelationsCliOptions& o, const ReferenceEvaluation& r) {
+  const auto& m = r.match;
+  core::Json j = {{"trajectory", o.traj}, {"reference", o.reference}, {"log", o.log}};
+  j["match"] = {{"method", slam::matchMethodName(m.method)}, {"reference_scans", m.reference_scans}, {"matched", m.matched},
+                {"unmatched", m.unmatched}, {"matched_by_stamp", m.matched_by_stamp}, {"matched_by_ranges", m.matched_by_ranges},
+                {"stamp_range_mismatches", m.stamp_range_mismatches}, {"stamp_tolerance_s", o.stamp_tolerance_ms / 1000.0}};
+  j["local"] = relationErrorJson(r.local_error, r.local.size());
+  j["global"] = relationErrorJson(r.global_error, r.global.size());
+  j["global"]["pairs_requested"] = o.global_pairs;
+  j["global"]["seed"] = o.seed;
+  if (r.loops) {
+    const auto& p = *r.loops;
+    j["loops"] = {{"file", o.loops}, {"correct", p.correct}, {"wrong", p.wrong}, {"evaluated", p.evaluated()},
+                  {"skipped", p.skipped}, {"precision", p.precision()}, {"trans_mean_m", p.trans_mean_m},
+                  {"rot_mean_rad", p.rot_mean_rad}, {"max_trans_m", o.loop_max_trans_m},
+                  {"max_rot_rad", core::degToRad(o.loop_max_rot_deg)}, {"max_reference_gap_s", o.loop_max_ref_gap_s}};
+  }
+  return j;
+}
+
+std::string relationsFileText(const ReferenceEvaluation& r) {
+  return "# local relations: consecutive reference scans (t1 t2 x y z roll pitch yaw)\n" + slam::formatRelations(r.local) +
+         "# global relations: seeded pairs across the trajectory\n" + slam::formatRelations(r.global);
+}
+
+int runReference(const RelationsCliOptions& o, const std::vector<slam::StampedPose>& traj) {
+  const auto loops = o.loops.empty() ? std::vector<slam::LoopRecord>{} : slam::readLoops(o.loops);
+  ReferenceEvaluation r;
+  r.match = matchReferenceLogs(o);
+  r.local = slam::localRelations(r.match.poses);
+  r.global = slam::globalRelations(r.match.poses, o.global_pairs, o.seed);
+  r.local_error = slam::evaluateRelations(traj, r.local, o.max_gap_s);
+  r.global_error = slam::evaluateRelations(traj, r.global, o.max_gap_s);
+  if (r.local_error.used + r.global_error.used == 0) {
+    throw core::ConfigError(fmt::format("{}: no relation built from {} falls inside it (a trajectory of another log?)", o.traj, o.reference));
+  }
+  if (!o.loops.empty()) r.loops = slam::evaluateLoops(loops, r.match.poses, traj, loopOptions(o));
+  printReferenceEvaluation(o, r);
+  if (!o.write_relations.empty()) core::writeFileAtomic(o.write_relations, relationsFileText(r));
+  if (!o.json.empty()) core::writeFileAtomic(o.json, referenceJson(o, r).dump(2) + "\n");
+  return 0;
+}
+
+void addEvalRelationsOptions(CLI::App* cmd, RelationsCliOptions* o) {
+  cmd->add_option("trajectory", o->traj, "TUM trajectory: t x y z qx qy qz qw (carbench slam's trajectory.tum)")->required();
+  cmd->add_option("relations", o->relations, "first form: relations t1 t2 x y z roll pitch yaw (true motion from t1 to t2)");
+  cmd->add_option("--reference", o->reference, "second form: the corrected CARMEN log (.log, .gz, .xz) whose FLASER poses are the reference");
+  cmd->add_option("--log", o->log, "second form: the raw CARMEN log the trajectory was computed from (.clf, .clf.xz, .gz)");
+  cmd->add_option("--loops", o->loops, "second form: carbench slam's loops.tsv: also print the loop-closure precision");
+  cmd->add_option("--write-relations", o->write_relations, "second form: write the relations built here (readable by the first form)");
+  cmd->add_option("--json", o->json, "write the figures as JSON (angles in rad)");
+  cmd->add_option("--max-gap", o->max_gap_s, "a relation time farther than this from trajectory poses is skipped (s)")
+      ->check(CLI::PositiveNumber)->capture_default_str();
+  cmd->add_option("--stamp-tolerance", o->stamp_tolerance_ms, "logger-stamp matching of reference to raw scans (ms)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--global-pairs", o->global_pairs, "number of global relations (distinct pairs)")->check(CLI::Range(1, 10000000))->capture_default_str();
+  cmd->add_option("--seed", o->seed, "seed of the global pairs (std::mt19937_64)")->capture_default_str();
+  cmd->add_option("--loop-max-trans", o->loop_max_trans_m, "a closure is correct within this translation error (m)")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--loop-max-rot", o->loop_max_rot_deg, "... and this rotation error (deg)")->check(CLI::NonNegativeNumber)->capture_default_str();
+  cmd->add_option("--loop-max-ref-gap", o->loop_max_ref_gap_s, "a closure stamp needs a reference scan this near (s), else it is skipped")
+      ->check(CLI::NonNegativeNumber)->capture_default_str();
+}
 
 void addEvalRelationsCommand(CLI::App& app) {
   auto o = std::make_shared<RelationsCliOptions>();
-  auto* cmd = app.add_subcommand("eval-relations", "Relation-based error of a trajectory (Kuemmerle et al. 2009)");
-  cmd->add_option("trajectory", o->traj, "TUM trajectory: t x y z qx qy qz qw")->required();
-  cmd->add_option("relations", o->relations, "relations: t1 t2 x y z roll pitch yaw (true motion from t1 to t2)")->required();
-  cmd->add_option("--max-gap", o->max_gap_s, "a relation time farther than this from trajectory poses is skipped (s)")
-      ->capture_default_str();
+  auto* cmd = app.add_subcommand("eval-relations", "Relation-based error of a trajectory (Kuemmerle et al. 2009), from a relations file or a corrected log");
+  addEvalRelationsOptions(cmd, o.get());
   cmd->footer(
-      "Prints the mean and std of the translational (m) and rotational (rad) error over the relations, and the\n"
-      "mean squared errors. Poses at the relation times are interpolated.\n"
-      "Exit codes: 0 evaluated, 2 bad input (malformed line, no relation inside the trajectory).");
+      "First form, TRAJ RELATIONS: prints the mean and std of the translational (m) and rotational (rad) error over\n"
+      "the relations, and the mean squared errors.\n"
+      "Second form, TRAJ --reference CORRECTED --log RAW: the corrected log's scans are matched to the raw log's,\n"
+      "by logger timestamp (the FLASER line's last field) within --stamp-tolerance or by identical ranges,\n"
+      "whichever matches more (both counts printed, and the unmatched), and stamped with the raw scans'\n"
+      "ipc_timestamp, the times of trajectory.tum. Relation motion = ref_i^-1 * ref_j (in i's frame):\n"
+      "  local:  each matched reference scan with the next;\n"
+      "  global: --global-pairs distinct pairs across the trajectory, drawn by std::mt19937_64 seeded with --seed\n"
+      "          (index = rng() % n: the same pairs on every run and platform).\n"
+      "Each set prints: used and skipped relations, translation mean +- std (m), rotation mean +- std (deg).\n"
+      "With --loops: loop-closure precision. A closure is correct when its measured pose (x y yaw) is within\n"
+      "--loop-max-trans and --loop-max-rot of the reference motion between its two stamps. A stamp without a\n"
+      "reference scan uses the nearest reference scan within --loop-max-ref-gap and chains the trajectory's own\n"
+      "motion from that scan's stamp to it; closures with no reference scan that near are skipped and counted.\n"
+      "Poses at relation times are interpolated in the trajectory. --json: the same figures, angles in rad\n"
+      "(the unit is in each key); --write-relations: local then global relations, `#` separated.\n"
+      "Examples:\n"
+      "  carbench eval-relations results/slam/fr079/trajectory.tum \\\n"
+      "      --reference ../shared/data/slam/reference/freiburg-079-corrected.log.gz \\\n"
+      "      --log ../shared/data/slam/laser_logs/fr079.clf.xz --loops results/slam/fr079/loops.tsv --json fr079_rel.json\n"
+      "  carbench eval-relations results/slam/intel/trajectory.tum intel.relations\n"
+      "Exit codes: 0 evaluated, 2 bad input (unreadable or malformed file, named with the line; fewer than two\n"
+      "reference scans matched; no relation inside the trajectory; options of the two forms mixed). Nothing is\n"
+      "written on exit 2.");
   commands().push_back({cmd, [o] {
+    checkEvalRelationsForm(*o);
     const auto traj = slam::readTum(o->traj);
-    const auto rel = slam::readRelations(o->relations);
-    const auto e = slam::evaluateRelations(traj, rel, o->max_gap_s);
-    if (e.used == 0) throw core::ConfigError(fmt::format("{}: no relation falls inside {}", o->relations, o->traj));
-    fmt::print("relations: {} used, {} skipped\n", e.used, e.skipped);
-    fmt::print("translation: mean {:.4f} m  std {:.4f} m  (mean squared {:.6f} m^2)\n", e.trans_mean_m, e.trans_std_m, e.trans_sq_mean_m2);
-    fmt::print("rotation:    mean {:.4f} rad  std {:.4f} rad  (mean squared {:.6f} rad^2)\n", e.rot_mean_rad, e.rot_std_rad, e.rot_sq_mean_rad2);
-    return 0;
+    return o->relations.empty() ? runReference(*o, traj) : runRelationsFile(*o, traj);
   }});
 }
-
 }  // namespace
 
 void addSlamCommands(CLI::App& app) {
