@@ -410,10 +410,11 @@ void printReferenceEvaluation(const RelationsCliOptions& o, const ReferenceEvalu
   line(fmt::format("global relations ({} seeded pairs)", r.global.size()), r.global_error);
   if (r.loops) {
     const auto& p = *r.loops;
-    fmt::print("loop closures: {} correct / {} evaluated ({:.1f} %), {} skipped (no reference scan within {} s); within {} m and {} deg; "
+    const std::string share = p.evaluated() > 0 ? fmt::format("{:.1f} %", 100.0 * p.precision()) : "none evaluated";
+    fmt::print("loop closures: {} correct / {} evaluated ({}), {} skipped (no reference scan within {} s); within {} m and {} deg; "
                "mean error {:.4f} m, {:.3f} deg\n",
-               p.correct, p.evaluated(), 100.0 * p.precision(), p.skipped, o.loop_max_ref_gap_s, o.loop_max_trans_m,
-               o.loop_max_rot_deg, p.trans_mean_m, core::radToDeg(p.rot_mean_rad));
+               p.correct, p.evaluated(), share, p.skipped, o.loop_max_ref_gap_s, o.loop_max_trans_m, o.loop_max_rot_deg,
+               p.trans_mean_m, core::radToDeg(p.rot_mean_rad));
   }
 }
 
