@@ -70,7 +70,8 @@ void addPoseGraphCommand(CLI::App& app) {
     slam::PoseGraphOptions po;
     po.initial_guess = o->guess;
     po.max_iterations = o->max_iterations;
-    po.loop_huber = o->loop_huber;
+    po.loop_loss = "huber";
+    po.loop_loss_scale = o->loop_huber;
     const auto s = slam::optimizePoseGraph(g, po);
     auto costs = [](double ceres_cost) { return fmt::format("chi2 {:.6g}, Ceres cost {:.6g}", 2.0 * ceres_cost, ceres_cost); };
     fmt::print("file's poses: {}\n", costs(file_cost));
@@ -223,6 +224,7 @@ core::Json slamResultJson(const SlamCliOptions& o, const ScanLog& log, const sla
   r["loop_candidates"] = st.loop_candidates;
   r["loop_rejected"] = st.loop_rejected;
   r["icp_failures"] = st.icp_failures;
+  r["icp_failure_reasons"] = st.icp_failure_reasons;
   r["non_finite_ranges"] = st.non_finite_ranges;
   r["optimizations"] = st.optimizations;
   r["final_cost"] = st.last_optimization.final_cost;

@@ -3,7 +3,7 @@ find_package(Ceres 2.1 REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(PCL 1.13 REQUIRED COMPONENTS common kdtree registration filters)
 carbench_add_library(slam
-  SOURCES pose_graph.cc trajectory_metrics.cc reference_relations.cc kdtree.cc icp.cc carmen.cc scan_context.cc grid_mapper.cc lidar_slam.cc amcl.cc localization.cc pcl_icp.cc
+  SOURCES correlative_matcher.cc pose_graph.cc trajectory_metrics.cc reference_relations.cc kdtree.cc icp.cc carmen.cc scan_context.cc grid_mapper.cc lidar_slam.cc amcl.cc localization.cc pcl_icp.cc
   PUBLIC_DEPS carbench::core
   PRIVATE_DEPS Ceres::ceres nanoflann::nanoflann fmt::fmt ${PCL_LIBRARIES})
 # PCL's include folders only for the one file that uses PCL (as system headers: their warnings

@@ -119,72 +119,58 @@ IcpTarget::IcpTarget(Points2 points, int normal_neighbours) : points_(std::move(
 
 IcpTarget::~IcpTarget() = default;
 
-IcpResult IcpTarget::align(const Points2& source, const core::Pose2& guess, const IcpParams& params) const {
-  IcpResult res;
-  res.pose = guess;
-  if (source.empty() || points_.empty()) {
-    res.reason = "empty scan";
-    return res;
-  }
+// The Gauss-Newton normal equations of every source point matched at pose (x, y, th).
+IcpTarget::NormalEquations IcpTarget::linearize(const Points2& source, double x, double y, double th,
+                                                const IcpParams& params) const {
+  NormalEquations ne;
   const double gate2 = params.max_correspondence_m * params.max_correspondence_m;
-  double x = guess.x, y = guess.y, th = guess.yaw;
-  Eigen::Matrix3d H;
-  Eigen::Vector3d b;
-  int count = 0;
-  double sse = 0.0;
-  auto linearize = [&]() {
-    H.setZero();
-    b.setZero();
-    count = 0;
-    sse = 0.0;
-    const double c = std::cos(th), s = std::sin(th);
-    for (const auto& p : source) {
-      const double qx = x + c * p.x() - s * p.y();
-      const double qy = y + s * p.x() + c * p.y();
-      const double q[2] = {qx, qy};
-      std::uint32_t j;
-      double d2;
-      if (!impl_->tree.nearest(q, &j, &d2) || d2 > gate2) continue;
-      const Eigen::Vector2d& n = normals_[j];
-      if (n.x() == 0.0 && n.y() == 0.0) continue;
+  const double c = std::cos(th), s = std::sin(th);
+  const double k = 0.05;  // Huber weight: a few wrong correspondences must not pull the solution
+  for (const auto& p : source) {
+    const double qx = x + c * p.x() - s * p.y();
+    const double qy = y + s * p.x() + c * p.y();
+    const double q[2] = {qx, qy};
+    std::uint32_t j;
+    double d2;
+    if (!impl_->tree.nearest(q, &j, &d2) || d2 > gate2) continue;
+    // d(R p)/d(yaw) = (-s px - c py, c px - s py)
+    const double dyaw_x = -s * p.x() - c * p.y(), dyaw_y = c * p.x() - s * p.y();
+    const Eigen::Vector2d& n = normals_[j];
+    if (n.x() != 0.0 || n.y() != 0.0) {
+      // On a line: point-to-line, the residual along the normal only.
       const double r = n.x() * (qx - points_[j].x()) + n.y() * (qy - points_[j].y());
-      // d(R p)/d(yaw) = (-s px - c py, c px - s py)
-      const Eigen::Vector3d J(n.x(), n.y(), n.x() * (-s * p.x() - c * p.y()) + n.y() * (c * p.x() - s * p.y()));
-      // Huber weight: a few wrong correspondences must not pull the solution.
-      const double k = 0.05;
+      const Eigen::Vector3d J(n.x(), n.y(), n.x() * dyaw_x + n.y() * dyaw_y);
       const double w = std::abs(r) <= k ? 1.0 : k / std::abs(r);
-      H += w * J * J.transpose();
-      b += w * J * r;
-      sse += r * r;
-      ++count;
+      ne.H += w * J * J.transpose();
+      ne.b += w * J * r;
+      ne.sse += r * r;
+    } else if (params.point_to_point) {
+      // Clutter (no line through the neighbours): point-to-point, both axes.
+      const double rx = qx - points_[j].x(), ry = qy - points_[j].y();
+      const double d = std::hypot(rx, ry);
+      const double w = d <= k ? 1.0 : k / d;
+      const Eigen::Vector3d Jx(1.0, 0.0, dyaw_x), Jy(0.0, 1.0, dyaw_y);
+      ne.H += w * (Jx * Jx.transpose() + Jy * Jy.transpose());
+      ne.b += w * (Jx * rx + Jy * ry);
+      ne.sse += d * d;
+    } else {
+      continue;
     }
-  };
-  for (int it = 0; it < params.max_iterations; ++it) {
-    linearize();
-    res.iterations = it + 1;
-    if (count < params.min_correspondences) break;
-    const Eigen::Vector3d delta = -(H + 1e-9 * Eigen::Matrix3d::Identity()).ldlt().solve(b);
-    if (!delta.allFinite()) break;
-    x += delta(0);
-    y += delta(1);
-    th += delta(2);
-    if (std::hypot(delta(0), delta(1)) < params.translation_eps_m && std::abs(delta(2)) < params.rotation_eps_rad) {
-      res.converged = true;
-      break;
-    }
+    ++ne.count;
   }
-  linearize();
-  res.pose = {x, y, core::wrapAngle(th)};
-  res.correspondences = count;
-  res.inlier_fraction = static_cast<double>(count) / static_cast<double>(source.size());
-  res.rmse_m = count > 0 ? std::sqrt(sse / count) : 0.0;
-  res.hessian = H;
-  if (count < params.min_correspondences) {
+  return ne;
+}
+
+namespace {
+
+// ok, or the reason the match is not trusted.
+void judge(IcpResult& res, const IcpParams& params) {
+  if (res.correspondences < params.min_correspondences) {
     res.reason = "too few correspondences";
-    return res;
+    return;
   }
-  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(H.topLeftCorner<2, 2>());
-  res.degenerate = es.eigenvalues()(0) / count < params.degeneracy_ratio;
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> es(res.hessian.topLeftCorner<2, 2>());
+  res.degenerate = es.eigenvalues()(0) / res.correspondences < params.degeneracy_ratio;
   if (res.degenerate) {
     res.reason = "degenerate geometry (one translation direction unconstrained)";
   } else if (res.inlier_fraction < params.min_inlier_fraction) {
@@ -194,6 +180,39 @@ IcpResult IcpTarget::align(const Points2& source, const core::Pose2& guess, cons
   } else {
     res.ok = true;
   }
+}
+
+}  // namespace
+
+IcpResult IcpTarget::align(const Points2& source, const core::Pose2& guess, const IcpParams& params) const {
+  IcpResult res;
+  res.pose = guess;
+  if (source.empty() || points_.empty()) {
+    res.reason = "empty scan";
+    return res;
+  }
+  double x = guess.x, y = guess.y, th = guess.yaw;
+  for (int it = 0; it < params.max_iterations; ++it) {
+    const NormalEquations ne = linearize(source, x, y, th, params);
+    res.iterations = it + 1;
+    if (ne.count < params.min_correspondences) break;
+    const Eigen::Vector3d delta = -(ne.H + 1e-9 * Eigen::Matrix3d::Identity()).ldlt().solve(ne.b);
+    if (!delta.allFinite()) break;
+    x += delta(0);
+    y += delta(1);
+    th += delta(2);
+    if (std::hypot(delta(0), delta(1)) < params.translation_eps_m && std::abs(delta(2)) < params.rotation_eps_rad) {
+      res.converged = true;
+      break;
+    }
+  }
+  const NormalEquations ne = linearize(source, x, y, th, params);
+  res.pose = {x, y, core::wrapAngle(th)};
+  res.correspondences = ne.count;
+  res.inlier_fraction = static_cast<double>(ne.count) / static_cast<double>(source.size());
+  res.rmse_m = ne.count > 0 ? std::sqrt(ne.sse / ne.count) : 0.0;
+  res.hessian = ne.H;
+  judge(res, params);
   return res;
 }
 

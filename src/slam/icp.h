@@ -57,8 +57,9 @@ struct IcpParams {
   double max_correspondence_m = 0.5;
   int min_correspondences = 30;
   double min_inlier_fraction = 0.3;
-  double max_rmse_m = 0.08;
+  double max_rmse_m = 0.15;
   double degeneracy_ratio = 0.02;  // min eigenvalue of the translation Hessian / correspondences
+  bool point_to_point = false;     // target points with no line through their neighbours still match, point to point
   template <class V>
   void visit(V& v) {
     v.integer("max_iterations", max_iterations, {.unit = "", .min = 1, .max = 200, .doc = "Gauss-Newton iterations"});
@@ -67,7 +68,8 @@ struct IcpParams {
     v.num("max_correspondence_m", max_correspondence_m, {.unit = "m", .min = 0.01, .max = 10.0, .doc = "correspondence gate"});
     v.integer("min_correspondences", min_correspondences, {.unit = "", .min = 3, .max = 100000, .doc = "fewer: failure"});
     v.num("min_inlier_fraction", min_inlier_fraction, {.unit = "", .min = 0.0, .max = 1.0, .doc = "matched share of source points below which the match fails"});
-    v.num("max_rmse_m", max_rmse_m, {.unit = "m", .min = 0.0, .max = 10.0, .doc = "point-to-line RMS above which the match fails"});
+    v.num("max_rmse_m", max_rmse_m, {.unit = "m", .min = 0.0, .max = 10.0, .doc = "RMS residual (distance to the line, or to the point for clutter) above which the match fails"});
+    v.flag("point_to_point", point_to_point, "match source points whose nearest target point lies on no line (clutter) point to point instead of dropping them");
     v.num("degeneracy_ratio", degeneracy_ratio, {.unit = "", .min = 0.0, .max = 1.0, .doc = "weakest translation direction's share of the constraint below which the match is degenerate"});
   }
 };
@@ -100,6 +102,13 @@ class IcpTarget {
 
  private:
   struct Impl;
+  struct NormalEquations {
+    Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+    Eigen::Vector3d b = Eigen::Vector3d::Zero();
+    int count = 0;     // matched source points
+    double sse = 0.0;  // sum of squared residuals
+  };
+  NormalEquations linearize(const Points2& source, double x, double y, double th, const IcpParams& params) const;
   Points2 points_;
   std::vector<Eigen::Vector2d> normals_;  // zero where the neighbourhood is not a line
   std::unique_ptr<Impl> impl_;

@@ -42,7 +42,19 @@ void LidarSlam::addScan(const core::LaserScan& scan, const core::Pose2& odom, do
   last_odom_ = odom;
   const auto t0 = Clock::now();
   IcpResult r;
-  if (submap_) r = submap_->align(points, guess, params_.icp);
+  core::Pose2 start = guess;
+  if (submap_grid_ && (params_.match_window_m > 0.0 || params_.match_window_rad > 0.0)) {
+    start = submap_grid_->match(points, guess, {params_.match_window_m, params_.match_window_rad}).pose;
+  }
+  if (submap_) {
+    r = submap_->align(points, start, params_.icp);
+    if (!r.ok && params_.point_to_point_fallback && !params_.icp.point_to_point) {
+      // Clutter leaves too few points on lines: match those point to point as well.
+      IcpParams all = params_.icp;
+      all.point_to_point = true;
+      r = submap_->align(points, start, all);
+    }
+  }
   stats_.icp_ms += msSince(t0);
   // A failed or degenerate match falls back to odometry instead of jumping.
   if (r.ok) {
@@ -50,6 +62,7 @@ void LidarSlam::addScan(const core::LaserScan& scan, const core::Pose2& odom, do
   } else {
     pose_ = guess;
     ++stats_.icp_failures;
+    ++stats_.icp_failure_reasons[submap_ ? r.reason : "no submap"];
   }
   const Keyframe& last = keyframes_.back();
   const core::Pose2 rel = last.pose.between(pose_);
@@ -73,6 +86,9 @@ void LidarSlam::addKeyframe(double stamp, const Points2& points) {
   graph_.poses.push_back(pose_);
   graph_.vertices_from_file = true;
   if (kf.index > 0) {
+    const double step = std::hypot(keyframes_.back().pose.x - pose_.x, keyframes_.back().pose.y - pose_.y);
+    travel_since_loop_m_ += step;
+    travel_since_wide_m_ += step;
     PoseGraphEdge e;
     e.from = kf.index - 1;
     e.to = kf.index;
@@ -100,24 +116,34 @@ void LidarSlam::rebuildSubmap() {
     const auto moved = transformPoints(keyframes_[i].points, keyframes_[i].pose);
     pts.insert(pts.end(), moved.begin(), moved.end());
   }
-  submap_ = std::make_unique<IcpTarget>(voxelFilter(pts, params_.filter.voxel_m));
+  auto target = voxelFilter(pts, params_.filter.voxel_m);
+  if (params_.match_window_m > 0.0 || params_.match_window_rad > 0.0) {
+    const int levels = static_cast<int>(std::ceil(std::log2(std::max(1.0, params_.match_window_m / params_.correlative.resolution_m))));
+    submap_grid_ = std::make_unique<CorrelativeGrid>(target, params_.correlative, levels);
+  }
+  submap_ = std::make_unique<IcpTarget>(std::move(target));
 }
 
-void LidarSlam::searchLoop(int kf) {
+// How far the current estimate may have drifted from an old keyframe: the search radius grows
+// with the travel since the last accepted closure (odometry drift is a share of the distance).
+SearchWindow LidarSlam::loopWindow() const {
+  SearchWindow w;
+  w.linear_m = std::min(params_.loop_search_radius_max_m,
+                        params_.loop_search_radius_m + params_.loop_search_growth * travel_since_loop_m_);
+  w.angular_rad = std::min(core::kPi, params_.loop_window_rad + params_.loop_window_growth_rad_per_m * travel_since_loop_m_);
+  return w;
+}
+
+std::vector<LidarSlam::LoopCandidate> LidarSlam::loopCandidates(int kf, const SearchWindow& window) const {
   const Keyframe& cur = keyframes_[kf];
-  struct Cand {
-    int id;
-    core::Pose2 guess;  // current keyframe in the candidate's frame
-    bool sc;
-  };
-  std::vector<Cand> cands;
+  std::vector<LoopCandidate> cands;
   for (const auto& c : db_->query(contexts_[kf], cur.stamp, 1)) {
-    // Scan Context gives the yaw; the position guess is the candidate's origin.
-    cands.push_back({c.id, {0.0, 0.0, c.yaw_rad}, true});
+    // Scan Context gives the yaw; the coarse ICP starts at the candidate's origin.
+    cands.push_back({c.id, {0.0, 0.0, c.yaw_rad}, {}, true, false});
   }
   if (params_.loop_search_radius_m > 0.0) {
     int best = -1;
-    double best_d = params_.loop_search_radius_m;
+    double best_d = window.linear_m;
     for (const auto& k : keyframes_) {
       if (cur.stamp - k.stamp < params_.scan_context.min_time_gap_s) break;  // ordered by time
       const double d = std::hypot(k.pose.x - cur.pose.x, k.pose.y - cur.pose.y);
@@ -126,49 +152,96 @@ void LidarSlam::searchLoop(int kf) {
         best = k.index;
       }
     }
-    if (best >= 0) cands.push_back({best, keyframes_[best].pose.between(cur.pose), false});
-  }
-  for (const auto& c : cands) {
-    ++stats_.loop_candidates;
-    // Target: the candidate keyframe and its neighbours, in the candidate's frame.
-    Points2 pts;
-    const core::Pose2 inv = keyframes_[c.id].pose.inverse();
-    for (int i = std::max(0, c.id - 2); i <= std::min(kf - 1, c.id + 2); ++i) {
-      if (cur.stamp - keyframes_[i].stamp < params_.scan_context.min_time_gap_s) continue;
-      const auto moved = transformPoints(keyframes_[i].points, inv.compose(keyframes_[i].pose));
-      pts.insert(pts.end(), moved.begin(), moved.end());
+    // Past the base radius the search is wide (correlative, costly): every loop_wide_every_m of travel.
+    const bool wide = window.linear_m > params_.loop_search_radius_m + 1e-9;
+    if (best >= 0 && (!wide || travel_since_wide_m_ >= params_.loop_wide_every_m)) {
+      cands.push_back({best, keyframes_[best].pose.between(cur.pose), window, false, wide});
     }
-    IcpTarget target(voxelFilter(pts, params_.filter.voxel_m));
-    IcpParams coarse = params_.icp;
-    coarse.max_correspondence_m = std::max(1.0, params_.icp.max_correspondence_m);
-    coarse.max_iterations = 30;
-    coarse.max_rmse_m = 1e9;
-    coarse.min_inlier_fraction = 0.0;
-    IcpResult r = target.align(cur.points, c.guess, coarse);
-    IcpParams fine = params_.icp;
-    fine.max_correspondence_m = params_.loop_max_correspondence_m;
-    fine.max_iterations = 30;
-    fine.translation_eps_m = 1e-4;
-    fine.rotation_eps_rad = 1e-4;
-    r = target.align(cur.points, r.pose, fine);
-    const core::Pose2 implied = keyframes_[c.id].pose.compose(r.pose);
-    const bool plausible = std::hypot(implied.x - cur.pose.x, implied.y - cur.pose.y) <= params_.loop_max_correction_m &&
-                           std::abs(core::angleDiff(implied.yaw, cur.pose.yaw)) <= params_.loop_max_correction_rad;
-    const bool close = std::hypot(r.pose.x, r.pose.y) <= params_.loop_max_offset_m;
-    const bool accept = plausible && close && r.ok && r.rmse_m <= params_.loop_max_rmse_m &&
-                        r.inlier_fraction >= params_.loop_min_inlier_fraction;
-    if (!accept) {
+  }
+  return cands;
+}
+
+Points2 LidarSlam::loopTarget(int id, int kf) const {
+  Points2 pts;
+  const Keyframe& cur = keyframes_[kf];
+  const core::Pose2 inv = keyframes_[id].pose.inverse();
+  const int n = params_.loop_submap_keyframes;
+  for (int i = std::max(0, id - n); i <= std::min(kf - 1, id + n); ++i) {
+    if (cur.stamp - keyframes_[i].stamp < params_.scan_context.min_time_gap_s) continue;
+    const auto moved = transformPoints(keyframes_[i].points, inv.compose(keyframes_[i].pose));
+    pts.insert(pts.end(), moved.begin(), moved.end());
+  }
+  return voxelFilter(pts, params_.filter.voxel_m);
+}
+
+// Where the verification's fine ICP starts. While the drift bound is the base radius the
+// estimate is trusted: a coarse ICP from the guess. Past it, the correlative search over the
+// whole window; its best must score more than loop_min_score.
+bool LidarSlam::loopStart(const Points2& scan, const LoopCandidate& c, const Points2& target, const IcpTarget& icp_target,
+                          core::Pose2* start) const {
+  if (c.wide) {
+    CorrelativeParams cp = params_.correlative;
+    cp.resolution_m = params_.loop_match_resolution_m;
+    const int levels = static_cast<int>(std::ceil(std::log2(std::max(1.0, c.window.linear_m / cp.resolution_m))));
+    const CorrelativeResult m = CorrelativeGrid(target, cp, levels).match(scan, c.guess, c.window, params_.loop_min_score);
+    *start = m.pose;
+    return m.found;
+  }
+  IcpParams coarse = params_.icp;
+  coarse.point_to_point = false;
+  coarse.max_correspondence_m = std::max(1.0, params_.icp.max_correspondence_m);
+  coarse.max_iterations = 30;
+  coarse.max_rmse_m = 1e9;
+  coarse.min_inlier_fraction = 0.0;
+  *start = icp_target.align(scan, c.guess, coarse).pose;
+  return true;
+}
+
+// A candidate becomes a closure when the fine point-to-line ICP from loopStart's pose matches
+// well, the two keyframes are close, and the correction fits the drift bound.
+bool LidarSlam::verifyLoop(int kf, const LoopCandidate& c, const SearchWindow& drift, LoopClosure* out) const {
+  const Keyframe& cur = keyframes_[kf];
+  const Points2 target = loopTarget(c.id, kf);
+  const IcpTarget icp_target(target);
+  core::Pose2 start;
+  if (!loopStart(cur.points, c, target, icp_target, &start)) return false;
+  IcpParams fine = params_.icp;
+  fine.point_to_point = false;  // verification counts only line matches: clutter must not vouch for a closure
+  fine.max_correspondence_m = params_.loop_max_correspondence_m;
+  fine.max_iterations = 30;
+  fine.translation_eps_m = 1e-4;
+  fine.rotation_eps_rad = 1e-4;
+  const IcpResult r = icp_target.align(cur.points, start, fine);
+  const bool close = std::hypot(r.pose.x, r.pose.y) <= params_.loop_max_offset_m;
+  // The closure may move the current pose at most as far as it can have drifted: a Scan Context
+  // match of a look-alike place across the building is rejected here.
+  const core::Pose2 implied = keyframes_[c.id].pose.compose(r.pose);
+  if (std::hypot(implied.x - cur.pose.x, implied.y - cur.pose.y) > drift.linear_m ||
+      std::abs(core::angleDiff(implied.yaw, cur.pose.yaw)) > drift.angular_rad) return false;
+  if (!(close && r.ok && r.rmse_m <= params_.loop_max_rmse_m && r.inlier_fraction >= params_.loop_min_inlier_fraction)) return false;
+  *out = {c.id, kf, cur.stamp, r.pose, r.rmse_m, c.scan_context};
+  return true;
+}
+
+void LidarSlam::searchLoop(int kf) {
+  const SearchWindow drift = loopWindow();
+  for (const auto& c : loopCandidates(kf, drift)) {
+    ++stats_.loop_candidates;
+    if (c.wide) travel_since_wide_m_ = 0.0;
+    LoopClosure loop;
+    if (!verifyLoop(kf, c, drift, &loop)) {
       ++stats_.loop_rejected;
       continue;
     }
     PoseGraphEdge e;
     e.from = c.id;
     e.to = kf;
-    e.measurement = r.pose;
+    e.measurement = loop.measurement;
     e.information = information(params_.loop_sigma_m, params_.loop_sigma_rad);
     e.loop = true;
     graph_.edges.push_back(e);
-    loops_.push_back({c.id, kf, cur.stamp, r.pose, r.rmse_m, c.sc});
+    loops_.push_back(loop);
+    travel_since_loop_m_ = 0.0;
     optimize(false);
     return;  // one closure per keyframe is enough to pull the graph
   }
@@ -178,7 +251,8 @@ void LidarSlam::optimize(bool final) {
   if (loops_.empty()) return;
   PoseGraphOptions o;
   o.initial_guess = "file";  // the running estimate is the best start
-  o.loop_huber = params_.loop_huber;
+  o.loop_loss = params_.loop_loss;
+  o.loop_loss_scale = params_.loop_loss_scale;
   o.max_iterations = final ? 100 : 20;
   const auto t0 = Clock::now();
   stats_.last_optimization = optimizePoseGraph(graph_, o);

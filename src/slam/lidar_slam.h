@@ -5,11 +5,13 @@
 // from the simulator, a CARMEN log or a unit test.
 #pragma once
 
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "core/messages.h"
+#include "slam/correlative_matcher.h"
 #include "slam/grid_mapper.h"
 #include "slam/icp.h"
 #include "slam/pose_graph.h"
@@ -23,6 +25,10 @@ struct SlamParams {
   IcpParams icp;
   ScanContextParams scan_context;
   GridMapParams map;
+  CorrelativeParams correlative;
+  double match_window_m = 0.3;      // correlative search around the odometry guess before ICP (0: ICP only)
+  double match_window_rad = 0.35;
+  bool point_to_point_fallback = true;  // a scan whose point-to-line ICP fails is matched again with clutter point to point
   double keyframe_distance_m = 0.3;
   double keyframe_angle_rad = 0.2;
   int submap_keyframes = 8;
@@ -35,16 +41,27 @@ struct SlamParams {
   double odom_sigma_rad = 0.01;
   double loop_sigma_m = 0.05;
   double loop_sigma_rad = 0.02;
-  double loop_huber = 1.0;
-  double loop_max_correction_m = 3.0;
-  double loop_max_correction_rad = 0.5;  // ... or turn it by more
-  double loop_max_offset_m = 0.4;  // the two keyframes of a closure must be at most this far apart (as measured)  // a verified closure that would move the robot farther is rejected
+  std::string loop_loss = "cauchy";  // robust loss on loop edges: a wrong closure's pull fades
+  double loop_loss_scale = 1.0;
+  double loop_max_offset_m = 0.4;       // the two keyframes of a closure must be at most this far apart (as measured)
+  double loop_search_radius_max_m = 8.0;  // the proximity radius grows with travel since the last closure up to this
+  double loop_search_growth = 0.05;       // m of radius per m travelled since the last closure
+  double loop_window_rad = 0.3;           // correlative verification: +- turn searched
+  double loop_window_growth_rad_per_m = 0.005;
+  double loop_match_resolution_m = 0.1;
+  double loop_min_score = 0.55;           // correlative verification: min mean likelihood
+  double loop_wide_every_m = 0.0;         // travel between two wide (correlative) searches
+  int loop_submap_keyframes = 5;          // keyframes either side of the candidate in the verification target
   template <class V>
   void visit(V& v) {
     v.section("filter", filter);
     v.section("icp", icp);
     v.section("scan_context", scan_context);
     v.section("map", map);
+    v.section("correlative", correlative);
+    v.num("match_window_m", match_window_m, {.unit = "m", .min = 0.0, .max = 10.0, .doc = "front end: correlative search +- this far around the odometry guess before ICP (0: ICP from the guess)"});
+    v.num("match_window_rad", match_window_rad, {.unit = "rad", .min = 0.0, .max = 3.2, .doc = "front end: correlative search +- this turn around the odometry guess"});
+    v.flag("point_to_point_fallback", point_to_point_fallback, "front end: a scan whose point-to-line match fails is matched again with the points off lines (clutter) point to point");
     v.num("keyframe_distance_m", keyframe_distance_m, {.unit = "m", .min = 0.0, .max = 100.0, .doc = "travel that makes a new keyframe"});
     v.num("keyframe_angle_rad", keyframe_angle_rad, {.unit = "rad", .min = 0.0, .max = 6.3, .doc = "turn that makes a new keyframe"});
     v.integer("submap_keyframes", submap_keyframes, {.unit = "", .min = 1, .max = 1000, .doc = "recent keyframes in the ICP target"});
@@ -57,10 +74,17 @@ struct SlamParams {
     v.num("odom_sigma_rad", odom_sigma_rad, {.unit = "rad", .min = 1e-6, .max = 10.0, .doc = "std dev of an odometry edge, yaw"});
     v.num("loop_sigma_m", loop_sigma_m, {.unit = "m", .min = 1e-6, .max = 10.0, .doc = "std dev of a loop edge, translation"});
     v.num("loop_sigma_rad", loop_sigma_rad, {.unit = "rad", .min = 1e-6, .max = 10.0, .doc = "std dev of a loop edge, yaw"});
-    v.num("loop_max_correction_m", loop_max_correction_m, {.unit = "m", .min = 0.0, .max = 1e6, .doc = "reject closures implying a larger jump of the current pose (repeated structure)"});
-    v.num("loop_max_correction_rad", loop_max_correction_rad, {.unit = "rad", .min = 0.0, .max = 3.2, .doc = "reject closures implying a larger turn of the current pose (symmetric places)"});
     v.num("loop_max_offset_m", loop_max_offset_m, {.unit = "m", .min = 0.0, .max = 100.0, .doc = "max measured distance between the two keyframes of a closure"});
-    v.num("loop_huber", loop_huber, {.unit = "", .min = 0.0, .max = 100.0, .doc = "Huber scale on loop edges (whitened; 0: none)"});
+    v.num("loop_search_radius_max_m", loop_search_radius_max_m, {.unit = "m", .min = 0.0, .max = 100.0, .doc = "cap of the proximity search radius, which grows with travel since the last closure"});
+    v.num("loop_search_growth", loop_search_growth, {.unit = "m/m", .min = 0.0, .max = 1.0, .doc = "growth of the proximity search radius per metre travelled since the last closure (odometry drift)"});
+    v.num("loop_window_rad", loop_window_rad, {.unit = "rad", .min = 0.0, .max = 3.2, .doc = "correlative verification: +- turn searched around the guess"});
+    v.num("loop_window_growth_rad_per_m", loop_window_growth_rad_per_m, {.unit = "rad/m", .min = 0.0, .max = 1.0, .doc = "growth of that turn per metre travelled since the last closure"});
+    v.num("loop_match_resolution_m", loop_match_resolution_m, {.unit = "m", .min = 0.01, .max = 1.0, .doc = "correlative verification: likelihood grid cell"});
+    v.num("loop_min_score", loop_min_score, {.unit = "", .min = 0.0, .max = 1.0, .doc = "correlative verification: min mean likelihood of the scan in the candidate's submap"});
+    v.num("loop_wide_every_m", loop_wide_every_m, {.unit = "m", .min = 0.0, .max = 1000.0, .doc = "travel between two wide (correlative) loop searches, made once the drift bound exceeds loop_search_radius_m"});
+    v.integer("loop_submap_keyframes", loop_submap_keyframes, {.unit = "", .min = 0, .max = 1000, .doc = "keyframes either side of the candidate in the verification submap"});
+    v.choice("loop_loss", loop_loss, {"huber", "cauchy"}, "robust loss on loop-closure edges in the pose graph (cauchy: a wrong closure's pull fades; huber: grows linearly)");
+    v.num("loop_loss_scale", loop_loss_scale, {.unit = "", .min = 0.0, .max = 100.0, .doc = "scale of that loss, in whitened residual units (0: plain least squares)"});
   }
 };
 
@@ -83,6 +107,7 @@ struct LoopClosure {
 struct SlamStats {
   int scans = 0;
   int icp_failures = 0;      // scans that fell back to odometry
+  std::map<std::string, int> icp_failure_reasons;  // IcpResult::reason -> scans
   int non_finite_ranges = 0; // NaN ranges sanitized away
   int loop_candidates = 0;
   int loop_rejected = 0;
@@ -120,6 +145,19 @@ class LidarSlam {
  private:
   void addKeyframe(double stamp, const Points2& points);
   void rebuildSubmap();
+  struct LoopCandidate {
+    int id;
+    core::Pose2 guess;  // current keyframe in the candidate's frame
+    SearchWindow window;  // searched when wide
+    bool scan_context;
+    bool wide;  // correlative search over the window (else coarse ICP from the guess)
+  };
+  SearchWindow loopWindow() const;
+  std::vector<LoopCandidate> loopCandidates(int kf, const SearchWindow& window) const;
+  Points2 loopTarget(int id, int kf) const;
+  bool loopStart(const Points2& scan, const LoopCandidate& c, const Points2& target, const IcpTarget& icp_target,
+                 core::Pose2* start) const;
+  bool verifyLoop(int kf, const LoopCandidate& c, const SearchWindow& drift, LoopClosure* out) const;
   void searchLoop(int kf);
   void optimize(bool final);
 
@@ -128,6 +166,7 @@ class LidarSlam {
   std::vector<ScanContext> contexts_;
   std::unique_ptr<ScanContextDatabase> db_;
   std::unique_ptr<IcpTarget> submap_;
+  std::unique_ptr<CorrelativeGrid> submap_grid_;
   PoseGraph graph_;
   std::vector<LoopClosure> loops_;
   struct ScanRecord {
@@ -140,6 +179,8 @@ class LidarSlam {
   core::Pose2 last_odom_;
   SlamStats stats_;
   int since_loop_check_ = 0;
+  double travel_since_loop_m_ = 0.0;
+  double travel_since_wide_m_ = 0.0;
   core::Pose2 mount_;
 };
 

@@ -393,6 +393,13 @@ std::string chooseStart(PoseGraph& graph, const PoseGraphOptions& options) {
   return chosen;
 }
 
+// The loss of a loop-closure edge (nullptr: plain least squares).
+ceres::LossFunction* loopLoss(const PoseGraphOptions& options) {
+  if (options.loop_loss_scale <= 0.0) return nullptr;
+  if (options.loop_loss == "cauchy") return new ceres::CauchyLoss(options.loop_loss_scale);
+  return new ceres::HuberLoss(options.loop_loss_scale);
+}
+
 }  // namespace
 
 PoseGraphSummary optimizePoseGraph(PoseGraph& graph, const PoseGraphOptions& options) {
@@ -412,7 +419,7 @@ PoseGraphSummary optimizePoseGraph(PoseGraph& graph, const PoseGraphOptions& opt
   po.loss_function_ownership = ceres::TAKE_OWNERSHIP;
   ceres::Problem problem(po);
   for (const auto& e : graph.edges) {
-    ceres::LossFunction* loss = (e.loop && options.loop_huber > 0.0) ? new ceres::HuberLoss(options.loop_huber) : nullptr;
+    ceres::LossFunction* loss = e.loop ? loopLoss(options) : nullptr;
     problem.AddResidualBlock(new Se2EdgeCost(e.measurement, sqrtInformation(e.information)), loss,
                              params[e.from].data(), params[e.to].data());
   }

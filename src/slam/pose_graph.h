@@ -55,8 +55,10 @@ struct PoseGraphOptions {
   double function_tolerance = 1e-6;
   double gradient_tolerance = 1e-10;
   double parameter_tolerance = 1e-8;
-  // Huber loss on loop-closure edges (0: none). Scale in units of the whitened residual.
-  double loop_huber = 0.0;
+  // Robust loss on loop-closure edges, scale in units of the whitened residual (0: none).
+  // "huber" grows linearly past the scale; "cauchy" levels off, so a wrong closure's pull fades.
+  std::string loop_loss = "huber";
+  double loop_loss_scale = 0.0;
   int threads = 1;
 };
 
