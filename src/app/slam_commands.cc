@@ -305,8 +305,8 @@ void addSlamCommand(CLI::App& app) {
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr (the summary still prints)");
   cmd->footer(
       "Odometry is the log's raw odometry (FLASER odom_x odom_y odom_theta; in a bag the --odom-topic pose at each\n"
-      "scan's stamp, the laser mount from /tf_static) refined by scan-to-submap ICP; NaN\n"
-      "ranges are dropped and counted. The trajectory has one TUM line per scan (map frame), stamped with the\n"
+      "scan's stamp, the laser mount from /tf_static) refined by scan-to-submap ICP. NaN\n"
+      "ranges in a bag (REP-117 invalid) are dropped and counted; in a CARMEN log they are a broken line (exit 2). The trajectory has one TUM line per scan (map frame), stamped with the\n"
       "scan's time (CARMEN: the ipc_timestamp). loops.tsv has one line per accepted loop closure, tab-separated\n"
       "under a header: t_from t_to (the two keyframes' stamps, s), x y yaw (the newer keyframe's pose in the\n"
       "older's frame, m and rad), rmse_m (ICP), scan_context (1: found by Scan Context, 0: by proximity).\n"

@@ -58,8 +58,10 @@ CarmenLog parseCarmen(const std::string& text, const std::string& source, int ma
         if (!(ls >> tok)) fail(source, n_line, fmt::format("FLASER announces {} ranges but has only {}", n, i));
         char* end = nullptr;
         const double r = std::strtod(tok.c_str(), &end);
-        // A non-numeric range is a malformed line; "nan" parses and is sanitized later, counted.
         if (end == tok.c_str() || *end != '\0') fail(source, n_line, fmt::format("range {} '{}' is not a number", i + 1, tok));
+        // CARMEN marks no return with the maximum range; a NaN or inf range is a broken log (in a
+        // ROS bag it is REP-117's invalid / out of range, and the scan filter drops it).
+        if (!std::isfinite(r)) fail(source, n_line, fmt::format("range {} '{}' is not finite (CARMEN logs mark no return with the maximum range)", i + 1, tok));
         s.scan.ranges[static_cast<std::size_t>(i)] = static_cast<float>(r);
       }
       if (!(ls >> s.laser_pose.x >> s.laser_pose.y >> s.laser_pose.yaw >> s.odom.x >> s.odom.y >> s.odom.yaw >>

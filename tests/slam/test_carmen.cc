@@ -40,7 +40,7 @@ TEST(Carmen, ToleratesCommentsAndUnknownMessages) {
   const CarmenLog log = parseCarmen(
       "# comment\n\nPARAM robot_frontlaser_offset 0.0 host 0\nSYNC x\n"
       "ODOM 1 2 0.5 0.1 0.0 0 10.5 host 10.5\n"
-      "FLASER 3 1.0 2.0 nan 0 0 0 1 2 0.5 10.6 host 10.6\n",
+      "FLASER 3 1.0 2.0 3.0 0 0 0 1 2 0.5 10.6 host 10.6\n",
       "mem.clf");
   ASSERT_EQ(log.odom.size(), 1u);
   ASSERT_EQ(log.scans.size(), 1u);
@@ -48,7 +48,21 @@ TEST(Carmen, ToleratesCommentsAndUnknownMessages) {
   EXPECT_DOUBLE_EQ(log.scans[0].odom.yaw, 0.5);
   EXPECT_DOUBLE_EQ(log.scans[0].scan.stamp, 10.6);
   EXPECT_DOUBLE_EQ(log.scans[0].logger_stamp, 10.6);
-  EXPECT_TRUE(std::isnan(log.scans[0].scan.ranges[2]));  // kept: the scan filter counts and drops it
+  EXPECT_FLOAT_EQ(log.scans[0].scan.ranges[2], 3.0f);
+}
+
+TEST(Carmen, NonFiniteRangeIsABrokenLineNamedWithItsNumber) {
+  for (const char* bad : {"nan", "inf", "-inf"}) {
+    const std::string text = std::string("ODOM 1 2 0.5 0.1 0.0 0 10.5 host 10.5\nFLASER 3 1.0 ") + bad + " 2.0 0 0 0 1 2 0.5 10.6 host 10.6\n";
+    try {
+      parseCarmen(text, "mem.clf");
+      ADD_FAILURE() << bad << " accepted";
+    } catch (const core::ConfigError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find("mem.clf:2:"), std::string::npos) << what;  // file and line
+      EXPECT_NE(what.find("not finite"), std::string::npos) << what;
+    }
+  }
 }
 
 TEST(Carmen, LoggerStampIsTheLastFieldOrNan) {
