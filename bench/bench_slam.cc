@@ -1,6 +1,7 @@
-// SLAM benchmarks: ICP per 360-beam scan (ours vs stock PCL), Scan Context descriptor + query
-// against 1000 keyframes, pose-graph optimization of the shipped g2o graphs, and the Intel log
-// end to end (when the data folder is present; CARBENCH_SLAM_DATA_DIR).
+// SLAM benchmarks: ICP per 360-beam scan (ours vs stock PCL), the correlative matcher (front end
+// and wide loop window), Scan Context descriptor + query against 1000 keyframes, pose-graph
+// optimization of the shipped g2o graphs, and the three shared laser logs end to end (when the
+// data folder is present; CARBENCH_SLAM_DATA_DIR).
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
@@ -10,6 +11,7 @@
 
 #include "core/angles.h"
 #include "slam/carmen.h"
+#include "slam/correlative_matcher.h"
 #include "slam/icp.h"
 #include "slam/lidar_slam.h"
 #include "slam/pcl_icp.h"
@@ -80,6 +82,37 @@ void BM_IcpPointToLineWithTargetBuild(benchmark::State& state) {
 }
 BENCHMARK(BM_IcpPointToLineWithTargetBuild)->Unit(benchmark::kMillisecond);
 
+// The front end's correlative search: grid (+3 pooled levels) built per keyframe, then one
+// match per scan within +-0.3 m / +-0.35 rad.
+void BM_CorrelativeFrontEnd(benchmark::State& state) {
+  const auto target_pts = rawPoints(kA), source = rawPoints(kB);
+  const bool with_build = state.range(0) != 0;
+  const slam::CorrelativeGrid shared(target_pts, slam::CorrelativeParams{}, 3);
+  for (auto _ : state) {
+    if (with_build) {
+      const slam::CorrelativeGrid grid(target_pts, slam::CorrelativeParams{}, 3);
+      benchmark::DoNotOptimize(grid.match(source, {}, {0.3, 0.35}));
+    } else {
+      benchmark::DoNotOptimize(shared.match(source, {}, {0.3, 0.35}));
+    }
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_CorrelativeFrontEnd)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
+
+// The wide loop verification: +-4 m / +-0.5 rad on a 0.1 m grid, pruned below 0.55.
+void BM_CorrelativeLoopWindow(benchmark::State& state) {
+  const auto target_pts = rawPoints(kA), source = rawPoints({1.5, 0.8, 0.4});
+  slam::CorrelativeParams p;
+  p.resolution_m = 0.1;
+  for (auto _ : state) {
+    const slam::CorrelativeGrid grid(target_pts, p, 6);
+    benchmark::DoNotOptimize(grid.match(source, kA.between({1.5, 0.8, 0.4}), {4.0, 0.5}, 0.55));
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK(BM_CorrelativeLoopWindow)->Unit(benchmark::kMillisecond);
+
 // Baseline: stock pcl::IterativeClosestPoint + TransformationEstimation2D, 20 iterations.
 void BM_IcpPclBaseline(benchmark::State& state) {
   const auto target_pts = rawPoints(kA), source = rawPoints(kB);
@@ -142,9 +175,10 @@ BENCHMARK_CAPTURE(BM_PoseGraph, manhattan_olson3500, std::string("manhattanOlson
 BENCHMARK_CAPTURE(BM_PoseGraph, sesync_mit, std::string("sesync_MIT.g2o"))->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_PoseGraph, sesync_csail, std::string("sesync_CSAIL.g2o"))->Unit(benchmark::kMillisecond);
 
-// The Intel log end to end (the log is read once, outside the timed loop).
-void BM_IntelEndToEnd(benchmark::State& state) {
-  const std::string file = dataDir() + "/laser_logs/intel.clf.xz";
+// A shared log end to end (read once, outside the timed loop); the issue-15 speed target is
+// x_real_time >= 50 on each.
+void BM_LogEndToEnd(benchmark::State& state, const std::string& name) {
+  const std::string file = dataDir() + "/laser_logs/" + name;
   if (!std::filesystem::exists(file)) {
     state.SkipWithError("data not present");
     return;
@@ -152,18 +186,24 @@ void BM_IntelEndToEnd(benchmark::State& state) {
   const slam::CarmenLog log = slam::readCarmen(file);
   const double duration = log.scans.back().scan.stamp - log.scans.front().scan.stamp;
   std::size_t loops = 0;
+  int fallbacks = 0;
   for (auto _ : state) {
     slam::LidarSlam s{slam::SlamParams{}};
     for (const auto& sc : log.scans) s.addScan(sc.scan, sc.odom);
     s.finish();
     benchmark::DoNotOptimize(s.buildMap());
     loops = s.loops().size();
+    fallbacks = s.stats().icp_failures;
   }
   state.counters["log_s"] = duration;
   state.counters["loop_closures"] = static_cast<double>(loops);
+  state.counters["icp_fallbacks"] = fallbacks;
+  state.counters["x_real_time"] = benchmark::Counter(duration * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.SetItemsProcessed(state.iterations() * static_cast<std::int64_t>(log.scans.size()));
 }
-BENCHMARK(BM_IntelEndToEnd)->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_LogEndToEnd, intel, std::string("intel.clf.xz"))->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_LogEndToEnd, fr079, std::string("fr079.clf.xz"))->Unit(benchmark::kSecond)->Iterations(1);
+BENCHMARK_CAPTURE(BM_LogEndToEnd, mit_csail, std::string("mit-csail.clf.xz"))->Unit(benchmark::kSecond)->Iterations(1);
 
 }  // namespace
 

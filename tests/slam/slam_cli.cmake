@@ -47,3 +47,11 @@ string(FIND "${OUT}" "slam: 4/40" pos)
 if(NOT pos EQUAL -1)
   message(FATAL_ERROR "--quiet printed progress:\n${OUT}")
 endif()
+
+# A NaN range in a CARMEN log is a broken line: exit 2 naming file and line, no output folder.
+file(WRITE ${tmp}/nan.clf "ODOM 0 0 0 0 0 0 1 host 1\nFLASER 3 1.0 nan 2.0 0 0 0 0 0 0 1.1 host 1.1\n")
+run(2 ${CARBENCH} slam ${tmp}/nan.clf --out ${tmp}/nan_out --quiet)
+expect_in("nan.clf:2: range 2 'nan' is not finite")
+if(EXISTS ${tmp}/nan_out)
+  message(FATAL_ERROR "carbench slam created its output folder for a broken log")
+endif()
