@@ -79,7 +79,6 @@ void CorrelativeGrid::buildLikelihood(const Points2& target) {
       }
     }
   }
-  grids_.clear();
   grids_.push_back(std::move(g));
 }
 
@@ -122,13 +121,24 @@ double CorrelativeGrid::blockScore(const Rotated& r, int level, int dx, int dy) 
   return r.cx.empty() ? 0.0 : sum / static_cast<double>(r.cx.size());
 }
 
-double CorrelativeGrid::score(const Points2& source, const core::Pose2& pose) const {
+int CorrelativeGrid::levelsFor(double window_m, double resolution_m) {
+  return static_cast<int>(std::ceil(std::log2(std::max(1.0, window_m / resolution_m))));
+}
+
+CorrelativeGrid::Rotated CorrelativeGrid::place(const Points2& source, const core::Pose2& pose) const {
   Rotated r;
+  r.yaw = pose.yaw;
+  r.cx.reserve(source.size());
+  r.cy.reserve(source.size());
   for (const auto& p : transformPoints(source, pose)) {
     r.cx.push_back(static_cast<int>(std::floor((p.x() - origin_x_) / params_.resolution_m)));
     r.cy.push_back(static_cast<int>(std::floor((p.y() - origin_y_) / params_.resolution_m)));
   }
-  return blockScore(r, 0, 0, 0);
+  return r;
+}
+
+double CorrelativeGrid::score(const Points2& source, const core::Pose2& pose) const {
+  return blockScore(place(source, pose), 0, 0, 0);
 }
 
 CorrelativeResult CorrelativeGrid::match(const Points2& source, const core::Pose2& guess, const SearchWindow& window,
@@ -139,16 +149,8 @@ CorrelativeResult CorrelativeGrid::match(const Points2& source, const core::Pose
   const int na = static_cast<int>(std::ceil(window.angular_rad / step));
   // Step 1: the source at every candidate yaw, as grid cells at the guess's translation.
   std::vector<Rotated> rotated;
-  for (int k = -na; k <= na; ++k) {
-    Rotated r;
-    r.yaw = guess.yaw + k * step;
-    const auto moved = transformPoints(source, {guess.x, guess.y, r.yaw});
-    for (const auto& p : moved) {
-      r.cx.push_back(static_cast<int>(std::floor((p.x() - origin_x_) / res)));
-      r.cy.push_back(static_cast<int>(std::floor((p.y() - origin_y_) / res)));
-    }
-    rotated.push_back(std::move(r));
-  }
+  rotated.reserve(static_cast<std::size_t>(2 * na + 1));
+  for (int k = -na; k <= na; ++k) rotated.push_back(place(source, {guess.x, guess.y, guess.yaw + k * step}));
   // Step 2: the coarsest level's blocks over the whole window, best bound first.
   const int top = static_cast<int>(grids_.size()) - 1;
   const int block = 1 << top;

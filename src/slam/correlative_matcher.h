@@ -52,6 +52,8 @@ class CorrelativeGrid {
                           double min_score = 0.0) const;
   // Mean likelihood of `source` placed at `pose`.
   double score(const Points2& source, const core::Pose2& pose) const;
+  // Pooled levels for a +-window_m search: the coarsest block covers the window's half width.
+  static int levelsFor(double window_m, double resolution_m);
   int width() const { return width_; }
   int height() const { return height_; }
 
@@ -59,6 +61,7 @@ class CorrelativeGrid {
   struct Rotated;
   void buildLikelihood(const Points2& target);
   void buildPooled(int levels);
+  Rotated place(const Points2& source, const core::Pose2& pose) const;
   double blockScore(const Rotated& r, int level, int dx, int dy) const;
 
   CorrelativeParams params_;

@@ -43,7 +43,7 @@ void LidarSlam::addScan(const core::LaserScan& scan, const core::Pose2& odom, do
   const auto t0 = Clock::now();
   IcpResult r;
   core::Pose2 start = guess;
-  if (submap_grid_ && (params_.match_window_m > 0.0 || params_.match_window_rad > 0.0)) {
+  if (submap_grid_) {  // built only when the front end searches a window
     start = submap_grid_->match(points, guess, {params_.match_window_m, params_.match_window_rad}).pose;
   }
   if (submap_) {
@@ -86,9 +86,7 @@ void LidarSlam::addKeyframe(double stamp, const Points2& points) {
   graph_.poses.push_back(pose_);
   graph_.vertices_from_file = true;
   if (kf.index > 0) {
-    const double step = std::hypot(keyframes_.back().pose.x - pose_.x, keyframes_.back().pose.y - pose_.y);
-    travel_since_loop_m_ += step;
-    travel_since_wide_m_ += step;
+    travel_since_loop_m_ += std::hypot(keyframes_.back().pose.x - pose_.x, keyframes_.back().pose.y - pose_.y);
     PoseGraphEdge e;
     e.from = kf.index - 1;
     e.to = kf.index;
@@ -118,7 +116,7 @@ void LidarSlam::rebuildSubmap() {
   }
   auto target = voxelFilter(pts, params_.filter.voxel_m);
   if (params_.match_window_m > 0.0 || params_.match_window_rad > 0.0) {
-    const int levels = static_cast<int>(std::ceil(std::log2(std::max(1.0, params_.match_window_m / params_.correlative.resolution_m))));
+    const int levels = CorrelativeGrid::levelsFor(params_.match_window_m, params_.correlative.resolution_m);
     submap_grid_ = std::make_unique<CorrelativeGrid>(target, params_.correlative, levels);
   }
   submap_ = std::make_unique<IcpTarget>(std::move(target));
@@ -152,11 +150,9 @@ std::vector<LidarSlam::LoopCandidate> LidarSlam::loopCandidates(int kf, const Se
         best = k.index;
       }
     }
-    // Past the base radius the search is wide (correlative, costly): every loop_wide_every_m of travel.
+    // Past the base radius the estimate is not trusted: the search is wide (correlative).
     const bool wide = window.linear_m > params_.loop_search_radius_m + 1e-9;
-    if (best >= 0 && (!wide || travel_since_wide_m_ >= params_.loop_wide_every_m)) {
-      cands.push_back({best, keyframes_[best].pose.between(cur.pose), window, false, wide});
-    }
+    if (best >= 0) cands.push_back({best, keyframes_[best].pose.between(cur.pose), window, false, wide});
   }
   return cands;
 }
@@ -182,8 +178,7 @@ bool LidarSlam::loopStart(const Points2& scan, const LoopCandidate& c, const Poi
   if (c.wide) {
     CorrelativeParams cp = params_.correlative;
     cp.resolution_m = params_.loop_match_resolution_m;
-    const int levels = static_cast<int>(std::ceil(std::log2(std::max(1.0, c.window.linear_m / cp.resolution_m))));
-    const CorrelativeResult m = CorrelativeGrid(target, cp, levels).match(scan, c.guess, c.window, params_.loop_min_score);
+    const CorrelativeResult m = CorrelativeGrid(target, cp, CorrelativeGrid::levelsFor(c.window.linear_m, cp.resolution_m)).match(scan, c.guess, c.window, params_.loop_min_score);
     *start = m.pose;
     return m.found;
   }
@@ -227,7 +222,6 @@ void LidarSlam::searchLoop(int kf) {
   const SearchWindow drift = loopWindow();
   for (const auto& c : loopCandidates(kf, drift)) {
     ++stats_.loop_candidates;
-    if (c.wide) travel_since_wide_m_ = 0.0;
     LoopClosure loop;
     if (!verifyLoop(kf, c, drift, &loop)) {
       ++stats_.loop_rejected;

@@ -50,7 +50,6 @@ struct SlamParams {
   double loop_window_growth_rad_per_m = 0.005;
   double loop_match_resolution_m = 0.1;
   double loop_min_score = 0.55;           // correlative verification: min mean likelihood
-  double loop_wide_every_m = 0.0;         // travel between two wide (correlative) searches
   int loop_submap_keyframes = 5;          // keyframes either side of the candidate in the verification target
   template <class V>
   void visit(V& v) {
@@ -81,7 +80,6 @@ struct SlamParams {
     v.num("loop_window_growth_rad_per_m", loop_window_growth_rad_per_m, {.unit = "rad/m", .min = 0.0, .max = 1.0, .doc = "growth of that turn per metre travelled since the last closure"});
     v.num("loop_match_resolution_m", loop_match_resolution_m, {.unit = "m", .min = 0.01, .max = 1.0, .doc = "correlative verification: likelihood grid cell"});
     v.num("loop_min_score", loop_min_score, {.unit = "", .min = 0.0, .max = 1.0, .doc = "correlative verification: min mean likelihood of the scan in the candidate's submap"});
-    v.num("loop_wide_every_m", loop_wide_every_m, {.unit = "m", .min = 0.0, .max = 1000.0, .doc = "travel between two wide (correlative) loop searches, made once the drift bound exceeds loop_search_radius_m"});
     v.integer("loop_submap_keyframes", loop_submap_keyframes, {.unit = "", .min = 0, .max = 1000, .doc = "keyframes either side of the candidate in the verification submap"});
     v.choice("loop_loss", loop_loss, {"huber", "cauchy"}, "robust loss on loop-closure edges in the pose graph (cauchy: a wrong closure's pull fades; huber: grows linearly)");
     v.num("loop_loss_scale", loop_loss_scale, {.unit = "", .min = 0.0, .max = 100.0, .doc = "scale of that loss, in whitened residual units (0: plain least squares)"});
@@ -180,7 +178,6 @@ class LidarSlam {
   SlamStats stats_;
   int since_loop_check_ = 0;
   double travel_since_loop_m_ = 0.0;
-  double travel_since_wide_m_ = 0.0;
   core::Pose2 mount_;
 };
 
