@@ -121,6 +121,20 @@ double CorrelativeGrid::blockScore(const Rotated& r, int level, int dx, int dy) 
   return r.cx.empty() ? 0.0 : sum / static_cast<double>(r.cx.size());
 }
 
+// The prior factor of a block: its largest value over the block's cells (the cell nearest the
+// guess), so a block's bound stays an upper bound of every pose in it.
+double CorrelativeGrid::prior(int level, int dx, int dy, int window, double turn_rad) const {
+  if (params_.translation_cost_per_m <= 0.0 && params_.rotation_cost_per_rad <= 0.0) return 1.0;
+  const int last = (1 << level) - 1;
+  auto gap = [&](int lo) {  // cells from the guess to the nearest cell of [lo, lo + last] within the window
+    const int hi = std::min(lo + last, window);
+    return lo > 0 ? lo : (hi < 0 ? -hi : 0);
+  };
+  const double t = std::hypot(gap(dx), gap(dy)) * params_.resolution_m;
+  const double c = params_.translation_cost_per_m * t + params_.rotation_cost_per_rad * std::abs(turn_rad);
+  return std::exp(-c * c);
+}
+
 int CorrelativeGrid::levelsFor(double window_m, double resolution_m) {
   return static_cast<int>(std::ceil(std::log2(std::max(1.0, window_m / resolution_m))));
 }
@@ -157,7 +171,9 @@ CorrelativeResult CorrelativeGrid::match(const Points2& source, const core::Pose
   std::vector<Candidate> cands;
   for (int a = 0; a < static_cast<int>(rotated.size()); ++a) {
     for (int dy = -w; dy <= w; dy += block) {
-      for (int dx = -w; dx <= w; dx += block) cands.push_back({a, dx, dy, blockScore(rotated[a], top, dx, dy)});
+      for (int dx = -w; dx <= w; dx += block) {
+        cands.push_back({a, dx, dy, blockScore(rotated[a], top, dx, dy) * prior(top, dx, dy, w, (a - na) * step)});
+      }
     }
   }
   sortByScore(cands);
@@ -193,7 +209,7 @@ CorrelativeResult CorrelativeGrid::match(const Points2& source, const core::Pose
       for (int ox = 0; ox < 2; ++ox) {
         const int dx = c.dx + ox * h, dy = c.dy + oy * h;
         if (dx > w || dy > w) continue;
-        children.push_back({c.angle, dx, dy, blockScore(rotated[c.angle], level - 1, dx, dy)});
+        children.push_back({c.angle, dx, dy, blockScore(rotated[c.angle], level - 1, dx, dy) * prior(level - 1, dx, dy, w, (c.angle - na) * step)});
         ++best.scored;
       }
     }

@@ -19,10 +19,17 @@ namespace carbench::slam {
 struct CorrelativeParams {
   double resolution_m = 0.05;  // grid cell and translation step
   double sigma_m = 0.1;        // likelihood kernel: exp(-d^2 / (2 sigma^2)) of the distance d to the nearest target point
+  // Prior on the guess (Cartographer's real-time matcher): a pose's score is multiplied by
+  // exp(-(translation_cost * |t| + rotation_cost * |yaw|)^2), t and yaw its offset from the
+  // guess, so where the scan alone cannot tell (along a corridor) the guess wins.
+  double translation_cost_per_m = 0.0;
+  double rotation_cost_per_rad = 0.0;
   template <class V>
   void visit(V& v) {
     v.num("resolution_m", resolution_m, {.unit = "m", .min = 0.01, .max = 1.0, .doc = "likelihood grid cell and translation step"});
     v.num("sigma_m", sigma_m, {.unit = "m", .min = 0.005, .max = 1.0, .doc = "likelihood kernel width around target points"});
+    v.num("translation_cost_per_m", translation_cost_per_m, {.unit = "1/m", .min = 0.0, .max = 100.0, .doc = "prior on the guess: score x exp(-(this x offset + rotation_cost_per_rad x turn)^2), so an unconstrained direction stays at the guess"});
+    v.num("rotation_cost_per_rad", rotation_cost_per_rad, {.unit = "1/rad", .min = 0.0, .max = 100.0, .doc = "prior on the guess, per radian of turn away from it"});
   }
 };
 
@@ -33,7 +40,7 @@ struct SearchWindow {
 
 struct CorrelativeResult {
   core::Pose2 pose;    // source -> target frame
-  double score = 0.0;  // mean likelihood of the source points, 0..1
+  double score = 0.0;  // mean likelihood of the source points times the prior factor, 0..1
   bool found = false;  // a pose scored above min_score
   long scored = 0;     // candidates scored, all levels (the work done)
 };
@@ -63,6 +70,7 @@ class CorrelativeGrid {
   void buildPooled(int levels);
   Rotated place(const Points2& source, const core::Pose2& pose) const;
   double blockScore(const Rotated& r, int level, int dx, int dy) const;
+  double prior(int level, int dx, int dy, int window, double turn_rad) const;
 
   CorrelativeParams params_;
   double origin_x_ = 0.0, origin_y_ = 0.0;  // world position of cell (0, 0)'s corner

@@ -15,8 +15,26 @@ Eigen::Matrix3d information(double sigma_m, double sigma_rad) {
 
 }  // namespace
 
+void MotionHistory::add(double dt_s, const core::Pose2& step) {
+  if (window_s_ <= 0.0 || !(dt_s >= 0.0)) return;
+  steps_.emplace_back(dt_s, step);
+  span_s_ += dt_s;
+  while (steps_.size() > 1 && span_s_ - steps_.front().first >= window_s_) {
+    span_s_ -= steps_.front().first;
+    steps_.pop_front();
+  }
+}
+
+core::Pose2 MotionHistory::predict(double dt_s) const {
+  if (span_s_ <= 1e-3) return {};
+  core::Pose2 total;
+  for (const auto& s : steps_) total = total.compose(s.second);
+  const double k = dt_s / span_s_;
+  return {total.x * k, total.y * k, total.yaw * k};
+}
+
 LidarSlam::LidarSlam(SlamParams params)
-    : params_(params), db_(std::make_unique<ScanContextDatabase>(params.scan_context)) {}
+    : params_(params), motion_(params.motion_window_s), db_(std::make_unique<ScanContextDatabase>(params.scan_context)) {}
 LidarSlam::~LidarSlam() = default;
 
 void LidarSlam::addScan(const core::LaserScan& scan, const core::Pose2& odom, double v_mps, double w_radps) {
@@ -30,6 +48,7 @@ void LidarSlam::addScan(const core::LaserScan& scan, const core::Pose2& odom, do
     // loop closure or a match moves it.
     pose_ = odom;
     last_odom_ = odom;
+    last_stamp_ = scan.stamp;
     if (static_cast<int>(points.size()) < params_.icp.min_correspondences) {
       scans_.push_back({scan.stamp, -1, pose_});
       return;
@@ -38,14 +57,15 @@ void LidarSlam::addScan(const core::LaserScan& scan, const core::Pose2& odom, do
     scans_.push_back({scan.stamp, 0, {}});
     return;
   }
-  const core::Pose2 guess = pose_.compose(last_odom_.between(odom));
+  const double dt = scan.stamp - last_stamp_;
+  last_stamp_ = scan.stamp;
+  core::Pose2 guess = pose_.compose(last_odom_.between(odom));
   last_odom_ = odom;
+  const core::Pose2 before = pose_;
   const auto t0 = Clock::now();
   IcpResult r;
   core::Pose2 start = guess;
-  if (submap_grid_) {  // built only when the front end searches a window
-    start = submap_grid_->match(points, guess, {params_.match_window_m, params_.match_window_rad}).pose;
-  }
+  if (submap_grid_) start = correlativeStart(points, &guess, before.compose(motion_.predict(dt))).pose;
   if (submap_) {
     r = submap_->align(points, start, params_.icp);
     if (!r.ok && params_.point_to_point_fallback && !params_.icp.point_to_point) {
@@ -53,6 +73,12 @@ void LidarSlam::addScan(const core::LaserScan& scan, const core::Pose2& odom, do
       IcpParams all = params_.icp;
       all.point_to_point = true;
       r = submap_->align(points, start, all);
+    }
+    if (r.ok && submap_grid_ && leftCorrelativeMatch(start, r.pose)) {
+      // The correlative match is the window's best; an ICP that slides far from it found a
+      // different, local optimum (sparse scans in a doorway, a corridor's long axis).
+      r.ok = false;
+      r.reason = "ICP left the correlative match";
     }
   }
   stats_.icp_ms += msSince(t0);
@@ -64,6 +90,7 @@ void LidarSlam::addScan(const core::LaserScan& scan, const core::Pose2& odom, do
     ++stats_.icp_failures;
     ++stats_.icp_failure_reasons[submap_ ? r.reason : "no submap"];
   }
+  motion_.add(dt, before.between(pose_));
   const Keyframe& last = keyframes_.back();
   const core::Pose2 rel = last.pose.between(pose_);
   if (std::hypot(rel.x, rel.y) >= params_.keyframe_distance_m || std::abs(rel.yaw) >= params_.keyframe_angle_rad) {
@@ -74,6 +101,29 @@ void LidarSlam::addScan(const core::LaserScan& scan, const core::Pose2& odom, do
     }
   }
   scans_.push_back({scan.stamp, static_cast<int>(keyframes_.size()) - 1, rel});
+}
+
+// The correlative match around the odometry guess, and around the front end's own prediction
+// when the two disagree by more than half the window (odometry that stalled, then jumped): the
+// better-scoring one wins and becomes the guess a failed match falls back to.
+CorrelativeResult LidarSlam::correlativeStart(const Points2& points, core::Pose2* guess, const core::Pose2& predicted) const {
+  const SearchWindow window{params_.match_window_m, params_.match_window_rad};
+  CorrelativeResult best = submap_grid_->match(points, *guess, window);
+  if (params_.motion_window_s <= 0.0) return best;
+  const bool apart = std::hypot(predicted.x - guess->x, predicted.y - guess->y) > 0.5 * window.linear_m ||
+                     std::abs(core::angleDiff(predicted.yaw, guess->yaw)) > 0.5 * window.angular_rad;
+  if (!apart) return best;
+  const CorrelativeResult other = submap_grid_->match(points, predicted, window);
+  if (other.score > best.score) {
+    *guess = predicted;
+    best = other;
+  }
+  return best;
+}
+
+bool LidarSlam::leftCorrelativeMatch(const core::Pose2& match, const core::Pose2& refined) const {
+  return std::hypot(refined.x - match.x, refined.y - match.y) > params_.match_max_refine_m ||
+         std::abs(core::angleDiff(refined.yaw, match.yaw)) > params_.match_max_refine_rad;
 }
 
 void LidarSlam::addKeyframe(double stamp, const Points2& points) {
@@ -178,6 +228,7 @@ bool LidarSlam::loopStart(const Points2& scan, const LoopCandidate& c, const Poi
   if (c.wide) {
     CorrelativeParams cp = params_.correlative;
     cp.resolution_m = params_.loop_match_resolution_m;
+    cp.translation_cost_per_m = cp.rotation_cost_per_rad = 0.0;  // past the drift bound the guess is not a prior
     const CorrelativeResult m = CorrelativeGrid(target, cp, CorrelativeGrid::levelsFor(c.window.linear_m, cp.resolution_m)).match(scan, c.guess, c.window, params_.loop_min_score);
     *start = m.pose;
     return m.found;

@@ -5,6 +5,7 @@
 // from the simulator, a CARMEN log or a unit test.
 #pragma once
 
+#include <deque>
 #include <map>
 #include <memory>
 #include <string>
@@ -25,9 +26,12 @@ struct SlamParams {
   IcpParams icp;
   ScanContextParams scan_context;
   GridMapParams map;
-  CorrelativeParams correlative;
+  CorrelativeParams correlative{.translation_cost_per_m = 1.0, .rotation_cost_per_rad = 1.0};  // the front end's prior on the odometry guess
   double match_window_m = 0.3;      // correlative search around the odometry guess before ICP (0: ICP only)
   double match_window_rad = 0.35;
+  double match_max_refine_m = 0.1;  // ICP may move at most this far from the correlative match ...
+  double match_max_refine_rad = 0.1;  // ... and turn at most this much, else the scan falls back
+  double motion_window_s = 0.5;  // constant-velocity prediction from the front end's motion over this long (0: odometry only)
   bool point_to_point_fallback = true;  // a scan whose point-to-line ICP fails is matched again with clutter point to point
   double keyframe_distance_m = 0.3;
   double keyframe_angle_rad = 0.2;
@@ -60,6 +64,9 @@ struct SlamParams {
     v.section("correlative", correlative);
     v.num("match_window_m", match_window_m, {.unit = "m", .min = 0.0, .max = 10.0, .doc = "front end: correlative search +- this far around the odometry guess before ICP (0: ICP from the guess)"});
     v.num("match_window_rad", match_window_rad, {.unit = "rad", .min = 0.0, .max = 3.2, .doc = "front end: correlative search +- this turn around the odometry guess"});
+    v.num("match_max_refine_m", match_max_refine_m, {.unit = "m", .min = 0.0, .max = 10.0, .doc = "front end: an ICP result farther than this from the correlative match is a fallback (ICP slid to another optimum)"});
+    v.num("match_max_refine_rad", match_max_refine_rad, {.unit = "rad", .min = 0.0, .max = 3.2, .doc = "front end: ... or turned more than this from it"});
+    v.num("motion_window_s", motion_window_s, {.unit = "s", .min = 0.0, .max = 10.0, .doc = "front end: a second guess, the scan-matched velocity over this long, is searched too when odometry disagrees with it by more than half the window (stalled or jumping odometry); 0: odometry only"});
     v.flag("point_to_point_fallback", point_to_point_fallback, "front end: a scan whose point-to-line match fails is matched again with the points off lines (clutter) point to point");
     v.num("keyframe_distance_m", keyframe_distance_m, {.unit = "m", .min = 0.0, .max = 100.0, .doc = "travel that makes a new keyframe"});
     v.num("keyframe_angle_rad", keyframe_angle_rad, {.unit = "rad", .min = 0.0, .max = 6.3, .doc = "turn that makes a new keyframe"});
@@ -116,6 +123,21 @@ struct SlamStats {
   PoseGraphSummary last_optimization;
 };
 
+// The front end's own recent motion (KISS-ICP's constant-velocity model): the body-frame steps
+// of the last `window_s`, so odometry that stalls or jumps has a second opinion.
+class MotionHistory {
+ public:
+  explicit MotionHistory(double window_s) : window_s_(window_s) {}
+  void add(double dt_s, const core::Pose2& step);
+  // The motion over the next dt_s at the window's mean velocity (identity with no history).
+  core::Pose2 predict(double dt_s) const;
+
+ private:
+  double window_s_;
+  std::deque<std::pair<double, core::Pose2>> steps_;  // (dt, body-frame step), oldest first
+  double span_s_ = 0.0;
+};
+
 class LidarSlam {
  public:
   explicit LidarSlam(SlamParams params);
@@ -143,6 +165,8 @@ class LidarSlam {
  private:
   void addKeyframe(double stamp, const Points2& points);
   void rebuildSubmap();
+  bool leftCorrelativeMatch(const core::Pose2& match, const core::Pose2& refined) const;
+  CorrelativeResult correlativeStart(const Points2& points, core::Pose2* guess, const core::Pose2& predicted) const;
   struct LoopCandidate {
     int id;
     core::Pose2 guess;  // current keyframe in the candidate's frame
@@ -160,6 +184,8 @@ class LidarSlam {
   void optimize(bool final);
 
   SlamParams params_;
+  MotionHistory motion_;
+  double last_stamp_ = 0.0;
   std::vector<Keyframe> keyframes_;
   std::vector<ScanContext> contexts_;
   std::unique_ptr<ScanContextDatabase> db_;
