@@ -102,7 +102,9 @@ namespace {
 std::string readDecompressed(const std::string& file, const std::string& tool, int max_lines) {
   std::ifstream probe(file);
   if (!probe) throw core::ConfigError(fmt::format("{}: cannot open the log", file));
-  const std::string cmd = fmt::format("{} -dc '{}'", tool, file);
+  std::string quoted;  // the file name in single quotes for the shell, its own quotes escaped
+  for (const char c : file) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  const std::string cmd = fmt::format("{} -dc '{}'", tool, quoted);
   FILE* pipe = popen(cmd.c_str(), "r");
   if (!pipe) throw core::ConfigError(fmt::format("{}: cannot run {} to decompress it", file, tool));
   std::string text;
@@ -116,7 +118,11 @@ std::string readDecompressed(const std::string& file, const std::string& tool, i
     enough = max_lines > 0 && newlines > max_lines;
   }
   const int status = pclose(pipe);
-  if (status != 0 && !enough) throw core::ConfigError(fmt::format("{}: {} failed to decompress it", file, tool));
+  if (status != 0 && !enough) {
+    // What came out before the damage is not the log: a truncated download must not pass as a short log.
+    throw core::ConfigError(fmt::format("{}:{}: {} cannot decompress past this line (the file is truncated or corrupt)",
+                                        file, newlines + 1, tool));
+  }
   return text;
 }
 
