@@ -25,6 +25,8 @@ PACKAGES=(
   libyaml-cpp-dev libpng-dev
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev
   parallel
+  # CARMEN logs: carbench slam / eval-relations decompress .xz (and .gz, gzip is essential) through xz
+  xz-utils
   # scripts/function-lengths.sh (the function_length test)
   universal-ctags
   # ROS 1 bags (src/io, required): rosbag_storage, the message headers, and what its headers include
