@@ -90,7 +90,7 @@ TEST(Carmen, ReadsGzipLogsAndNamesABrokenOne) {
     out << "not gzip data\n";
   }
   const std::string e = test_support::errorOf([&] { readCarmen(dir + "/broken.clf.gz"); });
-  EXPECT_NE(e.find("broken.clf.gz: gzip failed"), std::string::npos) << e;
+  EXPECT_NE(e.find("broken.clf.gz:1: gzip cannot decompress past this line"), std::string::npos) << e;
 }
 
 TEST(Carmen, MalformedLinesNameTheLine) {
