@@ -8,6 +8,7 @@
 #include "app/cli.h"
 #include "app/video_options.h"
 #include "core/error.h"
+#include "core/files.h"
 #include "scenario/runner.h"
 
 namespace carbench::app {
@@ -27,11 +28,7 @@ void checkWritable(const std::string& path) {
   if (fs::is_directory(target)) throw core::ConfigError(fmt::format("{}: is a folder, expected a file name", path));
 }
 
-void createOutFolder(const std::string& path) {
-  std::error_code ec;
-  fs::create_directories(path, ec);
-  if (!fs::is_directory(path)) throw core::ConfigError(fmt::format("--out {}: cannot create the folder", path));
-}
+void createOutFolder(const std::string& path) { core::createFolder(path, "--out"); }
 
 void printRunStatus(const scenario::RunResult& r) {
   fmt::print("{} (seed {}): {}{}\n", r.scenario, r.seed, r.ok() ? "ran" : "FAILED", r.reason.empty() ? "" : ": " + r.reason);

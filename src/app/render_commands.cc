@@ -146,7 +146,7 @@ int runRender(const RenderCommand& c) {
   std::string out = o.format == render::OutputFormat::kPngSequence ? c.png_dir : c.out;
   if (out.empty()) {
     const fs::path dir = fs::path("results") / sc.name / fmt::format("seed_{}", seed);
-    fs::create_directories(dir);
+    createOutFolder(dir.string());
     out = (dir / (o.format == render::OutputFormat::kPngFrame ? fmt::format("frame_{:g}s.png", c.frame) : "video.mp4")).string();
   }
   if (o.format != render::OutputFormat::kPngSequence) checkWritable(out);
@@ -228,7 +228,7 @@ void renderSweepVideos(const VideoRequest& r, const batch::Sweep& sweep, const b
   if (r.target == "best") chosen.resize(1);
   if (r.target == "worst") chosen.erase(chosen.begin(), chosen.end() - 1);
   const fs::path dir = fs::path(report.out) / "videos";
-  fs::create_directories(dir);
+  createOutFolder(dir.string());
   for (std::size_t i = 0; i < chosen.size(); ++i) {
     const auto& rec = *chosen[i];
     auto it = std::find_if(sweep.cases.begin(), sweep.cases.end(), [&](const auto& c) { return c.id == rec.id; });

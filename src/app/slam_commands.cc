@@ -264,7 +264,7 @@ int runSlamCommand(const SlamCliOptions& o) {
   const auto t0 = std::chrono::steady_clock::now();
   const ScanLog log = readScanLog(o);
   timing.read_s = secondsSince(t0);
-  std::filesystem::create_directories(o.out);  // only once the log has been read: bad input leaves nothing
+  createOutFolder(o.out);  // only once the log has been read: bad input leaves nothing
   const auto t1 = std::chrono::steady_clock::now();
   slam::LidarSlam slam(params);
   slam.setLaserMount(log.laser_mount);

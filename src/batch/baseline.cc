@@ -7,6 +7,7 @@
 
 #include "batch/results_folder.h"
 #include "core/error.h"
+#include "core/files.h"
 #include "scenario/results.h"
 #include "scenario/runner.h"
 #include "scenario/scenario.h"
@@ -80,7 +81,7 @@ BaselineSummary updateBaseline(const BaselineOptions& o, const std::function<voi
   std::error_code ec;
   fs::remove_all(partial, ec);
   try {
-    fs::create_directories(partial);
+    core::createFolder(partial.string());
     std::vector<std::string> order;
     for (std::size_t i = 0; i < scenarios.size(); ++i) {
       const auto& sc = scenarios[i];
@@ -101,8 +102,9 @@ BaselineSummary updateBaseline(const BaselineOptions& o, const std::function<voi
     }
     recordBaseline(partial.string(), o);
     if (fs::exists(out)) fs::remove_all(out);
-    if (out.has_parent_path()) fs::create_directories(out.parent_path());
-    fs::rename(partial, out);
+    if (out.has_parent_path()) core::createFolder(out.parent_path().string());
+    fs::rename(partial, out, ec);
+    if (ec) throw core::ConfigError(fmt::format("--out {}: cannot move the results there: {}", out.string(), ec.message()));
   } catch (...) {
     fs::remove_all(partial, ec);
     throw;

@@ -10,6 +10,7 @@
 
 #include "core/assignment.h"
 #include "core/error.h"
+#include "core/files.h"
 #include "core/random.h"
 #include "scenario/results.h"
 
@@ -28,12 +29,7 @@ double round12(double v) { return std::stod(fmt::format("{:.12g}", v)); }
   throw core::ConfigError(fmt::format("{}: {}: {}", file, key, what));
 }
 
-bool validName(const std::string& s) {
-  if (s.empty()) return false;
-  return std::all_of(s.begin(), s.end(), [](char c) {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.';
-  });
-}
+bool validName(const std::string& s) { return core::folderNameProblem(s).empty(); }
 
 bool validAxisKey(const std::string& key) {
   return !key.empty() && key.find('=') == std::string::npos && key.front() != '.' && key.back() != '.' &&
@@ -177,7 +173,7 @@ SweepInput readSweepFile(const std::string& file, const Json& j) {
 SweepInput readLeague(const std::string& file, const Json& j) {
   const scenario::Suite suite = scenario::loadSuite(file);
   if (j.contains("name") && !validName(suite.name)) {
-    fail(file, "name", "expected a name of letters, digits, '_', '-', '.' (it names the output folder)");
+    fail(file, "name", core::folderNameProblem(suite.name));
   }
   Json axes = Json::object();
   if (!suite.grid.is_null()) axes["grid"] = suite.grid;
@@ -214,6 +210,28 @@ std::vector<Json> gridProduct(const GridValues& grid) {
     std::size_t a = grid.size();
     while (a > 0 && ++index[a - 1] == grid[a - 1].second.size()) index[--a] = 0;
     if (a == 0) return combos;
+  }
+}
+
+// The number of cases, counted before any is built: bases x (grid product + draws) x seeds must
+// stay within kMaxSweepCases (a grid whose axes each fit can still multiply to 10^8).
+void checkCaseCount(const std::string& file, const SweepInput& in, const GridValues& grid, std::size_t seeds) {
+  const auto over = [](std::uint64_t a, std::uint64_t b) { return b != 0 && a > kMaxSweepCases / b; };
+  std::uint64_t combos = grid.empty() ? 0 : 1;
+  std::string shape;
+  for (const auto& [key, values] : grid) {
+    shape += fmt::format("{}{} {}", shape.empty() ? "" : " x ", values.size(), key);
+    if (over(combos, values.size())) combos = kMaxSweepCases + 1;
+    else combos *= values.size();
+  }
+  if (const auto* r = std::get_if<RandomSpec>(&in.spec.random)) combos += static_cast<std::uint64_t>(r->draws.value_or(0));
+  combos = std::max<std::uint64_t>(combos, 1);
+  std::uint64_t cases = combos;
+  for (const std::uint64_t n : {static_cast<std::uint64_t>(in.bases.size()), static_cast<std::uint64_t>(std::max<std::size_t>(seeds, 1))}) {
+    cases = over(cases, n) ? kMaxSweepCases + 1 : cases * n;
+  }
+  if (cases > kMaxSweepCases) {
+    fail(file, "grid", fmt::format("{}{} base(s) x {} seed(s) is more than {} cases; split it into several sweep files", shape.empty() ? "" : shape + ", ", in.bases.size(), seeds, kMaxSweepCases));
   }
 }
 
@@ -375,8 +393,9 @@ Sweep loadSweep(const std::string& file, const std::vector<std::string>& extra_o
   sw.base_kind = in.base_kind;
   const GridValues grid = gridValues(in.spec.axes);
   const std::vector<RandomAxis> random_axes = randomAxes(in.spec);
-  const std::vector<Json> combos = parameterCombos(file, in, grid, random_axes);
   const auto seeds = seedList(in.spec.axes.seeds);
+  checkCaseCount(file, in, grid, seeds ? seeds->size() : 1);
+  const std::vector<Json> combos = parameterCombos(file, in, grid, random_axes);
   std::vector<std::string> fixed;
   for (const auto& [k, v] : in.spec.set) fixed.push_back(k + "=" + v.dump());
   fixed.insert(fixed.end(), extra_overrides.begin(), extra_overrides.end());
@@ -438,7 +457,7 @@ void SweepAxes::validate(const core::ParamCheck& check) const {
 
 void SweepFile::validate(const core::ParamCheck& check) const {
   if (name && !validName(*name)) {
-    check.fail(fmt::format("name = \"{}\": expected letters, digits, '_', '-', '.' (it names the output folder)", *name));
+    check.fail(fmt::format("name = \"{}\": {}", *name, core::folderNameProblem(*name)));
   }
   if (base.empty() == suite.empty()) check.fail("base: give exactly one of \"base\" (a scenario file) or \"suite\"");
   checkKeys(set, "set", check);

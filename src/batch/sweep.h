@@ -17,7 +17,8 @@
 // Cases = every base x (the cartesian product of the grid + the random draws) x seeds. A case's
 // id depends on its parameters only ("c" + 12 hex digits of the SHA-256 of the canonical JSON
 // {"params", "scenario", "seed"}), so ids survive the sweep file growing or its axes being
-// reordered. Loading a sweep validates every case's scenario; nothing is run.
+// reordered. Loading a sweep validates every case's scenario; nothing is run. A sweep holds at
+// most kMaxSweepCases cases, counted before any is built.
 #pragma once
 
 #include <cstdint>
@@ -31,6 +32,8 @@
 #include "scenario/scenario.h"
 
 namespace carbench::batch {
+
+inline constexpr std::uint64_t kMaxSweepCases = 1'000'000;
 
 // The keys of a sweep file as written (read with core::JsonReader; loadSweep expands them).
 

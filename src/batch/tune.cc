@@ -394,7 +394,7 @@ Json bestSuite(const TuneReport& rep, const std::vector<CaseSpec>& cases, const 
 
 // tune.json, evaluations.csv and best.json under `out`.
 void writeTuneFolder(const TuneReport& rep, const std::vector<CaseSpec>& cases, const std::string& out) {
-  fs::create_directories(out);
+  core::createFolder(out);
   core::writeFileAtomic((fs::path(out) / "tune.json").string(), rep.json().dump(2) + "\n");
   core::writeFileAtomic((fs::path(out) / "evaluations.csv").string(), evaluationsCsv(rep));
   core::writeFileAtomic((fs::path(out) / "best.json").string(), bestSuite(rep, cases, out).dump(2) + "\n");

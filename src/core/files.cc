@@ -1,5 +1,6 @@
 #include "core/files.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 
@@ -24,7 +25,31 @@ void writeFileAtomic(const std::string& path, const std::string& text) {
       throw core::ConfigError(fmt::format("{}: write failed", path));
     }
   }
-  fs::rename(tmp, path);
+  std::error_code ec;
+  fs::rename(tmp, path, ec);
+  if (ec) {
+    std::error_code ignored;
+    fs::remove(tmp, ignored);
+    throw core::ConfigError(fmt::format("{}: cannot write: {}", path, ec.message()));
+  }
+}
+
+std::string folderNameProblem(const std::string& name) {
+  if (name.empty()) return "is empty";
+  if (name == "." || name == "..") return "is a relative folder, not a name";
+  if (name.size() > kMaxFolderName) return fmt::format("is {} bytes long (at most {})", name.size(), kMaxFolderName);
+  const bool ok = std::all_of(name.begin(), name.end(), [](char c) {
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.';
+  });
+  return ok ? "" : "may hold only letters, digits, '_', '-' and '.' (it names the output folder)";
+}
+
+void createFolder(const std::string& path, const std::string& what) {
+  std::error_code ec;
+  fs::create_directories(path, ec);
+  if (ec || !fs::is_directory(path, ec)) {
+    throw core::ConfigError(fmt::format("{} {}: cannot create the folder{}", what, path, ec ? ": " + ec.message() : ""));
+  }
 }
 
 }  // namespace carbench::core

@@ -9,4 +9,14 @@ namespace carbench::core {
 // the path when it cannot be written (and removes the temporary file).
 void writeFileAtomic(const std::string& path, const std::string& text);
 
+// Creates the folder `path` and its parents. Throws core::ConfigError "WHAT PATH: cannot create
+// the folder: REASON" (an existing file in the way, no permission, /proc, a name too long).
+void createFolder(const std::string& path, const std::string& what = "--out");
+
+// A name that becomes one path component (a scenario, suite or sweep name names its output
+// folder): letters, digits, '_', '-', '.', at most kMaxFolderName bytes, not "." or "..".
+// Returns "" when valid, else what is wrong with it.
+inline constexpr std::size_t kMaxFolderName = 128;
+std::string folderNameProblem(const std::string& name);
+
 }  // namespace carbench::core

@@ -267,16 +267,27 @@ std::string formatParamTable(const std::vector<ParamDoc>& rows) {
   return out;
 }
 
+Json parseJsonText(const std::string& text, const std::string& where) {
+  // The depth is checked while parsing: a file of 100000 '[' must not reach code that recurses.
+  const Json::parser_callback_t limit = [&](int depth, Json::parse_event_t, Json&) {
+    if (depth > kMaxJsonDepth) throw ConfigError(fmt::format("{}: JSON nested deeper than {} levels", where, kMaxJsonDepth));
+    return true;
+  };
+  try {
+    return Json::parse(text, limit);
+  } catch (const Json::parse_error& e) {
+    throw ConfigError(fmt::format("{}: invalid JSON: {}", where, e.what()));
+  } catch (const Json::out_of_range& e) {  // a number that overflows a double (1e400)
+    throw ConfigError(fmt::format("{}: invalid JSON: {}", where, e.what()));
+  }
+}
+
 Json loadJsonFile(const std::string& path) {
   std::ifstream in(path);
   if (!in) throw ConfigError(fmt::format("{}: cannot open file", path));
   std::stringstream ss;
   ss << in.rdbuf();
-  try {
-    return Json::parse(ss.str());
-  } catch (const Json::parse_error& e) {
-    throw ConfigError(fmt::format("{}: invalid JSON: {}", path, e.what()));
-  }
+  return parseJsonText(ss.str(), path);
 }
 
 std::pair<std::string, Json> parseAssignment(std::string_view assignment) {
@@ -285,10 +296,12 @@ std::pair<std::string, Json> parseAssignment(std::string_view assignment) {
     throw ConfigError(fmt::format("--set {}: expected KEY=VALUE, e.g. car.motor.tau_s=0.12", assignment));
   }
   const std::string text(assignment.substr(eq + 1));
+  const std::string key(assignment.substr(0, eq));
+  if (!Json::accept(text)) return {key, Json(text)};  // not JSON: the value is the string itself
   try {
-    return {std::string(assignment.substr(0, eq)), Json::parse(text)};
-  } catch (const Json::parse_error&) {
-    return {std::string(assignment.substr(0, eq)), Json(text)};
+    return {key, parseJsonText(text, fmt::format("--set {}", key))};
+  } catch (const ConfigError&) {
+    throw ConfigError(fmt::format("--set {}: {} is too deep or does not fit a double", key, text.size() > 40 ? text.substr(0, 40) + "..." : text));
   }
 }
 

@@ -566,8 +566,12 @@ std::string keyList() {
 // Formats a parameter table as Markdown (for README and --help).
 std::string formatParamTable(const std::vector<ParamDoc>& rows);
 
-// Loads a JSON file; a missing file or a syntax error is a ConfigError naming the file.
+// Loads a JSON file; a missing file, a syntax error, a number that overflows a double or nesting
+// deeper than kMaxJsonDepth is a ConfigError naming the file.
+inline constexpr int kMaxJsonDepth = 64;
 Json loadJsonFile(const std::string& path);
+// Parses JSON text under the same rules; `where` names the source in the error.
+Json parseJsonText(const std::string& text, const std::string& where);
 
 // Applies one `a.b.c=value` override to `root`. The value is parsed as JSON when it is valid
 // JSON (numbers, true/false, arrays) and taken as a string otherwise.

@@ -7,6 +7,7 @@
 
 #include "control/controller.h"
 #include "core/error.h"
+#include "core/files.h"
 #include "estimation/estimator.h"
 #include "scenario/run_tasks.h"
 #include "sim/car_presets.h"
@@ -136,6 +137,11 @@ Scenario parseScenario(const Json& j_in, const std::string& source) {
     reader.finish();
     reader.validate(targets);
   }
+  if (j.contains("name")) {
+    if (const std::string why = core::folderNameProblem(s.name); !why.empty()) {
+      throw core::ConfigError(fmt::format("{}: name = \"{}\" {}", source, s.name.size() > 60 ? s.name.substr(0, 60) + "..." : s.name, why));
+    }
+  }
   sim::validateSimParams(s.sim, source);
 
   s.estimator = splitComponent(member(j, "estimator"), source, "estimator.", &s.estimator_timing);
@@ -233,6 +239,9 @@ Suite loadSuite(const std::string& file) {
   SuiteFile written;
   written.name = fs::path(file).stem().string();
   core::readParamsInto(written, &j, file);
+  if (const std::string why = core::folderNameProblem(written.name); j.contains("name") && !why.empty()) {
+    throw core::ConfigError(fmt::format("{}: name = \"{}\" {}", file, written.name, why));
+  }
   Suite suite{written.name, written.description, {}, written.grid, written.seeds};
   for (std::size_t i = 0; i < written.scenarios.size(); ++i) suite.entries.push_back(resolveEntry(file, i, written.scenarios[i]));
   return suite;

@@ -20,6 +20,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/files.h"
 
 namespace carbench::sim {
 namespace {
@@ -217,7 +218,7 @@ struct Builder {
         if (name.empty()) {
           name = fmt::format("mesh_{}", mesh_count++);
           const fs::path dir = opt.mesh_dir.empty() ? fs::temp_directory_path() / "carbench_urdf_meshes" : fs::path(opt.mesh_dir);
-          fs::create_directories(dir);
+          core::createFolder(dir.string(), "mesh folder");
           const fs::path stl = dir / (out->name + "_" + src.stem().string() + "_" + name + ".stl");
           convertToStl(src, stl, where);
           out->meshes.push_back(stl.string());

@@ -1,0 +1,80 @@
+# Hostile input (issue 19's reproducers): every case exits 2 with a message naming the file, key
+# or option, never aborts (134) or segfaults (139), and leaves nothing behind in the folder it
+# ran in. Each command runs in an empty folder that is listed afterwards.
+include(${CMAKE_CURRENT_LIST_DIR}/../support/cli_test.cmake)
+
+set(tmp ${BINARY_DIR}/hostile_input)
+file(REMOVE_RECURSE ${tmp})
+file(MAKE_DIRECTORY ${tmp}/cwd)
+set(track ${SOURCE_DIR}/scenarios/standard_track.json)
+
+# run_in_cwd(EXPECTED_TEXT cmd...): exit 2, TEXT in the output, the working folder still empty.
+function(run_in_cwd text)
+  execute_process(COMMAND ${ARGN} WORKING_DIRECTORY ${tmp}/cwd RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
+  if(NOT code EQUAL 2)
+    message(FATAL_ERROR "expected exit 2, got ${code}: ${ARGN}\n${out}\n${err}")
+  endif()
+  string(FIND "${out}${err}" "${text}" pos)
+  if(pos EQUAL -1)
+    message(FATAL_ERROR "expected '${text}' in the output of ${ARGN}:\n${out}${err}")
+  endif()
+  file(GLOB left ${tmp}/cwd/*)
+  if(left)
+    message(FATAL_ERROR "${ARGN} left files behind: ${left}")
+  endif()
+endfunction()
+
+# 1. Numbers that overflow a double, in a file and on the command line.
+file(READ ${track} text)
+string(REPLACE "\"duration_s\": " "\"duration_s\": 1e400, \"x_\": " big "${text}")
+file(WRITE ${tmp}/big.json "${big}")
+run_in_cwd("big.json: invalid JSON" ${CARBENCH} validate ${tmp}/big.json)
+run_in_cwd("big.json: invalid JSON" ${CARBENCH} run ${tmp}/big.json)
+run_in_cwd("duration_s must be a number" ${CARBENCH} run ${track} --set duration_s=1e400)
+
+# 2. Deep nesting: an error at parse time, before anything recurses.
+string(REPEAT "{\"a\":" 100000 open)
+string(REPEAT "}" 100000 close)
+file(WRITE ${tmp}/deep_object.json "${open}1${close}")
+string(REPEAT "[" 100000 open)
+string(REPEAT "]" 100000 close)
+file(WRITE ${tmp}/deep_array.json "${open}${close}")
+foreach(f deep_object deep_array)
+  run_in_cwd("nested deeper than 64 levels" ${CARBENCH} validate ${tmp}/${f}.json)
+  run_in_cwd("nested deeper than 64 levels" ${CARBENCH} run ${tmp}/${f}.json)
+  run_in_cwd("nested deeper than 64 levels" ${CARBENCH} drive --config ${tmp}/${f}.json --duration 0.1)
+  run_in_cwd("nested deeper than 64 levels" ${CARBENCH} model --config ${tmp}/${f}.json --out ${tmp}/m.xml)
+endforeach()
+
+# 4. Names that would become paths outside results/, or too long for the file system.
+string(REPEAT "a" 300 long)
+foreach(name .. . ../../escape /tmp/abs ${long})
+  run_in_cwd("name = " ${CARBENCH} run ${track} --set name=${name})
+endforeach()
+file(WRITE ${tmp}/escape_sweep.json "{\"name\": \"..\", \"base\": \"${track}\", \"seeds\": [1]}")
+run_in_cwd("is a relative folder, not a name" ${CARBENCH} sweep ${tmp}/escape_sweep.json)
+
+# 5. An --out that cannot be a folder (a file in the way, /proc).
+file(WRITE ${tmp}/a_file "")
+file(WRITE ${tmp}/tiny.clf "ODOM 0 0 0 0 0 0 1 host 1\n")
+foreach(i RANGE 0 9)
+  math(EXPR t "10 + ${i}")
+  file(APPEND ${tmp}/tiny.clf "FLASER 5 1 1 1 1 1 0 0 0 0 0 0 ${t} host ${t}\n")
+endforeach()
+run_in_cwd("--out ${tmp}/a_file: cannot create the folder: Not a directory" ${CARBENCH} slam ${tmp}/tiny.clf --out ${tmp}/a_file --quiet)
+run_in_cwd("--out /proc/carbench_x: cannot create the folder" ${CARBENCH} slam ${tmp}/tiny.clf --out /proc/carbench_x --quiet)
+
+# 6. model --out onto an existing folder: an error, no .tmp left.
+file(MAKE_DIRECTORY ${tmp}/a_dir)
+run_in_cwd("a_dir: cannot write: Is a directory" ${CARBENCH} model --out ${tmp}/a_dir)
+if(EXISTS ${tmp}/a_dir.tmp)
+  message(FATAL_ERROR "model left a_dir.tmp behind")
+endif()
+
+# 8. A sweep whose axes each fit but multiply past the case limit: refused before expanding.
+file(WRITE ${tmp}/huge_sweep.json "{\"name\": \"huge\", \"base\": \"${track}\", \"grid\": {
+  \"car.motor.tau_s\": {\"from\": 0.04, \"to\": 0.2, \"steps\": 100},
+  \"controller.lookahead_gain\": {\"from\": 0.4, \"to\": 1.5, \"steps\": 100},
+  \"duration_s\": {\"from\": 5, \"to\": 10, \"steps\": 100}},
+  \"seeds\": {\"from\": 1, \"to\": 100}}")
+run_in_cwd("is more than 1000000 cases" ${CARBENCH} sweep ${tmp}/huge_sweep.json --list)
