@@ -1,5 +1,8 @@
 #include "app/commands.h"
 
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <filesystem>
 #include <sstream>
 
@@ -55,6 +58,38 @@ std::vector<std::string> splitList(const std::string& text, const std::string& o
   return out;
 }
 
+namespace {
+
+// Every numeric option, whatever command declares it: a FLOAT must be finite (CLI11 reads "nan"
+// and "inf" as numbers), an INT must fit 64 bits (CLI11 2.1 saturates 99999999999999999999).
+// The validators have no description, so --help keeps its type names.
+void checkNumericOptions(CLI::App& app) {
+  const CLI::Validator finite(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        return end != text.c_str() && !std::isfinite(v) ? fmt::format("{} is not a finite number", text) : std::string();
+      },
+      "");
+  const CLI::Validator fits(
+      [](std::string& text) -> std::string {
+        errno = 0;
+        char* end = nullptr;
+        if (!text.empty() && text.front() == '-') (void)std::strtoll(text.c_str(), &end, 10);
+        else (void)std::strtoull(text.c_str(), &end, 10);
+        return errno == ERANGE ? fmt::format("{} does not fit a 64-bit integer", text) : std::string();
+      },
+      "");
+  for (CLI::Option* o : app.get_options()) {
+    const std::string type = o->get_type_name();
+    if (type.rfind("FLOAT", 0) == 0) o->check(finite);
+    if (type.rfind("INT", 0) == 0 || type.rfind("UINT", 0) == 0) o->check(fits);
+  }
+  for (CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) checkNumericOptions(*sub);
+}
+
+}  // namespace
+
 void registerCommands(CLI::App& app) {
   addScenarioCommands(app);
   addSweepCommands(app);
@@ -66,6 +101,7 @@ void registerCommands(CLI::App& app) {
   addSlamCommands(app);
   addRosCommands(app);
   addWorldCommands(app);
+  checkNumericOptions(app);
 }
 
 int runSelected(CLI::App& app) {

@@ -78,3 +78,9 @@ file(WRITE ${tmp}/huge_sweep.json "{\"name\": \"huge\", \"base\": \"${track}\", 
   \"duration_s\": {\"from\": 5, \"to\": 10, \"steps\": 100}},
   \"seeds\": {\"from\": 1, \"to\": 100}}")
 run_in_cwd("is more than 1000000 cases" ${CARBENCH} sweep ${tmp}/huge_sweep.json --list)
+
+# Options: NaN and inf are not numbers, integers must fit 64 bits (whatever command declares them).
+run_in_cwd("--duration: nan is not a finite number" ${CARBENCH} drive --duration nan)
+run_in_cwd("--v: inf is not a finite number" ${CARBENCH} drive --v inf)
+run_in_cwd("--seed: 99999999999999999999 does not fit a 64-bit integer" ${CARBENCH} run ${track} --seed 99999999999999999999)
+run_in_cwd("--max-gap: nan is not a finite number" ${CARBENCH} eval-relations a.tum b.txt --max-gap nan)
