@@ -10,6 +10,7 @@
 #include <memory>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "app/cli.h"
 #include "app/video_options.h"
@@ -188,7 +189,14 @@ std::shared_ptr<VideoRequest> addVideoOptions(CLI::App* cmd, bool sweep) {
   if (sweep) {
     cmd->add_option("--video", r->target, "also render cases to DIR/videos/<id>.mp4: best or worst (by --video-metric), or all")
         ->check(CLI::IsMember({"best", "worst", "all"}));
-    cmd->add_option("--video-metric", r->metric, "the metric that ranks cases for --video best|worst (lower is better); default lateral_rms_m");
+    cmd->add_option("--video-metric", r->metric, "the metric that ranks cases for --video best|worst (lower is better); default lateral_rms_m")
+        ->check(CLI::Validator(
+            [](std::string& name) -> std::string {
+              const auto names = scenario::criterionMetrics();
+              if (std::find(names.begin(), names.end(), name) != names.end()) return "";
+              return fmt::format("{} is not a metric; metrics: {}", name, fmt::join(names, ", "));
+            },
+            ""));
   } else {
     cmd->add_option("--video", r->target, "also render the run to this MP4 file (see `carbench render` for more options)");
   }

@@ -87,7 +87,9 @@ void addTuneCommands(CLI::App& app) {
   cmd->add_option("--seeds", o->seeds, "seeds of every scenario, comma-separated (default: each scenario's own seed)");
   cmd->add_option("--set", o->sets, "fixed override for every case (repeatable)");
   cmd->add_option("--out", o->out, "the tuning folder (default results/tune/<first scenario>); must not hold a tuning already");
-  cmd->add_option("--algorithm", o->algorithm, "NLopt derivative-free optimiser: neldermead, sbplx, bobyqa, cobyla")->capture_default_str();
+  cmd->add_option("--algorithm", o->algorithm, "NLopt derivative-free optimiser")
+      ->check(CLI::IsMember(batch::tuneAlgorithms()))
+      ->capture_default_str();
   cmd->add_option("--jitter-weight", o->jitter_weight, "objective weight of the mean cmd_jitter_std_rad_s (m per rad/s)")->capture_default_str();
   cmd->add_option("--failure-penalty", o->failure_penalty, "objective penalty per failed criterion or failed run, per case (m)")->capture_default_str();
   cmd->add_flag("--quiet", o->quiet, "print nothing; exit code 0 done, 2 bad input");

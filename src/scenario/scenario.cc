@@ -49,14 +49,6 @@ Json splitComponent(const Json* object, const std::string& source, const std::st
   return rest;
 }
 
-// Every metric a criterion can bound: the scorer's, localization's and navigation's.
-std::vector<std::string> criterionMetrics() {
-  std::vector<std::string> names = metricNames();
-  for (const auto& n : slam::localizationMetricNames()) names.push_back(n);  // SLAM / AMCL runs
-  names.insert(names.end(), navMetricNames().begin(), navMetricNames().end());
-  return names;
-}
-
 // "goal" and "criteria", read with the other top-level keys but kept out of TopLevel: the
 // effective configuration records them as written.
 struct Targets {
@@ -120,6 +112,13 @@ SuiteEntry resolveEntry(const std::string& suite_file, std::size_t index, const 
 }
 
 }  // namespace
+
+std::vector<std::string> criterionMetrics() {
+  std::vector<std::string> names = metricNames();
+  for (const auto& n : slam::localizationMetricNames()) names.push_back(n);  // SLAM / AMCL runs
+  names.insert(names.end(), navMetricNames().begin(), navMetricNames().end());
+  return names;
+}
 
 Scenario parseScenario(const Json& j_in, const std::string& source) {
   if (!j_in.is_object()) throw core::ConfigError(fmt::format("{}: a scenario must be a JSON object", source));

@@ -128,6 +128,8 @@ struct Scenario {
 // Reads a scenario file, applies `--set` overrides, validates everything (components are
 // constructed once), and throws core::ConfigError naming the file and the key.
 Scenario loadScenario(const std::string& file, const std::vector<std::string>& overrides = {});
+// Every metric a criterion can bound: the scorer's, localization's and navigation's.
+std::vector<std::string> criterionMetrics();
 Scenario parseScenario(const core::Json& object, const std::string& source);
 
 // A suite: {"name": ..., "scenarios": [{"file": "../x.json", "set": {"duration_s": 5}}, ...]}.

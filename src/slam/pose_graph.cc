@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <deque>
+#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -200,11 +201,19 @@ PoseGraph parseG2o(const std::string& text, const std::string& source, int* skip
 }
 
 PoseGraph readG2o(const std::string& file, int* skipped) {
+  if (std::filesystem::is_directory(file)) throw core::ConfigError(fmt::format("{}: is a folder, expected a g2o file", file));
   std::ifstream in(file);
   if (!in) throw core::ConfigError(fmt::format("{}: cannot open the pose graph file", file));
   std::stringstream ss;
   ss << in.rdbuf();
-  return parseG2o(ss.str(), file, skipped);
+  int other = 0;
+  PoseGraph g = parseG2o(ss.str(), file, &other);
+  if (g.poses.empty()) {
+    // An empty file, text that is not g2o, or a 3-D graph (VERTEX_SE3:QUAT): nothing to optimize.
+    throw core::ConfigError(fmt::format("{}: no VERTEX_SE2 or EDGE_SE2 line ({} other lines skipped; carbench reads 2-D graphs)", file, other));
+  }
+  if (skipped) *skipped = other;
+  return g;
 }
 
 std::string formatG2o(const PoseGraph& graph) {

@@ -84,3 +84,17 @@ run_in_cwd("--duration: nan is not a finite number" ${CARBENCH} drive --duration
 run_in_cwd("--v: inf is not a finite number" ${CARBENCH} drive --v inf)
 run_in_cwd("--seed: 99999999999999999999 does not fit a 64-bit integer" ${CARBENCH} run ${track} --seed 99999999999999999999)
 run_in_cwd("--max-gap: nan is not a finite number" ${CARBENCH} eval-relations a.tum b.txt --max-gap nan)
+
+# Enumerations are checked whatever else the command line says (a budget of 1 used to skip it).
+run_in_cwd("--algorithm: nope not in" ${CARBENCH} tune ${track} --params controller.lookahead_gain=0.5:1.0 --budget 1 --algorithm nope)
+run_in_cwd("--video-metric: bogus is not a metric" ${CARBENCH} sweep ${SOURCE_DIR}/scenarios/sweeps/lag_x_lookahead.json --video-metric bogus --list)
+
+# posegraph of what is not a 2-D g2o graph: a folder, an empty file, text, a 3-D graph.
+file(MAKE_DIRECTORY ${tmp}/graph_dir)
+file(WRITE ${tmp}/empty.g2o "")
+file(WRITE ${tmp}/garbage.g2o "garbage here\n")
+file(WRITE ${tmp}/se3.g2o "VERTEX_SE3:QUAT 0 0 0 0 0 0 0 1\nVERTEX_SE3:QUAT 1 1 0 0 0 0 0 1\n")
+run_in_cwd("graph_dir: is a folder, expected a g2o file" ${CARBENCH} posegraph ${tmp}/graph_dir)
+foreach(f empty garbage se3)
+  run_in_cwd("${f}.g2o: no VERTEX_SE2 or EDGE_SE2 line" ${CARBENCH} posegraph ${tmp}/${f}.g2o)
+endforeach()
