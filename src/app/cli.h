@@ -24,6 +24,21 @@ std::vector<Command>& commands();
 void checkWritable(const std::string& path);
 // Creates the output folder `path` (and its parents); throws core::ConfigError naming --out.
 void createOutFolder(const std::string& path);
+// createOutFolder as a scope: unless keep() is called, the folder is removed again at scope exit
+// when this call created it, so a command that fails half-way leaves no folder behind.
+class OutFolder {
+ public:
+  explicit OutFolder(const std::string& path);
+  ~OutFolder();
+  OutFolder(const OutFolder&) = delete;
+  OutFolder& operator=(const OutFolder&) = delete;
+  void keep() { keep_ = true; }
+
+ private:
+  std::string path_;
+  bool created_ = false;
+  bool keep_ = false;
+};
 // "NAME (seed N): ran" (or FAILED: reason), the first line of what run and render print.
 void printRunStatus(const scenario::RunResult& r);
 // Every metric of `r`, then every criterion with its verdict, one indented line each.

@@ -33,6 +33,15 @@ void checkWritable(const std::string& path) {
 
 void createOutFolder(const std::string& path) { core::createFolder(path, "--out"); }
 
+OutFolder::OutFolder(const std::string& path) : path_(path), created_(!fs::exists(path)) { createOutFolder(path); }
+
+OutFolder::~OutFolder() {
+  if (created_ && !keep_) {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+}
+
 void printRunStatus(const scenario::RunResult& r) {
   fmt::print("{} (seed {}): {}{}\n", r.scenario, r.seed, r.ok() ? "ran" : "FAILED", r.reason.empty() ? "" : ": " + r.reason);
 }

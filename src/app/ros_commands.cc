@@ -3,6 +3,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 
 #include <fmt/format.h>
@@ -112,11 +113,12 @@ void addTum(CLI::App& app) {
       "A bag gives one TOPIC.tum per topic (slashes become underscores: ground_truth_odom.tum ...);\n"
       "a run folder gives truth.tum and estimate.tum. Then e.g.: evo_ape tum ground_truth_odom.tum odometry_filtered.tum");
   commands().push_back({cmd, [input, out, topic_list] {
-    createOutFolder(*out);
+    OutFolder folder(*out);
     if (fs::is_directory(*input)) {
       const auto rows = readTrajectoryCsv((fs::path(*input) / "trajectory.csv").string());
       io::writeTum((fs::path(*out) / "truth.tum").string(), io::tumFromTrajectory(rows, false));
       io::writeTum((fs::path(*out) / "estimate.tum").string(), io::tumFromTrajectory(rows, true));
+      folder.keep();
       fmt::print("{} poses -> {}/truth.tum, {}/estimate.tum\n", rows.size(), *out, *out);
       return 0;
     }
@@ -136,6 +138,7 @@ void addTum(CLI::App& app) {
       io::writeTum(file, all[i]);
       fmt::print("{}: {} poses -> {}\n", wanted[i], all[i].size(), file);
     }
+    folder.keep();
     return 0;
   }});
 }
@@ -213,7 +216,8 @@ void addReplay(CLI::App& app) {
       "Example: carbench replay --bag run.bag --scenario scenarios/standard_track.json --set estimator.type=ekf_jp61");
   commands().push_back({cmd, [o, scenario_file, sets, out] {
     const auto sc = scenario::loadScenario(*scenario_file, *sets);
-    if (!out->empty()) createOutFolder(*out);
+    std::optional<OutFolder> folder;
+    if (!out->empty()) folder.emplace(*out);
     const io::ReplayResult r = io::replayBag(sc, *o);
     if (r.estimates.empty()) throw core::ConfigError(fmt::format("{}: no estimate was produced", o->bag));
     const auto& last = r.estimates.back();
@@ -237,6 +241,7 @@ void addReplay(CLI::App& app) {
       std::vector<io::TumPose> poses;
       for (const auto& e : r.estimates) poses.push_back({e.stamp, Eigen::Vector3d(e.pose.x, e.pose.y, 0.0), io::yawQuaternion(e.pose.yaw)});
       io::writeTum((fs::path(*out) / "estimate.tum").string(), poses);
+      folder->keep();
       fmt::print("  -> {}/estimate.tum\n", *out);
     }
     return 0;

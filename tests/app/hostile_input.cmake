@@ -98,3 +98,9 @@ run_in_cwd("graph_dir: is a folder, expected a g2o file" ${CARBENCH} posegraph $
 foreach(f empty garbage se3)
   run_in_cwd("${f}.g2o: no VERTEX_SE2 or EDGE_SE2 line" ${CARBENCH} posegraph ${tmp}/${f}.g2o)
 endforeach()
+
+# A command that fails on its input leaves no --out folder (relative: it would appear in cwd).
+file(WRITE ${tmp}/bad.bag "not a bag\n")
+run_in_cwd("bad.bag: not a readable ROS 1 bag" ${CARBENCH} tum ${tmp}/bad.bag --out tum_out)
+run_in_cwd("bad.bag: not a readable ROS 1 bag" ${CARBENCH} replay --bag ${tmp}/bad.bag --scenario ${track} --out replay_out)
+run_in_cwd("no FLASER" ${CARBENCH} slam ${tmp}/empty.g2o --out slam_out --quiet)
