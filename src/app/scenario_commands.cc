@@ -91,12 +91,7 @@ int runSuite(const RunOptions& o) {
     throw core::ConfigError(fmt::format("{}: this suite has a grid or seeds (a league): run it with `carbench sweep {}`", o.file, o.file));
   }
   // Validate every scenario before running any, so bad input fails fast and writes nothing.
-  std::vector<scenario::Scenario> scenarios;
-  for (const auto& e : suite.entries) {
-    std::vector<std::string> sets = o.sets;
-    sets.insert(sets.end(), e.overrides.begin(), e.overrides.end());
-    scenarios.push_back(scenario::loadScenario(e.file, sets));
-  }
+  const std::vector<scenario::Scenario> scenarios = scenario::loadSuiteScenarios(suite, o.file, o.sets);
   const std::string root = o.out.empty() ? fmt::format("results/{}", suite.name) : o.out;
   std::vector<scenario::RunResult> results;
   for (std::size_t i = 0; i < scenarios.size(); ++i) {
@@ -167,11 +162,7 @@ void addValidate(CLI::App& app) {
     }
     if (has({"scenarios"})) {
       const auto suite = scenario::loadSuite(f);
-      for (const auto& e : suite.entries) {
-        std::vector<std::string> s = *sets;
-        s.insert(s.end(), e.overrides.begin(), e.overrides.end());
-        scenario::loadScenario(e.file, s);
-      }
+      scenario::loadSuiteScenarios(suite, f, *sets);
       return fmt::format("suite of {}", suite.entries.size());
     }
     return scenario::loadScenario(f, *sets).name;

@@ -1,7 +1,6 @@
 #include "batch/baseline.h"
 
 #include <filesystem>
-#include <set>
 
 #include <fmt/format.h>
 
@@ -62,17 +61,7 @@ BaselineSummary updateBaseline(const BaselineOptions& o, const std::function<voi
   }
   const scenario::Suite suite = scenario::loadSuite(o.suite_file);
   // Validate every scenario before running any: bad input fails fast and writes nothing.
-  std::vector<scenario::Scenario> scenarios;
-  std::set<std::string> names;
-  for (const auto& e : suite.entries) {
-    std::vector<std::string> sets = o.overrides;
-    sets.insert(sets.end(), e.overrides.begin(), e.overrides.end());
-    scenarios.push_back(scenario::loadScenario(e.file, sets));
-    if (!names.insert(scenarios.back().name).second) {
-      throw core::ConfigError(fmt::format("{}: scenario {} appears twice; a baseline needs unique case ids", o.suite_file,
-                                          scenarios.back().name));
-    }
-  }
+  const std::vector<scenario::Scenario> scenarios = scenario::loadSuiteScenarios(suite, o.suite_file, o.overrides);
   BaselineSummary summary;
   summary.suite = suite.name;
   summary.cases = scenarios.size();

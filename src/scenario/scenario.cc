@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <map>
 
 #include <fmt/format.h>
 
@@ -231,6 +232,24 @@ Scenario loadScenario(const std::string& file, const std::vector<std::string>& o
 bool isSuiteFile(const std::string& file) {
   const Json j = core::loadJsonFile(file);
   return j.is_object() && j.contains("scenarios");
+}
+
+std::vector<Scenario> loadSuiteScenarios(const Suite& suite, const std::string& file, const std::vector<std::string>& sets) {
+  std::vector<Scenario> out;
+  std::map<std::string, std::size_t> entry_of;  // name -> first entry (1-based)
+  for (std::size_t i = 0; i < suite.entries.size(); ++i) {
+    std::vector<std::string> all = sets;
+    all.insert(all.end(), suite.entries[i].overrides.begin(), suite.entries[i].overrides.end());
+    out.push_back(loadScenario(suite.entries[i].file, all));
+    const auto [it, fresh] = entry_of.emplace(out.back().name, i + 1);
+    if (!fresh) {
+      throw core::ConfigError(fmt::format(
+          "{}: scenarios entries {} and {} are both named \"{}\" (their results would share a folder); give one its own "
+          "name, e.g. {{\"file\": \"{}\", \"set\": {{\"name\": \"{}_2\"}}}}",
+          file, it->second, i + 1, it->first, suite.entries[i].file, it->first));
+    }
+  }
+  return out;
 }
 
 Suite loadSuite(const std::string& file) {

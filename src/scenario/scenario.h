@@ -190,5 +190,8 @@ std::vector<core::ParamDoc> describeScenarioKeys();
 std::vector<core::ParamDoc> describeSuiteKeys();
 // Reads a suite file; throws core::ConfigError naming the file and the key.
 Suite loadSuite(const std::string& file);
+// Every entry's scenario with `sets` and then the entry's own overrides, validated before
+// anything runs. Two entries with one name (their results would share a folder) are an error.
+std::vector<Scenario> loadSuiteScenarios(const Suite& suite, const std::string& file, const std::vector<std::string>& sets);
 
 }  // namespace carbench::scenario

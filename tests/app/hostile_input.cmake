@@ -104,3 +104,11 @@ file(WRITE ${tmp}/bad.bag "not a bag\n")
 run_in_cwd("bad.bag: not a readable ROS 1 bag" ${CARBENCH} tum ${tmp}/bad.bag --out tum_out)
 run_in_cwd("bad.bag: not a readable ROS 1 bag" ${CARBENCH} replay --bag ${tmp}/bad.bag --scenario ${track} --out replay_out)
 run_in_cwd("no FLASER" ${CARBENCH} slam ${tmp}/empty.g2o --out slam_out --quiet)
+
+# A suite with one scenario twice (different controllers): refused before running, for run,
+# validate and baseline update alike, with the fix in the message.
+file(WRITE ${tmp}/twice.json "{\"name\": \"twice\", \"scenarios\": [\"${track}\", {\"file\": \"${track}\", \"set\": {\"controller.type\": \"stanley\"}}]}")
+foreach(cmd "run" "validate")
+  run_in_cwd("scenarios entries 1 and 2 are both named \"standard_track\"" ${CARBENCH} ${cmd} ${tmp}/twice.json)
+endforeach()
+run_in_cwd("scenarios entries 1 and 2 are both named \"standard_track\"" ${CARBENCH} baseline update ${tmp}/twice.json --out twice_baseline)
