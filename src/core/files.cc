@@ -41,7 +41,7 @@ std::string folderNameProblem(const std::string& name) {
   const bool ok = std::all_of(name.begin(), name.end(), [](char c) {
     return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_' || c == '-' || c == '.';
   });
-  return ok ? "" : "may hold only letters, digits, '_', '-' and '.' (it names the output folder)";
+  return ok ? "" : "may hold only letters, digits, '_', '-' and '.' (it names an output file or folder)";
 }
 
 void createFolder(const std::string& path, const std::string& what) {

@@ -449,6 +449,10 @@ UrdfCar importUrdf(const std::string& file, const CarParams& car, const UrdfImpo
   Builder b{file, fs::path(file).parent_path(), car, opt, urdf::parseURDFFile(file), readGazeboTags(file), {}, {}, {}, {}, 0, 0, 0, {}, 0, {}, &out};
   if (!b.model) throw core::ConfigError(fmt::format("{}: not a valid URDF (urdfdom could not parse it)", file));
   out.name = b.model->getName();
+  if (const std::string why = core::folderNameProblem(out.name); !why.empty()) {
+    // The robot name names the model file and its meshes: "../../X" or "/abs" must not escape.
+    throw core::ConfigError(fmt::format("{}: <robot name=\"{}\"> {}", file, out.name, why));
+  }
   b.left_link = wheelLink(*b.model, file, opt.left_wheel_joint, "left");
   b.right_link = wheelLink(*b.model, file, opt.right_wheel_joint, "right");
   b.lidar_link = firstLink(*b.model, opt.lidar_links);

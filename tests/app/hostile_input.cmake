@@ -112,3 +112,11 @@ foreach(cmd "run" "validate")
   run_in_cwd("scenarios entries 1 and 2 are both named \"standard_track\"" ${CARBENCH} ${cmd} ${tmp}/twice.json)
 endforeach()
 run_in_cwd("scenarios entries 1 and 2 are both named \"standard_track\"" ${CARBENCH} baseline update ${tmp}/twice.json --out twice_baseline)
+
+# A URDF whose robot name is a path: refused before any model or mesh file is written.
+file(READ ${SOURCE_DIR}/models/turtlebot3_burger_like.urdf urdf)
+foreach(evil "../../X" "/tmp/carbench_evil")
+  string(REPLACE "<robot name=\"turtlebot3_burger_like\"" "<robot name=\"${evil}\"" bad "${urdf}")
+  file(WRITE ${tmp}/evil.urdf "${bad}")
+  run_in_cwd("<robot name=\"${evil}\"> may hold only letters" ${CARBENCH} import-urdf ${tmp}/evil.urdf)
+endforeach()
