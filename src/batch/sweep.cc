@@ -29,8 +29,6 @@ double round12(double v) { return std::stod(fmt::format("{:.12g}", v)); }
   throw core::ConfigError(fmt::format("{}: {}: {}", file, key, what));
 }
 
-bool validName(const std::string& s) { return core::folderNameProblem(s).empty(); }
-
 bool validAxisKey(const std::string& key) {
   return !key.empty() && key.find('=') == std::string::npos && key.front() != '.' && key.back() != '.' &&
          key.find("..") == std::string::npos;
@@ -170,11 +168,8 @@ SweepInput readSweepFile(const std::string& file, const Json& j) {
 }
 
 // A league: a suite file with a grid and/or seeds, swept over its own scenarios.
-SweepInput readLeague(const std::string& file, const Json& j) {
-  const scenario::Suite suite = scenario::loadSuite(file);
-  if (j.contains("name") && !validName(suite.name)) {
-    fail(file, "name", core::folderNameProblem(suite.name));
-  }
+SweepInput readLeague(const std::string& file) {
+  const scenario::Suite suite = scenario::loadSuite(file);  // checks "name" as a folder name
   Json axes = Json::object();
   if (!suite.grid.is_null()) axes["grid"] = suite.grid;
   if (!suite.seeds.is_null()) axes["seeds"] = suite.seeds;
@@ -384,7 +379,7 @@ std::vector<SweepCase> shardCases(const std::vector<SweepCase>& sorted_cases, co
 Sweep loadSweep(const std::string& file, const std::vector<std::string>& extra_overrides) {
   const Json j = core::loadJsonFile(file);
   // A suite file with a grid or seeds (a league) is a sweep over its own scenarios.
-  const SweepInput in = j.is_object() && j.contains("scenarios") ? readLeague(file, j) : readSweepFile(file, j);
+  const SweepInput in = j.is_object() && j.contains("scenarios") ? readLeague(file) : readSweepFile(file, j);
   Sweep sw;
   sw.file = file;
   sw.name = in.name;
@@ -456,8 +451,8 @@ void SweepAxes::validate(const core::ParamCheck& check) const {
 }
 
 void SweepFile::validate(const core::ParamCheck& check) const {
-  if (name && !validName(*name)) {
-    check.fail(fmt::format("name = \"{}\": {}", *name, core::folderNameProblem(*name)));
+  if (const std::string why = name ? core::folderNameProblem(*name) : ""; !why.empty()) {
+    check.fail(fmt::format("name = \"{}\": {}", *name, why));
   }
   if (base.empty() == suite.empty()) check.fail("base: give exactly one of \"base\" (a scenario file) or \"suite\"");
   checkKeys(set, "set", check);

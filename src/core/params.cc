@@ -275,9 +275,7 @@ Json parseJsonText(const std::string& text, const std::string& where) {
   };
   try {
     return Json::parse(text, limit);
-  } catch (const Json::parse_error& e) {
-    throw ConfigError(fmt::format("{}: invalid JSON: {}", where, e.what()));
-  } catch (const Json::out_of_range& e) {  // a number that overflows a double (1e400)
+  } catch (const Json::exception& e) {  // a syntax error, or a number that overflows a double (1e400)
     throw ConfigError(fmt::format("{}: invalid JSON: {}", where, e.what()));
   }
 }
@@ -298,11 +296,7 @@ std::pair<std::string, Json> parseAssignment(std::string_view assignment) {
   const std::string text(assignment.substr(eq + 1));
   const std::string key(assignment.substr(0, eq));
   if (!Json::accept(text)) return {key, Json(text)};  // not JSON: the value is the string itself
-  try {
-    return {key, parseJsonText(text, fmt::format("--set {}", key))};
-  } catch (const ConfigError&) {
-    throw ConfigError(fmt::format("--set {}: {} is too deep or does not fit a double", key, text.size() > 40 ? text.substr(0, 40) + "..." : text));
-  }
+  return {key, parseJsonText(text, fmt::format("--set {}", key))};
 }
 
 void applyOverride(Json& root, std::string_view assignment) {

@@ -82,7 +82,8 @@ void LidarSlam::addScan(const core::LaserScan& scan, const core::Pose2& odom, do
     }
   }
   stats_.icp_ms += msSince(t0);
-  // A failed or degenerate match falls back to odometry instead of jumping.
+  // A failed or degenerate match falls back to the guess (odometry, or the front end's own
+  // prediction when that scored better) instead of jumping.
   if (r.ok) {
     pose_ = r.pose;
   } else {
