@@ -10,8 +10,8 @@
 
 #include "app/cli.h"
 #include "app/video_options.h"
-#include "batch/gate.h"
 #include "batch/sweep.h"
+#include "batch/validate.h"
 #include "control/controller.h"
 #include "core/error.h"
 #include "estimation/estimator.h"
@@ -147,31 +147,16 @@ void addValidate(CLI::App& app) {
   auto* cmd = app.add_subcommand("validate", "Check scenario, suite, league, sweep and gate files without running them");
   cmd->add_option("files", *files, "scenario, suite, league (a suite with a grid or seeds), sweep or gate (--gate) files")->required();
   cmd->add_option("--set", *sets, "overrides to check with the files (not for gate files)");
-  // The kind of a file from its keys: each kind has keys that no other kind accepts.
-  auto validateOne = [sets](const std::string& f) -> std::string {
-    const core::Json j = core::loadJsonFile(f);
-    auto has = [&j](std::initializer_list<const char*> keys) {
-      return j.is_object() && std::any_of(keys.begin(), keys.end(), [&j](const char* k) { return j.contains(k); });
-    };
-    if (has({"scenarios"}) && has({"grid", "seeds"})) return fmt::format("league of {} cases", batch::loadSweep(f, *sets).cases.size());
-    if (has({"base", "suite", "set", "grid", "random", "seeds"})) return fmt::format("sweep of {} cases", batch::loadSweep(f, *sets).cases.size());
-    if (has({"metrics", "ignore"})) {
-      if (!sets->empty()) throw core::ConfigError(fmt::format("{}: a gate file takes no --set", f));
-      batch::loadGateConfig(f);
-      return "gate file";
-    }
-    if (has({"scenarios"})) {
-      const auto suite = scenario::loadSuite(f);
-      scenario::loadSuiteScenarios(suite, f, *sets);
-      return fmt::format("suite of {}", suite.entries.size());
-    }
-    return scenario::loadScenario(f, *sets).name;
-  };
-  commands().push_back({cmd, [files, validateOne] {
+  cmd->footer(fmt::format(
+      "Each file is checked as `run` / `sweep` / `gate` would read it, and the world and the stack of\n"
+      "every scenario it names are built (MJCF, URDF, maps), stopping before the first step; a sweep or\n"
+      "league builds its first {} distinct configurations. Exit 2 if any file is bad.",
+      batch::kMaxBuiltCases));
+  commands().push_back({cmd, [files, sets] {
     int bad = 0;
     for (const auto& f : *files) {
       try {
-        const std::string what = validateOne(f);
+        const std::string what = batch::validateFile(f, *sets);
         fmt::print("{}: ok ({})\n", f, what);
       } catch (const core::ConfigError& e) {
         fmt::print(stderr, "{}\n", e.what());

@@ -90,6 +90,18 @@ std::vector<CriterionResult> evaluateCriteria(const std::vector<Criterion>& crit
   return out;
 }
 
+void checkRunnable(const Scenario& sc) {
+  RunContext ctx(sc, sc.seed, {});
+  try {
+    buildStack(ctx);
+    makeTasks(ctx, {});
+  } catch (const core::ConfigError&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw core::ConfigError(fmt::format("scenario {}: the run cannot start: {}", sc.name, e.what()));
+  }
+}
+
 RunResult runScenario(const Scenario& sc, std::int64_t seed, const RunOptions& options) {
   RunResult result;
   result.scenario = sc.name;

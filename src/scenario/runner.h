@@ -72,6 +72,11 @@ inline RunResult runScenario(const Scenario& scenario, std::int64_t seed, const 
   return runScenario(scenario, seed, RunOptions{progress, {}});
 }
 
+// Builds the world and the stack of a run of `scenario` exactly as runScenario does, then stops
+// before the first step: what `carbench validate` checks. A world XML, URDF or map that the run
+// would reject throws core::ConfigError naming the scenario (in a run it is a failed run).
+void checkRunnable(const Scenario& scenario);
+
 // Evaluates criteria against metrics (a failed run fails every criterion).
 std::vector<CriterionResult> evaluateCriteria(const std::vector<Criterion>& criteria, const MetricMap& metrics,
                                               bool run_ok);

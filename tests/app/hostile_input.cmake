@@ -120,3 +120,15 @@ foreach(evil "../../X" "/tmp/carbench_evil")
   file(WRITE ${tmp}/evil.urdf "${bad}")
   run_in_cwd("<robot name=\"${evil}\"> may hold only letters" ${CARBENCH} import-urdf ${tmp}/evil.urdf)
 endforeach()
+
+# validate checks what run would: a world XML that does not compile, a URDF urdfdom cannot
+# parse and a truncated PGM are exit 2 there, before anything runs.
+file(WRITE ${tmp}/broken.xml "<mujoco><worldbody><geom type=\"box\" size=\"1\"/></worldbody")
+file(WRITE ${tmp}/broken.urdf "<robot name=\"x\"><link name=\"a\"></robot>")
+file(WRITE ${tmp}/broken.pgm "P5\n10 10\n255\n abc")
+file(READ ${SOURCE_DIR}/worlds/map_room.yaml yaml)
+string(REPLACE "map_room.pgm" "broken.pgm" yaml "${yaml}")
+file(WRITE ${tmp}/broken.yaml "${yaml}")
+run_in_cwd("with the car does not compile" ${CARBENCH} validate ${track} --set world.file=${tmp}/broken.xml)
+run_in_cwd("broken.urdf: not a valid URDF" ${CARBENCH} validate ${track} --set car.urdf=${tmp}/broken.urdf)
+run_in_cwd("broken.pgm: PGM data truncated" ${CARBENCH} validate ${track} --set world.file=${tmp}/broken.yaml)
