@@ -46,6 +46,9 @@ if(CARBENCH_BUILD_TESTS)
   add_subdirectory(tests)
 endif()
 
+# The mutation fuzzer of the readers (fuzz/main.cc); with the tests, ctest runs it (label fuzz).
+add_subdirectory(fuzz)
+
 if(CARBENCH_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_subdirectory(bench)

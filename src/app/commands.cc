@@ -25,15 +25,15 @@ std::vector<Command>& commands() {
 
 void checkWritable(const std::string& path) {
   const fs::path target(path);
-  if (target.has_parent_path() && !fs::is_directory(target.parent_path())) {
+  if (target.has_parent_path() && !core::isFolder(target.parent_path())) {
     throw core::ConfigError(fmt::format("{}: folder {} does not exist", path, target.parent_path().string()));
   }
-  if (fs::is_directory(target)) throw core::ConfigError(fmt::format("{}: is a folder, expected a file name", path));
+  if (core::isFolder(target)) throw core::ConfigError(fmt::format("{}: is a folder, expected a file name", path));
 }
 
 void createOutFolder(const std::string& path) { core::createFolder(path, "--out"); }
 
-OutFolder::OutFolder(const std::string& path) : path_(path), created_(!fs::exists(path)) { createOutFolder(path); }
+OutFolder::OutFolder(const std::string& path) : path_(path), created_(!core::pathExists(path)) { createOutFolder(path); }
 
 OutFolder::~OutFolder() {
   if (created_ && !keep_) {

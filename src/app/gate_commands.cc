@@ -11,6 +11,7 @@
 #include "batch/gate.h"
 #include "batch/junit.h"
 #include "core/error.h"
+#include "core/files.h"
 #include "scenario/results.h"
 
 namespace carbench::app {
@@ -34,7 +35,7 @@ int runGate(const GateOptions& o) {
   if (!o.out.empty()) {
     std::error_code ec;
     fs::create_directories(o.out, ec);
-    if (!fs::is_directory(o.out)) throw core::ConfigError(fmt::format("{}: cannot create the output folder", o.out));
+    if (!core::isFolder(o.out)) throw core::ConfigError(fmt::format("{}: cannot create the output folder", o.out));
     if (junit.empty()) junit = (fs::path(o.out) / "junit.xml").string();
     if (markdown.empty()) markdown = (fs::path(o.out) / "gate.md").string();
   }

@@ -54,7 +54,7 @@ void addScore(CLI::App& app) {
       "  carbench score --bag car.bag --path scenarios/standard_track.json --odom-topic /odom");
   commands().push_back({cmd, [o, out] {
     io::BagScoreOptions opts = *o;
-    if (!opts.path.empty() && opts.path.front() == '/' && !fs::exists(opts.path)) {
+    if (!opts.path.empty() && opts.path.front() == '/' && !core::pathExists(opts.path)) {
       opts.path_topic = opts.path;  // a topic name
       opts.path.clear();
     }
@@ -114,7 +114,7 @@ void addTum(CLI::App& app) {
       "a run folder gives truth.tum and estimate.tum. Then e.g.: evo_ape tum ground_truth_odom.tum odometry_filtered.tum");
   commands().push_back({cmd, [input, out, topic_list] {
     OutFolder folder(*out);
-    if (fs::is_directory(*input)) {
+    if (core::isFolder(*input)) {
       const auto rows = readTrajectoryCsv((fs::path(*input) / "trajectory.csv").string());
       io::writeTum((fs::path(*out) / "truth.tum").string(), io::tumFromTrajectory(rows, false));
       io::writeTum((fs::path(*out) / "estimate.tum").string(), io::tumFromTrajectory(rows, true));

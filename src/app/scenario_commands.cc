@@ -14,6 +14,7 @@
 #include "batch/validate.h"
 #include "control/controller.h"
 #include "core/error.h"
+#include "core/files.h"
 #include "estimation/estimator.h"
 #include "scenario/results.h"
 #include "scenario/run_tasks.h"
@@ -186,7 +187,7 @@ void addList(CLI::App& app) {
     const fs::path data(sim::dataDir());
     auto listDir = [](const fs::path& dir, bool describe) {
       std::vector<fs::path> files;
-      if (fs::is_directory(dir)) {
+      if (core::isFolder(dir)) {
         for (const auto& e : fs::directory_iterator(dir)) {
           if (e.path().extension() == ".json" || e.path().extension() == ".xml" || e.path().extension() == ".yaml") files.push_back(e.path());  // .yaml: map_server maps
         }

@@ -16,6 +16,7 @@
 
 #include "core/angles.h"
 #include "core/error.h"
+#include "core/files.h"
 #include "core/params.h"
 #include "batch/sweep.h"
 #include "sim/car_params.h"
@@ -80,7 +81,7 @@ void addCheck(CLI::App& app) {
     int bad = 0;
     for (const auto& f : *files) {
       try {
-        const std::string path = fs::exists(f) ? f : sim::resolveWorldFile(f);
+        const std::string path = core::pathExists(f) ? f : sim::resolveWorldFile(f);
         auto m = sim::loadModelFile(path);
         auto warnings = sim::takeMujocoWarnings();
         fmt::print("{}: ok ({} bodies, {} geoms){}\n", path, m->nbody, m->ngeom,

@@ -35,7 +35,7 @@ Json recordBaseline(const std::string& dir, const BaselineOptions& options) {
   if (f.kind != "suite") throw core::ConfigError(fmt::format("{}: a baseline is recorded from a suite folder, not a {}", dir, f.kind));
   Json cases = Json::object();
   for (const auto& c : f.cases) {
-    if (!fs::is_regular_file(fs::path(c.folder) / "config.json")) {
+    if (!core::isFile(fs::path(c.folder) / "config.json")) {
       throw core::ConfigError(fmt::format("{}: case {} has no config.json", dir, c.id));
     }
     if (!options.keep_trajectories) {
@@ -90,7 +90,7 @@ BaselineSummary updateBaseline(const BaselineOptions& o, const std::function<voi
       return summary;
     }
     recordBaseline(partial.string(), o);
-    if (fs::exists(out)) fs::remove_all(out);
+    if (core::pathExists(out)) fs::remove_all(out);
     if (out.has_parent_path()) core::createFolder(out.parent_path().string());
     fs::rename(partial, out, ec);
     if (ec) throw core::ConfigError(fmt::format("--out {}: cannot move the results there: {}", out.string(), ec.message()));

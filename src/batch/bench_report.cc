@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "scenario/results.h"
 
 extern char** environ;
@@ -300,7 +301,7 @@ int runBench(const BenchOptions& o, const std::function<void(const std::string&)
   if (!o.compare.empty()) old = core::loadJsonFile(o.compare);
   std::error_code ec;
   fs::create_directories(o.out, ec);
-  if (!fs::is_directory(o.out)) throw core::ConfigError(fmt::format("{}: cannot create the output folder", o.out));
+  if (!core::isFolder(o.out)) throw core::ConfigError(fmt::format("{}: cannot create the output folder", o.out));
 
   std::vector<std::pair<std::string, Json>> runs;
   int status = 0;
@@ -318,7 +319,7 @@ int runBench(const BenchOptions& o, const std::function<void(const std::string&)
       status = 1;
       continue;
     }
-    if (!fs::exists(json_file) || fs::file_size(json_file) == 0) {
+    if (!core::pathExists(json_file) || fs::file_size(json_file) == 0) {
       // --benchmark_filter matched nothing in this program: it writes no results.
       if (log) log(fmt::format("{}: no benchmark ran", name));
       fs::remove(json_file, ec);

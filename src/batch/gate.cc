@@ -9,6 +9,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "scenario/metrics.h"
 #include "scenario/results.h"
 
@@ -527,7 +528,7 @@ GateReport gateFolders(const std::string& current_dir, const std::string& baseli
   const ResultsFolder baseline = loadFolder(baseline_dir);
   const ResultsFolder current = loadFolder(current_dir);
   const fs::path meta = fs::path(baseline_dir) / "baseline.json";
-  if (fs::exists(meta)) {
+  if (core::pathExists(meta)) {
     const Json j = core::loadJsonFile(meta.string());
     if (!j.is_object()) throw core::ConfigError(fmt::format("{}: expected a JSON object", meta.string()));
     if (j.contains("suite") && (!j["suite"].is_string() || j["suite"].get<std::string>() != baseline.name)) {

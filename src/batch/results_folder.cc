@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/files.h"
 
 namespace carbench::batch {
 
@@ -72,17 +73,17 @@ std::vector<CaseRecord> readCasesJsonl(const std::string& file, const std::strin
 
 ResultsFolder loadResultsFolder(const std::string& dir) {
   const fs::path p(dir);
-  if (!fs::is_directory(p)) throw core::ConfigError(fmt::format("{}: no such folder", dir));
+  if (!core::isFolder(p)) throw core::ConfigError(fmt::format("{}: no such folder", dir));
   ResultsFolder f;
   f.path = dir;
-  if (fs::is_regular_file(p / "sweep.json")) {
+  if (core::isFile(p / "sweep.json")) {
     f.kind = "sweep";
     f.meta = core::loadJsonFile((p / "sweep.json").string());
     f.name = f.meta.value("sweep", p.filename().string());
-    if (fs::is_regular_file(p / "cases.jsonl")) f.cases = readCasesJsonl((p / "cases.jsonl").string(), f.name);
+    if (core::isFile(p / "cases.jsonl")) f.cases = readCasesJsonl((p / "cases.jsonl").string(), f.name);
     return f;
   }
-  if (fs::is_regular_file(p / "suite.json")) {
+  if (core::isFile(p / "suite.json")) {
     f.kind = "suite";
     f.meta = core::loadJsonFile((p / "suite.json").string());
     f.name = f.meta.value("suite", p.filename().string());
@@ -91,14 +92,14 @@ ResultsFolder loadResultsFolder(const std::string& dir) {
     }
     for (const auto& s : f.meta["scenarios"]) {
       const fs::path sub = p / s.get<std::string>();
-      if (!fs::is_regular_file(sub / "result.json")) {
+      if (!core::isFile(sub / "result.json")) {
         throw core::ConfigError(fmt::format("{}: scenario {} has no result.json", dir, s.get<std::string>()));
       }
       f.cases.push_back(runRecord(sub, f.name));
     }
     return f;
   }
-  if (fs::is_regular_file(p / "result.json")) {
+  if (core::isFile(p / "result.json")) {
     f.kind = "run";
     f.cases.push_back(runRecord(p, ""));
     f.name = f.cases.front().id;

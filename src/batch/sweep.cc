@@ -150,7 +150,7 @@ std::vector<Base> fileBases(const std::string& file, const SweepFile& spec) {
   const bool is_base = !spec.base.empty();
   const std::string key = is_base ? "base" : "suite";
   const std::string path = (fs::path(file).parent_path() / (is_base ? spec.base : spec.suite)).lexically_normal().string();
-  if (!fs::is_regular_file(path)) fail(file, key, fmt::format("{} does not exist", path));
+  if (!core::isFile(path)) fail(file, key, fmt::format("{} does not exist", path));
   const bool is_suite = scenario::isSuiteFile(path);
   if (is_base && is_suite) fail(file, "base", fmt::format("{} is a suite: write \"suite\": ...", path));
   if (!is_base && !is_suite) fail(file, "suite", fmt::format("{} is not a suite (no \"scenarios\")", path));

@@ -15,6 +15,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "scenario/results.h"
 
 namespace carbench::batch {
@@ -189,10 +190,10 @@ void CasesFile::append(const std::string& line) {
 
 void checkOutputFolder(const std::string& dir, bool resume) {
   const fs::path p(dir);
-  if (!fs::exists(p)) return;
-  if (!fs::is_directory(p)) throw core::ConfigError(fmt::format("{}: exists and is not a folder", dir));
+  if (!core::pathExists(p)) return;
+  if (!core::isFolder(p)) throw core::ConfigError(fmt::format("{}: exists and is not a folder", dir));
   if (fs::is_empty(p)) return;
-  const bool is_sweep = fs::exists(p / "sweep.json") || fs::exists(p / "cases.jsonl");
+  const bool is_sweep = core::pathExists(p / "sweep.json") || core::pathExists(p / "cases.jsonl");
   if (!resume) {
     if (is_sweep) {
       throw core::ConfigError(fmt::format(
@@ -202,7 +203,7 @@ void checkOutputFolder(const std::string& dir, bool resume) {
     }
     throw core::ConfigError(fmt::format("{}: exists and is not empty; nothing was changed. Choose another --out", dir));
   }
-  if (!fs::is_regular_file(p / "sweep.json")) {
+  if (!core::isFile(p / "sweep.json")) {
     throw core::ConfigError(fmt::format("{}: --resume: not a sweep folder (no sweep.json); nothing was changed", dir));
   }
 }

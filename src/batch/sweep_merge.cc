@@ -11,6 +11,7 @@
 #include "batch/sweep.h"
 #include "batch/sweep_files.h"
 #include "core/error.h"
+#include "core/files.h"
 #include "scenario/results.h"
 
 namespace carbench::batch {
@@ -146,7 +147,7 @@ void writeMerged(const std::string& out, const CaseRecords& records, const Json&
   }
   std::error_code ec;
   fs::create_directories(out, ec);
-  if (!fs::is_directory(out)) throw core::ConfigError(fmt::format("{}: cannot create the output folder", out));
+  if (!core::isFolder(out)) throw core::ConfigError(fmt::format("{}: cannot create the output folder", out));
   const fs::path dir(out);
   scenario::writeFileAtomic((dir / "cases.jsonl").string(), lines);
   scenario::writeFileAtomic((dir / "summary.csv").string(), summaryCsv(rows));

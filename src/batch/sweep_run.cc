@@ -13,6 +13,7 @@
 #include "batch/sweep_files.h"
 #include "batch/worker_pool.h"
 #include "core/error.h"
+#include "core/files.h"
 #include "scenario/results.h"
 #include "scenario/runner.h"
 
@@ -192,12 +193,12 @@ SweepRunReport runSweep(const Sweep& sweep, const SweepRunOptions& o) {
   }
   const fs::path dir(o.out);
   checkOutputFolder(o.out, o.resume);
-  const bool continuing = fs::is_regular_file(dir / "sweep.json");
+  const bool continuing = core::isFile(dir / "sweep.json");
   if (continuing) checkResumable(dir, sweep, o.out, shard_text);
 
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (!fs::is_directory(dir)) throw core::ConfigError(fmt::format("{}: cannot create the output folder", o.out));
+  if (!core::isFolder(dir)) throw core::ConfigError(fmt::format("{}: cannot create the output folder", o.out));
   // sweep.json first (a folder killed at any point afterwards is recognisable and resumable),
   // then cases.jsonl, whose lock keeps a second sweep out of this folder.
   const std::string meta_path = (dir / "sweep.json").string();

@@ -291,8 +291,8 @@ namespace {
 // --out must be a new folder or one without a tuning in it.
 void checkTuneOut(const std::string& out) {
   if (out.empty()) return;
-  if (fs::exists(out) && !fs::is_directory(out)) throw core::ConfigError(fmt::format("--out {}: is a file", out));
-  if (fs::is_directory(out) && fs::exists(fs::path(out) / "tune.json")) {
+  if (core::pathExists(out) && !core::isFolder(out)) throw core::ConfigError(fmt::format("--out {}: is a file", out));
+  if (core::isFolder(out) && core::pathExists(fs::path(out) / "tune.json")) {
     throw core::ConfigError(fmt::format("--out {}: holds a tuning already (tune.json); choose another folder", out));
   }
 }

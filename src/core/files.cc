@@ -12,6 +12,21 @@ namespace fs = std::filesystem;
 
 namespace carbench::core {
 
+bool isFile(const std::string& path) noexcept {
+  std::error_code ec;
+  return fs::is_regular_file(path, ec);
+}
+
+bool isFolder(const std::string& path) noexcept {
+  std::error_code ec;
+  return fs::is_directory(path, ec);
+}
+
+bool pathExists(const std::string& path) noexcept {
+  std::error_code ec;
+  return fs::exists(path, ec);
+}
+
 void writeFileAtomic(const std::string& path, const std::string& text) {
   const std::string tmp = path + ".tmp";
   {

@@ -13,6 +13,13 @@ void writeFileAtomic(const std::string& path, const std::string& text);
 // the folder: REASON" (an existing file in the way, no permission, /proc, a name too long).
 void createFolder(const std::string& path, const std::string& what = "--out");
 
+// Whether `path` is an existing regular file / folder / anything. A name the file system refuses
+// (longer than it allows, a symlink loop, no permission) is "no", never an exception: paths come
+// from input files.
+bool isFile(const std::string& path) noexcept;
+bool isFolder(const std::string& path) noexcept;
+bool pathExists(const std::string& path) noexcept;
+
 // A name that becomes one path component (a scenario, suite or sweep name names its output
 // folder): letters, digits, '_', '-', '.', at most kMaxFolderName bytes, not "." or "..".
 // Returns "" when valid, else what is wrong with it.

@@ -3,7 +3,9 @@
 #include <png.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -32,6 +34,14 @@ std::string readAll(const std::string& file) {
   return ss.str();
 }
 
+// Refuses an image larger than a map may be, before anything is allocated for it.
+void checkImageSize(const std::string& file, long long width, long long height) {
+  if (width * height > kMaxMapCells) {
+    throw ConfigError(fmt::format("{}: a {}x{} image has more than the {} cells a map may hold", file, width, height,
+                                  kMaxMapCells));
+  }
+}
+
 // PGM P5 (binary) or P2 (ASCII), maxval <= 255 or 16-bit (scaled down).
 GreyImage readPgm(const std::string& file) {
   const std::string text = readAll(file);
@@ -49,10 +59,17 @@ GreyImage readPgm(const std::string& file) {
   };
   auto readInt = [&](const char* what) {
     skipSpaceAndComments();
-    std::size_t start = pos;
-    while (pos < text.size() && std::isdigit(static_cast<unsigned char>(text[pos]))) ++pos;
+    const std::size_t start = pos;
+    long long value = 0;
+    while (pos < text.size() && std::isdigit(static_cast<unsigned char>(text[pos]))) {
+      value = std::min(10 * value + (text[pos] - '0'), 1LL << 40);  // saturates: too large either way
+      ++pos;
+    }
     if (start == pos) throw ConfigError(fmt::format("{}: malformed PGM header (expected {})", file, what));
-    return std::stoi(text.substr(start, pos - start));
+    if (value > std::numeric_limits<int>::max()) {
+      throw ConfigError(fmt::format("{}: PGM {} {} is too large", file, what, text.substr(start, std::min<std::size_t>(pos - start, 24))));
+    }
+    return static_cast<int>(value);
   };
   if (text.size() < 2 || text[0] != 'P' || (text[1] != '5' && text[1] != '2')) {
     throw ConfigError(fmt::format("{}: not a PGM image (expected magic P5 or P2)", file));
@@ -63,18 +80,20 @@ GreyImage readPgm(const std::string& file) {
   img.width = readInt("width");
   img.height = readInt("height");
   const int maxval = readInt("maxval");
-  if (img.width <= 0 || img.height <= 0 || img.width > 100000 || img.height > 100000 || maxval <= 0 ||
-      maxval > 65535) {
+  if (img.width <= 0 || img.height <= 0 || maxval <= 0 || maxval > 65535) {
     throw ConfigError(fmt::format("{}: bad PGM size {}x{} or maxval {}", file, img.width, img.height, maxval));
   }
+  checkImageSize(file, img.width, img.height);
   const std::size_t n = static_cast<std::size_t>(img.width) * img.height;
-  img.pixels.resize(n);
+  const std::size_t bytes = maxval > 255 ? 2 : 1;
   if (binary) {
     ++pos;  // the single whitespace after maxval
-    const std::size_t bytes = maxval > 255 ? 2 : 1;
     if (text.size() < pos + n * bytes) {
-      throw ConfigError(fmt::format("{}: PGM data truncated ({} bytes, expected {})", file, text.size() - pos, n * bytes));
+      throw ConfigError(fmt::format("{}: PGM data truncated ({} bytes, expected {})", file, text.size() - std::min(pos, text.size()), n * bytes));
     }
+  }
+  img.pixels.resize(n);
+  if (binary) {
     for (std::size_t i = 0; i < n; ++i) {
       const unsigned v = bytes == 1 ? static_cast<unsigned char>(text[pos + i])
                                     : (static_cast<unsigned char>(text[pos + 2 * i]) << 8) |
@@ -100,6 +119,12 @@ GreyImage readPngGrey(const std::string& file) {
   GreyImage img;
   img.width = static_cast<int>(image.width);
   img.height = static_cast<int>(image.height);
+  try {
+    checkImageSize(file, image.width, image.height);
+  } catch (const ConfigError&) {
+    png_image_free(&image);
+    throw;
+  }
   img.pixels.resize(PNG_IMAGE_SIZE(image));
   if (!png_image_finish_read(&image, nullptr, img.pixels.data(), 0, nullptr)) {
     std::string msg = image.message;
@@ -149,7 +174,9 @@ OccupancyGrid readMapYaml(const std::string& yaml_file, MapFileInfo* info_out) {
     throw ConfigError(fmt::format("{}: key 'resolution' must be > 0 (m per cell), got {}", yaml_file, resolution));
   }
   const std::vector<double> origin = yamlValue<std::vector<double>>(root, "origin", yaml_file, true, {});
-  if (origin.size() != 3) throw ConfigError(fmt::format("{}: key 'origin' must be [x, y, yaw]", yaml_file));
+  if (origin.size() != 3 || !std::all_of(origin.begin(), origin.end(), [](double v) { return std::isfinite(v); })) {
+    throw ConfigError(fmt::format("{}: key 'origin' must be [x, y, yaw], three finite numbers (m, m, rad)", yaml_file));
+  }
   info.negate = yamlValue<int>(root, "negate", yaml_file, false, 0) != 0;
   info.occupied_thresh = yamlValue<double>(root, "occupied_thresh", yaml_file, false, 0.65);
   info.free_thresh = yamlValue<double>(root, "free_thresh", yaml_file, false, 0.196);
@@ -163,7 +190,7 @@ OccupancyGrid readMapYaml(const std::string& yaml_file, MapFileInfo* info_out) {
   }
   fs::path image_path = info.image;
   if (image_path.is_relative()) image_path = fs::path(yaml_file).parent_path() / image_path;
-  if (!fs::exists(image_path)) {
+  if (!core::pathExists(image_path)) {
     throw ConfigError(fmt::format("{}: key 'image': file {} does not exist", yaml_file, image_path.string()));
   }
   const std::string ext = image_path.extension().string();

@@ -14,6 +14,9 @@
 
 namespace carbench::core {
 
+// The most cells a map image may have (10^8: 500 m x 500 m at 0.05 m), checked before allocating.
+inline constexpr long long kMaxMapCells = 100'000'000;
+
 struct MapFileInfo {
   std::string image;  // as written in the YAML (relative to the YAML's folder)
   double occupied_thresh = 0.65;

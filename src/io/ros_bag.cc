@@ -2,8 +2,13 @@
 #include "io/ros_bag.h"
 
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <set>
 
+#include <fmt/format.h>
 #include <geometry_msgs/Twist.h>
 #include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
@@ -16,6 +21,7 @@
 #include <tf2_msgs/TFMessage.h>
 
 #include "core/error.h"
+#include "core/files.h"
 
 namespace carbench::io {
 namespace {
@@ -190,12 +196,19 @@ M toMessage(const R& record) {
   return m;
 }
 
-// Decodes `m` into `out` when it is a message of type M.
+// Decodes `m` into `out` when it is a message of type M. A message that names M's type with
+// another definition (its md5sum differs) cannot be decoded as M: an error naming the topic.
 template <class M, class R>
 bool decodeAs(const rosbag::MessageInstance& m, BagPayload& out) {
   if (m.getDataType() != ros::message_traits::datatype<M>()) return false;
+  const auto message = m.instantiate<M>();
+  if (!message) {
+    throw core::ConfigError(fmt::format("topic {}: type {} with md5sum {}, but this definition of {} has md5sum {}",
+                                        m.getTopic(), m.getDataType(), m.getMD5Sum(), m.getDataType(),
+                                        ros::message_traits::md5sum<M>()));
+  }
   R r;
-  fields(ToRecord{}, *m.instantiate<M>(), r);
+  fields(ToRecord{}, *message, r);
   out = std::move(r);
   return true;
 }
@@ -217,7 +230,132 @@ ros::Time bagTime(std::int64_t ns) {
   return t;
 }
 
+// One record's header fields ("op", "size", "compression" ...), name -> raw bytes.
+std::map<std::string, std::string> recordFields(const std::string& header) {
+  std::map<std::string, std::string> fields;
+  std::size_t pos = 0;
+  while (pos + 4 <= header.size()) {
+    std::uint32_t len = 0;
+    std::memcpy(&len, header.data() + pos, 4);  // little-endian, as the format and x86 are
+    pos += 4;
+    if (len > header.size() - pos) break;
+    const std::string field = header.substr(pos, len);
+    pos += len;
+    const std::size_t eq = field.find('=');
+    if (eq != std::string::npos) fields[field.substr(0, eq)] = field.substr(eq + 1);
+  }
+  return fields;
+}
+
+template <class T>
+T fieldValue(const std::map<std::string, std::string>& fields, const char* name) {
+  const auto it = fields.find(name);
+  T v = 0;
+  if (it != fields.end() && it->second.size() == sizeof v) std::memcpy(&v, it->second.data(), sizeof v);
+  return v;
+}
+
+bool isOp(const std::map<std::string, std::string>& fields, char op) {
+  const auto it = fields.find("op");
+  return it != fields.end() && it->second == std::string(1, op);
+}
+
+// rosbag_storage trusts the lengths and offsets a bag declares: a corrupt length makes it
+// allocate up to 4 GiB and assert, a corrupt offset makes it read outside its buffers. BagFraming
+// walks the file first and turns such a bag into an error naming the byte where it goes wrong:
+// every record (a 4-byte header length, the header, a 4-byte data length, the data) lies inside
+// the file, every record of a chunk inside the chunk, the offsets rosbag seeks to (the bag
+// header's index_pos, each chunk info's chunk_pos) are where a record starts, and each index
+// entry points to a record of the chunk before it. Compressed chunks cannot be walked without
+// unpacking them and are refused (`rosbag decompress` makes an uncompressed copy).
+class BagFraming {
+ public:
+  BagFraming(std::string path, std::string bytes) : path_(std::move(path)), bytes_(std::move(bytes)) {}
+
+  void check() {
+    const std::string magic = "#ROSBAG V2.0\n";
+    if (bytes_.compare(0, magic.size(), magic) != 0) {
+      throw core::ConfigError(path_ + ": not a readable ROS 1 bag (no '#ROSBAG V2.0' line)");
+    }
+    for (std::uint64_t pos = magic.size(); pos < bytes_.size();) pos = record(pos, bytes_.size(), true);
+    for (const auto& [from, to] : seeks_) {
+      if (to != 0 && starts_.count(to) == 0) fail(from, fmt::format("points to byte {}, where no record starts", to));
+    }
+  }
+
+ private:
+  [[noreturn]] void fail(std::uint64_t at, const std::string& what) const {
+    throw core::ConfigError(fmt::format("{}: not a readable ROS 1 bag: the record at byte {} {}", path_, at, what));
+  }
+
+  std::uint32_t u32(std::uint64_t at) const {
+    std::uint32_t v = 0;
+    std::memcpy(&v, bytes_.data() + at, 4);  // little-endian, as the format and x86 are
+    return v;
+  }
+
+  // Checks the record at `pos` (ending by `end`); returns where the next one starts.
+  std::uint64_t record(std::uint64_t pos, std::uint64_t end, bool top_level) {
+    if (end - pos < 4) fail(pos, "is cut off");
+    const std::uint32_t header_len = u32(pos);
+    if (header_len > end - pos - 4) fail(pos, fmt::format("declares a {}-byte header past its end", header_len));
+    const std::uint64_t data_at = pos + 8 + header_len;
+    if (end - pos - 4 - header_len < 4) fail(pos, "is cut off after its header");
+    const std::uint32_t data_len = u32(data_at - 4);
+    if (data_len > end - data_at) fail(pos, fmt::format("declares {} bytes of data past its end", data_len));
+    const auto fields = recordFields(bytes_.substr(pos + 4, header_len));
+    if (!top_level) return data_at + data_len;
+    starts_.insert(pos);
+    if (isOp(fields, '\x03')) seeks_.emplace_back(pos, fieldValue<std::uint64_t>(fields, "index_pos"));
+    if (isOp(fields, '\x06')) seeks_.emplace_back(pos, fieldValue<std::uint64_t>(fields, "chunk_pos"));
+    if (isOp(fields, '\x05')) chunk(pos, fields, data_at, data_len);
+    if (isOp(fields, '\x04')) index(pos, fields, data_at, data_len);
+    return data_at + data_len;
+  }
+
+  void chunk(std::uint64_t pos, const std::map<std::string, std::string>& fields, std::uint64_t data_at,
+             std::uint32_t data_len) {
+    const auto compression = fields.find("compression");
+    if (compression != fields.end() && compression->second != "none") {
+      fail(pos, fmt::format("is a {}-compressed chunk: carbench reads uncompressed bags (`rosbag decompress {}` "
+                            "writes one)", compression->second, path_));
+    }
+    const auto size = fieldValue<std::uint32_t>(fields, "size");
+    if (size != data_len) fail(pos, fmt::format("is a chunk of {} bytes claiming {}", data_len, size));
+    chunk_records_.clear();
+    for (std::uint64_t p = data_at; p < data_at + data_len;) {
+      chunk_records_.insert(p - data_at);
+      p = record(p, data_at + data_len, false);
+    }
+  }
+
+  // An index data record (op 0x04): `count` entries of (time, offset) into the chunk before it.
+  void index(std::uint64_t pos, const std::map<std::string, std::string>& fields, std::uint64_t data_at,
+             std::uint32_t data_len) {
+    const auto count = fieldValue<std::uint32_t>(fields, "count");
+    if (static_cast<std::uint64_t>(count) * 12 != data_len) fail(pos, fmt::format("holds {} bytes for {} index entries", data_len, count));
+    for (std::uint32_t i = 0; i < count; ++i) {
+      const std::uint32_t offset = u32(data_at + 12 * i + 8);
+      if (chunk_records_.count(offset) == 0) fail(pos, fmt::format("has an entry at offset {}, where its chunk holds no record", offset));
+    }
+  }
+
+  std::string path_;
+  std::string bytes_;
+  std::set<std::uint64_t> starts_;                                // where each top-level record starts
+  std::vector<std::pair<std::uint64_t, std::uint64_t>> seeks_;    // (record, offset it points to)
+  std::set<std::uint64_t> chunk_records_;                         // record offsets inside the last chunk
+};
+
 }  // namespace
+
+void checkBagFraming(const std::string& path) {
+  if (!core::isFile(path)) throw core::ConfigError(path + ": bag file not found");
+  std::ifstream in(path, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in && !in.eof()) throw core::ConfigError(path + ": cannot read the bag");
+  BagFraming(path, std::move(bytes)).check();
+}
 
 struct BagWriter::Impl {
   rosbag::Bag bag;
@@ -250,7 +388,7 @@ struct BagWriter::Impl {
 
 BagWriter::BagWriter(const std::string& path) : impl_(std::make_unique<Impl>()), path_(path) {
   const fs::path target(path);
-  if (target.has_parent_path() && !fs::is_directory(target.parent_path())) {
+  if (target.has_parent_path() && !core::isFolder(target.parent_path())) {
     throw core::ConfigError(path + ": folder " + target.parent_path().string() + " does not exist");
   }
   impl_->tmp = path + ".tmp";
@@ -323,7 +461,7 @@ void BagWriter::write(const std::string& topic, std::int64_t ns, const StringRec
 }
 
 std::map<std::string, TopicInfo> bagTopics(const std::string& path) {
-  if (!fs::is_regular_file(path)) throw core::ConfigError(path + ": bag file not found");
+  checkBagFraming(path);
   std::map<std::string, TopicInfo> out;
   try {
     rosbag::Bag bag(path, rosbag::bagmode::Read);
@@ -337,7 +475,7 @@ std::map<std::string, TopicInfo> bagTopics(const std::string& path) {
 }
 
 std::vector<BagMessage> readBag(const std::string& path, const std::vector<std::string>& topics) {
-  if (!fs::is_regular_file(path)) throw core::ConfigError(path + ": bag file not found");
+  checkBagFraming(path);
   std::vector<BagMessage> out;
   try {
     rosbag::Bag bag(path, rosbag::bagmode::Read);
@@ -350,6 +488,8 @@ std::vector<BagMessage> readBag(const std::string& path, const std::vector<std::
     throw core::ConfigError(path + ": not a readable ROS 1 bag: " + e.what());
   } catch (const ros::Exception& e) {
     throw core::ConfigError(path + ": a message does not decode: " + e.what());
+  } catch (const core::ConfigError& e) {
+    throw core::ConfigError(path + ": " + e.what());
   }
   return out;
 }

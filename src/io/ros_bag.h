@@ -155,6 +155,12 @@ class BagWriter {
   std::string path_;
 };
 
+// Checks the framing of a bag before rosbag_storage, which trusts it, reads it: every record
+// inside the file and its chunk, every offset pointing to a record (see BagFraming in
+// ros_bag.cc). Compressed chunks are refused. Throws core::ConfigError naming the file and the
+// byte. bagTopics and readBag call it.
+void checkBagFraming(const std::string& path);
+
 // Topics of a bag with their types and message counts. Throws core::ConfigError naming the
 // file when it is missing or not a bag.
 std::map<std::string, TopicInfo> bagTopics(const std::string& path);

@@ -15,6 +15,7 @@ extern "C" {
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "core/map_io.h"
 
 namespace carbench::render {
@@ -201,7 +202,7 @@ class PngSequenceWriter final : public FrameWriter {
     while (dir_.size() > 1 && dir_.back() == '/') dir_.pop_back();
     tmp_ = dir_ + ".tmp";
     std::error_code ec;
-    if (fs::exists(dir_) && !(fs::is_directory(dir_) && fs::is_empty(dir_))) {
+    if (core::pathExists(dir_) && !(core::isFolder(dir_) && fs::is_empty(dir_))) {
       throw core::ConfigError(fmt::format("--png-dir {}: exists and is not an empty folder", dir_));
     }
     fs::remove_all(tmp_, ec);
@@ -223,7 +224,7 @@ class PngSequenceWriter final : public FrameWriter {
   }
   void finish() override {
     std::error_code ec;
-    if (fs::is_directory(dir_)) fs::remove(dir_, ec);  // empty (checked when created)
+    if (core::isFolder(dir_)) fs::remove(dir_, ec);  // empty (checked when created)
     fs::rename(tmp_, dir_, ec);
     if (ec) throw core::ConfigError(fmt::format("--png-dir {}: cannot rename {} into place: {}", dir_, tmp_, ec.message()));
     finished_ = true;

@@ -6,6 +6,7 @@
 
 #include "batch/results_folder.h"
 #include "core/error.h"
+#include "core/files.h"
 #include "report/html.h"
 #include "report/sections.h"
 #include "report/svg_plot.h"
@@ -25,8 +26,8 @@ std::string footer(const std::string& dir) {
 
 // The gate.json of a gate folder, or `p` itself when it is a gate.json; empty otherwise.
 fs::path gateFileOf(const fs::path& p) {
-  if (fs::is_regular_file(p) && p.filename() == "gate.json") return p;
-  if (fs::is_directory(p) && fs::is_regular_file(p / "gate.json")) return p / "gate.json";
+  if (core::isFile(p) && p.filename() == "gate.json") return p;
+  if (core::isFolder(p) && core::isFile(p / "gate.json")) return p / "gate.json";
   return {};
 }
 
@@ -87,7 +88,7 @@ Report buildReport(const std::string& dir, const ReportOptions& options) {
   std::string body;
   const fs::path p(dir);
   const fs::path gate_file = gateFileOf(p);
-  if (fs::is_directory(p) && fs::is_regular_file(p / "tune.json")) {
+  if (core::isFolder(p) && core::isFile(p / "tune.json")) {
     // A tuning folder (carbench tune --out DIR).
     const Json tune = core::loadJsonFile((p / "tune.json").string());
     rep.kind = "tune";
@@ -117,9 +118,9 @@ std::string markdownPathFor(const std::string& html_path) {
 
 ReportFiles writeReport(const std::string& dir, const ReportOptions& options, Report* report) {
   ReportFiles files;
-  if (!fs::exists(dir)) throw core::ConfigError(fmt::format("{}: no such folder", dir));
+  if (!core::pathExists(dir)) throw core::ConfigError(fmt::format("{}: no such folder", dir));
   if (options.out.empty()) {
-    const fs::path base = fs::is_regular_file(dir) ? fs::path(dir).parent_path() : fs::path(dir);
+    const fs::path base = core::isFile(dir) ? fs::path(dir).parent_path() : fs::path(dir);
     files.html = (base / "report.html").string();
   } else {
     files.html = options.out;
@@ -129,7 +130,7 @@ ReportFiles writeReport(const std::string& dir, const ReportOptions& options, Re
     throw core::ConfigError(fmt::format("{}: the report's file name must not end in .md (the Markdown summary goes there)", files.html));
   }
   const fs::path parent = fs::path(files.html).parent_path();
-  if (!parent.empty() && !fs::is_directory(parent)) {
+  if (!parent.empty() && !core::isFolder(parent)) {
     throw core::ConfigError(fmt::format("{}: folder {} does not exist", files.html, parent.string()));
   }
   Report rep = buildReport(dir, options);

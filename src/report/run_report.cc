@@ -8,6 +8,7 @@
 
 #include "core/angles.h"
 #include "core/error.h"
+#include "core/files.h"
 #include "planning/trajectory.h"
 #include "report/html.h"
 #include "report/sections.h"
@@ -155,7 +156,7 @@ void addRunHeader(const RunView& v, int level, Section& s) {
 // config.json beside result.json: the world, the components, the path. Null when there is
 // none; a note in the page when it does not load.
 Json loadConfig(const RunView& v, ReportContext& ctx, Section& s) {
-  if (v.run.folder.empty() || !fs::is_regular_file(v.config_file)) return Json();
+  if (v.run.folder.empty() || !core::isFile(v.config_file)) return Json();
   try {
     return core::loadJsonFile(v.config_file.string());
   } catch (const core::ConfigError& e) {
@@ -185,7 +186,7 @@ void addComponents(const RunView& v, Section& s) {
 // trajectory.csv beside result.json; false (with a note in the page) when there is nothing to plot.
 bool loadTrajectory(const RunView& v, ReportContext& ctx, TrajectoryTable* traj, Section& s) {
   const fs::path traj_file = fs::path(v.run.folder) / "trajectory.csv";
-  if (v.run.folder.empty() || !fs::is_regular_file(traj_file)) {
+  if (v.run.folder.empty() || !core::isFile(traj_file)) {
     s.html += R"(<p class="note">No trajectory.csv beside result.json: no plots for this run.</p>)";
     return false;
   }

@@ -7,6 +7,7 @@
 #include <openssl/evp.h>
 
 #include "core/error.h"
+#include "core/files.h"
 
 #ifndef CARBENCH_VERSION
 #define CARBENCH_VERSION "0.0.0"
@@ -81,7 +82,7 @@ void writeSuiteFile(const std::string& dir, const std::string& suite, const std:
 void writeRunFolder(const std::string& dir, const Scenario& s, const RunResult& r) {
   std::error_code ec;
   fs::create_directories(dir, ec);
-  if (!fs::is_directory(dir)) throw core::ConfigError(fmt::format("{}: cannot create the output folder", dir));
+  if (!core::isFolder(dir)) throw core::ConfigError(fmt::format("{}: cannot create the output folder", dir));
   std::string csv =
       "t,truth_x,truth_y,truth_yaw,est_x,est_y,est_yaw,ref_x,ref_y,ref_yaw,cmd_v,cmd_omega,lateral_error,yaw_error\n";
   for (const auto& row : r.trajectory) {

@@ -106,7 +106,7 @@ SuiteEntry resolveEntry(const std::string& suite_file, std::size_t index, const 
     for (const auto& [k, v] : object.set) entry.overrides.push_back(k + "=" + v.dump());
   }
   entry.file = (fs::path(suite_file).parent_path() / entry.file).lexically_normal().string();
-  if (!fs::is_regular_file(entry.file)) {
+  if (!core::isFile(entry.file)) {
     throw core::ConfigError(fmt::format("{}: scenarios[{}].file: {} does not exist", suite_file, index, entry.file));
   }
   return entry;

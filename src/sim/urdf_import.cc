@@ -96,7 +96,7 @@ fs::path resolveMesh(const std::string& uri, const fs::path& urdf_dir, std::vect
     for (fs::path d = fs::absolute(urdf_dir); !d.empty(); d = d.parent_path()) {
       for (const fs::path& cand : {d / inside, d / pkg / inside}) {
         tried->push_back(cand.string());
-        if (fs::is_regular_file(cand)) return cand;
+        if (core::isFile(cand)) return cand;
       }
       if (d == d.parent_path()) break;
     }
@@ -210,7 +210,7 @@ struct Builder {
         const auto& m = static_cast<const urdf::Mesh&>(g);
         std::vector<std::string> tried;
         const fs::path src = resolveMesh(m.filename, urdf_dir, &tried);
-        if (src.empty() || !fs::is_regular_file(src)) {
+        if (src.empty() || !core::isFile(src)) {
           throw core::ConfigError(fmt::format("{}: mesh filename=\"{}\" not found (looked in {})", where, m.filename,
                                               fmt::join(tried, ", ")));
         }
@@ -444,7 +444,7 @@ std::string carDocument(const std::string& file, const UrdfCar& out, const std::
 }  // namespace
 
 UrdfCar importUrdf(const std::string& file, const CarParams& car, const UrdfImportOptions& opt) {
-  if (!fs::is_regular_file(file)) throw core::ConfigError(fmt::format("{}: URDF file not found", file));
+  if (!core::isFile(file)) throw core::ConfigError(fmt::format("{}: URDF file not found", file));
   UrdfCar out;
   Builder b{file, fs::path(file).parent_path(), car, opt, urdf::parseURDFFile(file), readGazeboTags(file), {}, {}, {}, {}, 0, 0, 0, {}, 0, {}, &out};
   if (!b.model) throw core::ConfigError(fmt::format("{}: not a valid URDF (urdfdom could not parse it)", file));

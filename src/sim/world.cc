@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "core/map_io.h"
 #include "core/random.h"
 #include "sim/map_world.h"
@@ -31,12 +32,12 @@ std::string resolveWorldFile(const std::string& name_or_path) {
     p = fs::path(dataDir()) / "worlds" / (name_or_path + ".xml");
     // A ROS map_server map shipped as worlds/NAME.yaml (see sim/map_world.h).
     const fs::path map = fs::path(dataDir()) / "worlds" / (name_or_path + ".yaml");
-    if (!fs::is_regular_file(p) && fs::is_regular_file(map)) p = map;
+    if (!core::isFile(p) && core::isFile(map)) p = map;
   }
-  if (!fs::is_regular_file(p)) {
+  if (!core::isFile(p)) {
     std::string known;
     const fs::path dir = fs::path(dataDir()) / "worlds";
-    if (fs::is_directory(dir)) {
+    if (core::isFolder(dir)) {
       for (const auto& e : fs::directory_iterator(dir)) {
         if (e.path().extension() == ".xml") known += (known.empty() ? "" : ", ") + e.path().stem().string();
       }
@@ -137,7 +138,7 @@ ModelPtr composeModel(const PhysicsParams& physics, const WorldParams& world, co
   } else {
     // A URDF car; its converted meshes go to a scratch folder (absolute paths in the MJCF).
     fs::path urdf(car.urdf);
-    if (!fs::exists(urdf) && urdf.is_relative() && fs::exists(fs::path(dataDir()) / urdf)) urdf = fs::path(dataDir()) / urdf;
+    if (!core::pathExists(urdf) && urdf.is_relative() && core::pathExists(fs::path(dataDir()) / urdf)) urdf = fs::path(dataDir()) / urdf;
     UrdfImportOptions options;
     options.left_wheel_joint = car.urdf_left_joint;
     options.right_wheel_joint = car.urdf_right_joint;

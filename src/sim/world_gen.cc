@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "core/random.h"
 #include "sim/world.h"
 
@@ -205,7 +206,7 @@ GeneratedWorld barn(std::uint64_t index, const WorldGenParams& p, const std::str
   const fs::path dir = barnDir(p);
   const std::string world_file = (dir / fmt::format("world_{}.csv", index)).string();
   const std::string path_file = (dir / fmt::format("path_{}.csv", index)).string();
-  if (!fs::is_regular_file(world_file)) {
+  if (!core::isFile(world_file)) {
     throw core::ConfigError(fmt::format("{}: world.file = \"barn:{}\": {} does not exist (set world.generator.barn_dir or $CARBENCH_BARN_DIR)",
                                         source, index, world_file));
   }

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "core/map_io.h"
 #include "slam/trajectory_metrics.h"
 
@@ -17,8 +18,8 @@ namespace {
 std::string resolveMapFile(const std::string& map_file, const std::string& source) {
   namespace fs = std::filesystem;
   fs::path map = map_file;
-  if (map.is_relative() && !fs::exists(map)) map = fs::path(source).parent_path() / map;
-  if (!fs::exists(map)) throw core::ConfigError(fmt::format("{}: localization.map_file: {} does not exist", source, map_file));
+  if (map.is_relative() && !core::pathExists(map)) map = fs::path(source).parent_path() / map;
+  if (!core::pathExists(map)) throw core::ConfigError(fmt::format("{}: localization.map_file: {} does not exist", source, map_file));
   try {
     (void)core::readMapYaml(map.string());  // validates the YAML and its image now
   } catch (const core::ConfigError& e) {

@@ -108,5 +108,22 @@ TEST_F(MapIoTest, BadInputNamesTheProblem) {
   expectError(file("syntax.yaml"), "syntax.yaml");
 }
 
+// Headers that ask for more than a map may hold are refused before anything is allocated; numbers
+// past an int and a NaN origin are errors, not exceptions of another kind (fuzzer findings).
+TEST_F(MapIoTest, HostileHeadersAreConfigErrors) {
+  auto expectImageError = [this](const std::string& image, const std::string& fragment) {
+    write("h.img.pgm", image);
+    write("h.yaml", "image: h.img.pgm\nresolution: 0.05\norigin: [0, 0, 0]\n");
+    expectError(file("h.yaml"), fragment);
+  };
+  expectImageError("P5\n100000 100000\n255\n", "more than the 100000000 cells a map may hold");
+  expectImageError("P2\n20000 20000\n255\n0 0 0", "more than the 100000000 cells");
+  expectImageError("P5\n99999999999999999999 1\n255\n", "PGM width 99999999999999999999 is too large");
+  expectImageError("P5\n2 1\n4294967296\n", "PGM maxval 4294967296 is too large");
+  write("ok.pgm", "P2\n1 1\n255\n0");
+  write("nan.yaml", "image: ok.pgm\nresolution: 0.05\norigin: [.nan, 0, 0]\n");
+  expectError(file("nan.yaml"), "three finite numbers");
+}
+
 }  // namespace
 }  // namespace carbench::core
