@@ -34,12 +34,14 @@ namespace fs = std::filesystem;
 void addScore(CLI::App& app) {
   auto o = std::make_shared<io::BagScoreOptions>();
   auto out = std::make_shared<std::string>();
+  auto force = std::make_shared<bool>(false);
   auto* cmd = app.add_subcommand("score", "Score a recorded ROS 1 bag (a real car or a simulated run) with the run metrics");
   cmd->add_option("--bag", o->bag, "the bag")->required()->check(CLI::ExistingFile);
   cmd->add_option("--path", o->path,
                   "reference path: a topic in the bag (default /path), a CSV (x,y[,yaw]) or a scenario JSON (its path, "
                   "scoring and criteria)");
   cmd->add_option("--out", *out, "output folder (default results/score/<bag name>)");
+  cmd->add_flag("--force", *force, "write into an --out folder that holds other files (refused otherwise; an earlier result's folder is always rewritten)");
   cmd->add_option("--odom-topic", o->odom_topic, "nav_msgs/Odometry: the estimate")->capture_default_str();
   cmd->add_option("--cmd-topic", o->cmd_topic, "geometry_msgs/Twist: the commands")->capture_default_str();
   cmd->add_option("--truth-topic", o->truth_topic, "nav_msgs/Odometry: the truth (when absent: the odometry topic)")->capture_default_str();
@@ -52,13 +54,14 @@ void addScore(CLI::App& app) {
       "Examples:\n"
       "  carbench run scenarios/standard_track.json --bag run.bag && carbench score --bag run.bag\n"
       "  carbench score --bag car.bag --path scenarios/standard_track.json --odom-topic /odom");
-  commands().push_back({cmd, [o, out] {
+  commands().push_back({cmd, [o, out, force] {
     io::BagScoreOptions opts = *o;
     if (!opts.path.empty() && opts.path.front() == '/' && !core::pathExists(opts.path)) {
       opts.path_topic = opts.path;  // a topic name
       opts.path.clear();
     }
     const std::string dir = out->empty() ? fmt::format("results/score/{}", fs::path(opts.bag).stem().string()) : *out;
+    scenario::checkRunOutFolder(dir, *force);
     const io::BagScore s = io::scoreBag(opts);
     scenario::writeRunFolder(dir, s.scenario, s.result);
     fmt::print("{}: {} samples scored{}\n", opts.bag, s.result.trajectory.size(),

@@ -35,6 +35,7 @@ struct RunOptions {
   std::int64_t seed = -1;
   std::vector<std::string> sets;
   bool quiet = false;
+  bool force = false;
   std::shared_ptr<VideoRequest> video;
   std::string bag;  // --bag FILE.bag (ROS 1 bag of the run)
 };
@@ -69,6 +70,7 @@ int runOne(const RunOptions& o) {
   const scenario::Scenario sc = scenario::loadScenario(o.file, o.sets);
   const std::int64_t seed = o.seed >= 0 ? o.seed : sc.seed;
   const std::string dir = o.out.empty() ? fmt::format("results/{}/seed_{}", sc.name, seed) : o.out;
+  scenario::checkRunOutFolder(dir, o.force);
   scenario::RunOptions run_options{progressLine(sc.name, o.quiet), {}};
   std::unique_ptr<io::BagRecorder> recorder;
   if (!o.bag.empty()) {
@@ -94,6 +96,7 @@ int runSuite(const RunOptions& o) {
   // Validate every scenario before running any, so bad input fails fast and writes nothing.
   const std::vector<scenario::Scenario> scenarios = scenario::loadSuiteScenarios(suite, o.file, o.sets);
   const std::string root = o.out.empty() ? fmt::format("results/{}", suite.name) : o.out;
+  scenario::checkRunOutFolder(root, o.force);
   std::vector<scenario::RunResult> results;
   for (std::size_t i = 0; i < scenarios.size(); ++i) {
     const auto& sc = scenarios[i];
@@ -131,6 +134,7 @@ void addRun(CLI::App& app) {
   cmd->add_option("--seed", o->seed, "seed of every noise stream (default: the scenario's)")->check(CLI::Range(INT64_C(0), INT64_MAX));
   cmd->add_option("--set", o->sets, "override a scenario key, e.g. --set controller.lookahead_gain=0.5 (repeatable)");
   cmd->add_flag("--quiet", o->quiet, "print nothing; the exit code tells pass (0) / fail (1) / bad input (2)");
+  cmd->add_flag("--force", o->force, "write into an --out folder that holds other files (refused otherwise; an earlier run's folder is always rewritten)");
   o->video = addVideoOptions(cmd, false);
   cmd->add_option("--bag", o->bag, "also record the run as a ROS 1 bag (topics: see README, ROS interoperability)");
   cmd->footer(

@@ -128,6 +128,10 @@ int runSweepCommand(const SweepOptions& o) {
   ro.resume = o.resume;
   ro.progress = o.quiet ? batch::ProgressMode::kNone : batch::ProgressMode::kAuto;
   const batch::SweepRunReport r = batch::runSweep(sweep, ro);
+  if (r.duplicates_dropped > 0) {
+    fmt::print(stderr, "sweep {}: cases.jsonl held {} duplicated line{} (a case id recorded twice); kept the first of each\n",
+               sweep.name, r.duplicates_dropped, r.duplicates_dropped == 1 ? "" : "s");
+  }
   if (!o.quiet) {
     if (r.records.size() <= 50) printTable(r.records);
     fmt::print("sweep {}{}: {} cases ({} run now{}), {} passed, {} failed; {:.1f} s on {} job{} ({:.1f} cases/min)\n",

@@ -188,6 +188,16 @@ void CasesFile::append(const std::string& line) {
   ::fdatasync(fd_);
 }
 
+void CasesFile::replace(const std::string& text) {
+  std::lock_guard lock(mutex_);
+  scenario::writeFileAtomic(path_, text);
+  const int fd = ::open(path_.c_str(), O_RDWR | O_APPEND | O_CLOEXEC);
+  if (fd < 0) throw core::ConfigError(fmt::format("{}: cannot open for appending: {}", path_, std::strerror(errno)));
+  ::flock(fd, LOCK_EX | LOCK_NB);
+  ::close(fd_);
+  fd_ = fd;
+}
+
 void checkOutputFolder(const std::string& dir, bool resume) {
   const fs::path p(dir);
   if (!core::pathExists(p)) return;

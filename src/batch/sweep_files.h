@@ -52,6 +52,9 @@ class CasesFile {
   void dropPartialLine();
   // Appends `line` + '\n' and syncs. Thread-safe.
   void append(const std::string& line);
+  // Replaces the whole file with `text` (a temporary file renamed over it, so a kill at any
+  // moment leaves the old or the new file) and keeps writing, and holding the lock, on the new one.
+  void replace(const std::string& text);
 
  private:
   std::string path_;

@@ -166,6 +166,19 @@ Resumed resumedCases(const std::string& cases_path, const std::vector<SweepCase>
   return out;
 }
 
+// A case recorded twice in cases.jsonl (two sweeps that ran one case, a file edited by hand) is
+// kept once, the first line of its id, so that the folder stays one record per case for merge
+// and gate. Returns how many lines were dropped.
+std::size_t dropDuplicateLines(CasesFile& writer, const std::string& cases_path, const std::string& sweep_name) {
+  const auto records = readCasesJsonl(cases_path, sweep_name);
+  const auto unique = uniqueById(records);
+  if (unique.size() == records.size()) return 0;
+  std::string text;
+  for (const auto& r : unique) text += caseLine(r).dump() + "\n";
+  writer.replace(text);
+  return records.size() - unique.size();
+}
+
 // Runs the pending cases on `jobs` workers, each appended to `writer` when it finishes.
 void runPending(const std::vector<const SweepCase*>& pending, int jobs, CasesFile& writer, Progress& progress,
                 ProgressMode mode) {
@@ -206,9 +219,11 @@ SweepRunReport runSweep(const Sweep& sweep, const SweepRunOptions& o) {
   const std::string cases_path = (dir / "cases.jsonl").string();
   CasesFile writer(cases_path);
   Resumed have;
+  std::size_t duplicates_dropped = 0;
   if (continuing) {
     have = resumedCases(cases_path, cases, sweep.name, shard_text);
     writer.dropPartialLine();
+    duplicates_dropped = dropDuplicateLines(writer, cases_path, sweep.name);
   }
   std::vector<const SweepCase*> pending;
   for (const auto& c : cases) {
@@ -226,6 +241,7 @@ SweepRunReport runSweep(const Sweep& sweep, const SweepRunOptions& o) {
   report.total = cases.size();
   report.resumed = have.ids.size();
   report.ran = pending.size();
+  report.duplicates_dropped = duplicates_dropped;
   report.jobs = jobs;
   report.wall_s = wall;
   report.records = uniqueById(readCasesJsonl(cases_path, sweep.name));

@@ -34,6 +34,7 @@ struct SweepRunReport {
   std::size_t resumed = 0;  // already in cases.jsonl before this run
   std::size_t ran = 0;      // run now
   std::size_t failed = 0;   // recorded cases that did not pass (criteria or a failed run)
+  std::size_t duplicates_dropped = 0;  // --resume: lines of cases.jsonl with an id seen before, removed
   int jobs = 0;
   double wall_s = 0.0;
   std::vector<CaseRecord> records;  // every recorded case, one per id, sorted by id

@@ -132,3 +132,26 @@ file(WRITE ${tmp}/broken.yaml "${yaml}")
 run_in_cwd("with the car does not compile" ${CARBENCH} validate ${track} --set world.file=${tmp}/broken.xml)
 run_in_cwd("broken.urdf: not a valid URDF" ${CARBENCH} validate ${track} --set car.urdf=${tmp}/broken.urdf)
 run_in_cwd("broken.pgm: PGM data truncated" ${CARBENCH} validate ${track} --set world.file=${tmp}/broken.yaml)
+
+# run / score into a folder that holds someone's files: refused (nothing added), --force writes.
+file(MAKE_DIRECTORY ${tmp}/cwd/mine)
+file(WRITE ${tmp}/cwd/mine/notes.txt "mine")
+execute_process(COMMAND ${CARBENCH} run ${track} --set duration_s=0.5 --out mine --quiet WORKING_DIRECTORY ${tmp}/cwd
+                RESULT_VARIABLE code ERROR_VARIABLE err)
+file(GLOB mine ${tmp}/cwd/mine/*)
+list(LENGTH mine n)
+if(NOT code EQUAL 2 OR NOT err MATCHES "the folder holds files that are not a carbench run \\(e.g. notes.txt\\)" OR NOT n EQUAL 1)
+  message(FATAL_ERROR "run --out into a folder of other files: exit ${code}, ${n} files: ${err}")
+endif()
+execute_process(COMMAND ${CARBENCH} run ${track} --set duration_s=0.5 --out mine --quiet --force WORKING_DIRECTORY ${tmp}/cwd
+                RESULT_VARIABLE code)
+if(NOT EXISTS ${tmp}/cwd/mine/result.json OR NOT EXISTS ${tmp}/cwd/mine/notes.txt)
+  message(FATAL_ERROR "run --force did not write beside the other files (exit ${code})")
+endif()
+# An earlier run's folder is rewritten without --force (a re-run of the same command).
+execute_process(COMMAND ${CARBENCH} run ${track} --set duration_s=0.5 --out mine --quiet WORKING_DIRECTORY ${tmp}/cwd
+                RESULT_VARIABLE code)
+if(code EQUAL 2)
+  message(FATAL_ERROR "run into an earlier run's folder was refused")
+endif()
+file(REMOVE_RECURSE ${tmp}/cwd/mine)

@@ -545,6 +545,32 @@ TEST(SweepRun, ResumeCutsAPartialLineAndRunsOnlyWhatIsMissing) {
   EXPECT_EQ(readFile(d / "killed" / "summary.csv"), readFile(d / "whole" / "summary.csv"));
 }
 
+TEST(SweepRun, ResumeKeepsOneLinePerCase) {
+  const auto d = freshDir("resume_duplicate");
+  Json j = tinySweep({{"car.motor.tau_s", {0.05, 0.1, 0.15}}});
+  const Sweep s = loadSweep(writeSweep(d, j));
+  runSweep(s, quietRun(d / "whole", 2));
+  const auto whole = casesById(d / "whole");
+
+  // One case recorded twice (a second sweep that ran it, a hand edit), another still missing.
+  fs::create_directories(d / "dup");
+  fs::copy_file(d / "whole" / "sweep.json", d / "dup" / "sweep.json");
+  std::istringstream in(readFile(d / "whole" / "cases.jsonl"));
+  std::string l1, l2;
+  std::getline(in, l1);
+  std::getline(in, l2);
+  writeFile(d / "dup" / "cases.jsonl", l1 + "\n" + l2 + "\n" + l1 + "\n");
+  auto o = quietRun(d / "dup", 1);
+  o.resume = true;
+  const auto r = runSweep(s, o);
+  EXPECT_EQ(r.duplicates_dropped, 1u);
+  EXPECT_EQ(r.ran, 1u);
+  EXPECT_EQ(completeLines(d / "dup" / "cases.jsonl"), 3u) << "one line per case, the appended one included";
+  EXPECT_EQ(casesById(d / "dup"), whole);
+  // Resuming again changes nothing: the folder is clean.
+  EXPECT_EQ(runSweep(s, o).duplicates_dropped, 0u);
+}
+
 // ---------------------------------------------------------------------------------------------
 // Shards and merge
 
