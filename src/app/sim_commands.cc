@@ -73,18 +73,32 @@ void addModel(CLI::App& app) {
 }
 
 // carbench check: load model and world files, report MuJoCo warnings.
+// What `check` loads for one argument: an MJCF file as it is; a URDF as the car of a run on the
+// flat world (its meshes converted as a run converts them); anything else as a run's world.file
+// (a shipped world's name, a generated world such as barn:12, a map .yaml) with the default car.
+sim::ModelPtr loadForCheck(const std::string& f) {
+  const std::string ext = fs::path(f).extension().string();
+  if (ext == ".xml" && core::isFile(f)) return sim::loadModelFile(f);
+  sim::WorldParams world;
+  sim::CarParams car;
+  if (ext == ".urdf") car.urdf = f;
+  else world.file = f;
+  return sim::composeModel(sim::PhysicsParams{}, world, car, sim::SensorMounts{}, "check " + f);
+}
+
 void addCheck(CLI::App& app) {
   auto files = std::make_shared<std::vector<std::string>>();
   auto* cmd = app.add_subcommand("check", "Load MJCF/URDF files (or world names) and report errors and MuJoCo warnings");
-  cmd->add_option("files", *files, "files or world names")->required();
+  cmd->add_option("files", *files,
+                  "MJCF files (loaded as they are), URDF cars (on the flat world, as car.urdf), or worlds as world.file "
+                  "takes them: a name (office), a generated world (barn:12, corridor:3), a map .yaml")->required();
   commands().push_back({cmd, [files] {
     int bad = 0;
     for (const auto& f : *files) {
       try {
-        const std::string path = core::pathExists(f) ? f : sim::resolveWorldFile(f);
-        auto m = sim::loadModelFile(path);
+        auto m = loadForCheck(f);
         auto warnings = sim::takeMujocoWarnings();
-        fmt::print("{}: ok ({} bodies, {} geoms){}\n", path, m->nbody, m->ngeom,
+        fmt::print("{}: ok ({} bodies, {} geoms){}\n", f, m->nbody, m->ngeom,
                    warnings.empty() ? "" : fmt::format(", {} warning(s)", warnings.size()));
         bad += warnings.empty() ? 0 : 1;
       } catch (const core::ConfigError& e) {

@@ -155,3 +155,13 @@ if(code EQUAL 2)
   message(FATAL_ERROR "run into an earlier run's folder was refused")
 endif()
 file(REMOVE_RECURSE ${tmp}/cwd/mine)
+
+# check loads what its help promises: the shipped URDF (.dae meshes, converted as a run does),
+# generated worlds and a map; a missing URDF is exit 2.
+execute_process(COMMAND ${CARBENCH} check ${SOURCE_DIR}/models/turtlebot3_burger_like.urdf barn:12 corridor:3
+                        ${SOURCE_DIR}/worlds/map_room.yaml office
+                WORKING_DIRECTORY ${tmp}/cwd RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT code EQUAL 0 OR NOT out MATCHES "turtlebot3_burger_like.urdf: ok" OR NOT out MATCHES "barn:12: ok")
+  message(FATAL_ERROR "check of the shipped URDF and generated worlds: exit ${code}\n${out}${err}")
+endif()
+run_in_cwd("nope.urdf: URDF file not found" ${CARBENCH} check nope.urdf)
