@@ -20,6 +20,11 @@ struct Command {
 // Every registered subcommand; runSelected() runs the one that was parsed.
 std::vector<Command>& commands();
 
+// Loads a model argument as `carbench check` does — an MJCF file as it is, a URDF as the car of a
+// run on the flat world, anything else as a run's world.file (a name, barn:12, a map .yaml) —
+// and says what it holds ("4 bodies, 61 geoms"). Throws core::ConfigError.
+std::string loadModelArgument(const std::string& file);
+
 // Fails early (before a long run) when `path` cannot be written as a file.
 void checkWritable(const std::string& path);
 // Creates the output folder `path` (and its parents); throws core::ConfigError naming --out.

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <initializer_list>
 #include <memory>
 
 #include <fmt/format.h>
@@ -21,8 +22,11 @@
 #include "scenario/runner.h"
 #include "scenario/scenario.h"
 #include "sim/world.h"
+#include "slam/carmen.h"
 #include "slam/localization.h"
+#include "slam/pose_graph.h"
 #include "io/bag_recorder.h"
+#include "io/ros_bag.h"
 
 namespace carbench::app {
 namespace {
@@ -146,11 +150,40 @@ void addRun(CLI::App& app) {
   commands().push_back({cmd, [o] { return scenario::isSuiteFile(o->file) ? runSuite(*o) : runOne(*o); }});
 }
 
+// Every kind of file carbench reads, each read as the command that reads it does: JSON
+// configuration files through batch::validateFile; models and worlds as `check`; g2o graphs as
+// `posegraph`; CARMEN logs as `slam`; bags as `score` / `tum`.
+std::string validateAnyFile(const std::string& f, const std::vector<std::string>& sets) {
+  const std::string name = fs::path(f).filename().string();
+  auto is = [&name](std::initializer_list<const char*> endings) {
+    return std::any_of(endings.begin(), endings.end(), [&name](const char* e) { return name.ends_with(e); });
+  };
+  if (core::isFolder(f)) throw core::ConfigError(fmt::format("{}: is a folder, expected a file", f));
+  if (!is({".json"}) && !sets.empty()) throw core::ConfigError(fmt::format("{}: --set applies to JSON files only", f));
+  if (is({".g2o"})) {
+    const auto g = slam::readG2o(f);
+    return fmt::format("g2o pose graph: {} poses, {} edges", g.poses.size(), g.edges.size());
+  }
+  if (is({".clf", ".clf.xz", ".clf.gz", ".log", ".log.gz", ".log.xz"})) {
+    const auto log = slam::readCarmen(f);
+    if (log.scans.empty()) throw core::ConfigError(fmt::format("{}: no FLASER messages", f));
+    return fmt::format("CARMEN log: {} scans, {} odometry messages", log.scans.size(), log.odom.size());
+  }
+  if (is({".bag"})) {
+    const auto messages = io::readBag(f);
+    return fmt::format("ROS 1 bag: {} topics, {} messages", io::bagTopics(f).size(), messages.size());
+  }
+  if (is({".urdf", ".xml", ".yaml"})) return loadModelArgument(f);
+  return batch::validateFile(f, sets);
+}
+
 void addValidate(CLI::App& app) {
   auto files = std::make_shared<std::vector<std::string>>();
   auto sets = std::make_shared<std::vector<std::string>>();
-  auto* cmd = app.add_subcommand("validate", "Check scenario, suite, league, sweep and gate files without running them");
-  cmd->add_option("files", *files, "scenario, suite, league (a suite with a grid or seeds), sweep or gate (--gate) files")->required();
+  auto* cmd = app.add_subcommand("validate", "Check any file carbench reads (scenarios, suites, sweeps, gate files, models, maps, logs, bags) without running it");
+  cmd->add_option("files", *files,
+                  "scenario, suite, league (a suite with a grid or seeds), sweep or gate (--gate) JSON files; MJCF / URDF "
+                  "models and map .yaml (as `check`); .g2o graphs; CARMEN .clf[.xz|.gz] logs; ROS 1 .bag files")->required();
   cmd->add_option("--set", *sets, "overrides to check with the files (not for gate files)");
   cmd->footer(fmt::format(
       "Each file is checked as `run` / `sweep` / `gate` would read it, and the world and the stack of\n"
@@ -161,7 +194,7 @@ void addValidate(CLI::App& app) {
     int bad = 0;
     for (const auto& f : *files) {
       try {
-        const std::string what = batch::validateFile(f, *sets);
+        const std::string what = validateAnyFile(f, *sets);
         fmt::print("{}: ok ({})\n", f, what);
       } catch (const core::ConfigError& e) {
         fmt::print(stderr, "{}\n", e.what());

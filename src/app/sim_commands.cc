@@ -73,18 +73,25 @@ void addModel(CLI::App& app) {
 }
 
 // carbench check: load model and world files, report MuJoCo warnings.
-// What `check` loads for one argument: an MJCF file as it is; a URDF as the car of a run on the
-// flat world (its meshes converted as a run converts them); anything else as a run's world.file
-// (a shipped world's name, a generated world such as barn:12, a map .yaml) with the default car.
-sim::ModelPtr loadForCheck(const std::string& f) {
+}  // namespace
+
+// A URDF's meshes are converted as a run converts them; a world gets the default car.
+std::string loadModelArgument(const std::string& f) {
   const std::string ext = fs::path(f).extension().string();
-  if (ext == ".xml" && core::isFile(f)) return sim::loadModelFile(f);
-  sim::WorldParams world;
-  sim::CarParams car;
-  if (ext == ".urdf") car.urdf = f;
-  else world.file = f;
-  return sim::composeModel(sim::PhysicsParams{}, world, car, sim::SensorMounts{}, "check " + f);
+  sim::ModelPtr m;
+  if (ext == ".xml" && core::isFile(f)) {
+    m = sim::loadModelFile(f);
+  } else {
+    sim::WorldParams world;
+    sim::CarParams car;
+    if (ext == ".urdf") car.urdf = f;
+    else world.file = f;
+    m = sim::composeModel(sim::PhysicsParams{}, world, car, sim::SensorMounts{}, "check " + f);
+  }
+  return fmt::format("{} bodies, {} geoms", m->nbody, m->ngeom);
 }
+
+namespace {
 
 void addCheck(CLI::App& app) {
   auto files = std::make_shared<std::vector<std::string>>();
@@ -96,9 +103,9 @@ void addCheck(CLI::App& app) {
     int bad = 0;
     for (const auto& f : *files) {
       try {
-        auto m = loadForCheck(f);
+        const std::string what = loadModelArgument(f);
         auto warnings = sim::takeMujocoWarnings();
-        fmt::print("{}: ok ({} bodies, {} geoms){}\n", f, m->nbody, m->ngeom,
+        fmt::print("{}: ok ({}){}\n", f, what,
                    warnings.empty() ? "" : fmt::format(", {} warning(s)", warnings.size()));
         bad += warnings.empty() ? 0 : 1;
       } catch (const core::ConfigError& e) {

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "scenario/runner.h"
 #include "scenario/scenario.h"
 #include "sim/simulator.h"
@@ -80,10 +81,10 @@ VideoRecorder::VideoRecorder(std::string out, RenderOptions options, RenderProgr
     : out_(std::move(out)), o_(std::move(options)), progress_(std::move(progress)) {
   validateRenderOptions(o_);
   const std::filesystem::path p(out_);
-  if (p.has_parent_path() && !std::filesystem::is_directory(p.parent_path())) {
+  if (p.has_parent_path() && !core::isFolder(p.parent_path())) {
     throw core::ConfigError(fmt::format("--out {}: folder {} does not exist", out_, p.parent_path().string()));
   }
-  if (o_.format != OutputFormat::kPngSequence && std::filesystem::is_directory(p)) {
+  if (o_.format != OutputFormat::kPngSequence && core::isFolder(p)) {
     throw core::ConfigError(fmt::format("--out {}: is a folder, expected a file name", out_));
   }
   const bool async = o_.async_encode && o_.format == OutputFormat::kMp4;

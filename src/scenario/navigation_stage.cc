@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "core/error.h"
+#include "core/files.h"
 #include "core/map_io.h"
 #include "planning/trajectory.h"
 #include "sim/simulator.h"
@@ -54,8 +55,8 @@ NavigationStage::NavigationStage(const Scenario& sc, const planning::NavigatorPa
   } else {
     // A given static map (SLAM, map_server) for planning; the scorer keeps the ground truth.
     std::filesystem::path file = nav.map_file;
-    if (file.is_relative() && !std::filesystem::exists(file)) file = std::filesystem::path(sc.source).parent_path() / file;
-    if (!std::filesystem::exists(file)) {
+    if (file.is_relative() && !core::pathExists(file)) file = std::filesystem::path(sc.source).parent_path() / file;
+    if (!core::pathExists(file)) {
       throw core::ConfigError(fmt::format("{}: planner.map_file: {} does not exist", sc.source, nav.map_file));
     }
     navigator_ = std::make_unique<planning::Navigator>(nav, core::readMapYaml(file.string()), start, goal_, laser);

@@ -8,6 +8,7 @@
 #include <spdlog/spdlog.h>
 
 #include "core/error.h"
+#include "core/files.h"
 
 namespace carbench::sim {
 namespace {
@@ -68,7 +69,7 @@ ModelPtr loadModelFromString(const std::string& xml, const std::string& virtual_
 
 ModelPtr loadModelFile(const std::string& path) {
   installMujocoWarningHandler();
-  if (!std::filesystem::is_regular_file(path)) throw core::ConfigError(fmt::format("{}: no such file", path));
+  if (!core::isFile(path)) throw core::ConfigError(fmt::format("{}: no such file", path));
   char error[1024] = "";
   mjModel* m = mj_loadXML(path.c_str(), nullptr, error, sizeof(error));
   if (m == nullptr) throw core::ConfigError(fmt::format("{}: {}", path, describeLoadError(error)));

@@ -201,7 +201,7 @@ PoseGraph parseG2o(const std::string& text, const std::string& source, int* skip
 }
 
 PoseGraph readG2o(const std::string& file, int* skipped) {
-  if (std::filesystem::is_directory(file)) throw core::ConfigError(fmt::format("{}: is a folder, expected a g2o file", file));
+  if (core::isFolder(file)) throw core::ConfigError(fmt::format("{}: is a folder, expected a g2o file", file));
   std::ifstream in(file);
   if (!in) throw core::ConfigError(fmt::format("{}: cannot open the pose graph file", file));
   std::stringstream ss;

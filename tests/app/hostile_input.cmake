@@ -165,3 +165,14 @@ if(NOT code EQUAL 0 OR NOT out MATCHES "turtlebot3_burger_like.urdf: ok" OR NOT 
   message(FATAL_ERROR "check of the shipped URDF and generated worlds: exit ${code}\n${out}${err}")
 endif()
 run_in_cwd("nope.urdf: URDF file not found" ${CARBENCH} check nope.urdf)
+
+# validate reads every kind of file carbench reads, each as its command does.
+execute_process(COMMAND ${CARBENCH} validate ${SOURCE_DIR}/fuzz/corpus/g2o/square_fix.g2o ${SOURCE_DIR}/fuzz/corpus/carmen/intel_head.clf
+                        ${SOURCE_DIR}/models/turtlebot3_burger_like.urdf ${SOURCE_DIR}/worlds/map_room.yaml ${SOURCE_DIR}/worlds/office.xml
+                WORKING_DIRECTORY ${tmp}/cwd RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT code EQUAL 0 OR NOT out MATCHES "square_fix.g2o: ok \\(g2o pose graph: 4 poses, 4 edges\\)" OR NOT out MATCHES "intel_head.clf: ok \\(CARMEN log: 5 scans")
+  message(FATAL_ERROR "validate of a g2o, a CARMEN log, a URDF, a map and a world: exit ${code}\n${out}${err}")
+endif()
+run_in_cwd("index_offset_outside_chunk.bag: not a readable ROS 1 bag: the record at byte" ${CARBENCH} validate ${SOURCE_DIR}/fuzz/regressions/bag/index_offset_outside_chunk.bag)
+run_in_cwd("graph_dir: is a folder, expected a file" ${CARBENCH} validate ${tmp}/graph_dir)
+run_in_cwd("--set applies to JSON files only" ${CARBENCH} validate ${SOURCE_DIR}/worlds/office.xml --set duration_s=1)
