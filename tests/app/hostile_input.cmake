@@ -176,3 +176,12 @@ endif()
 run_in_cwd("index_offset_outside_chunk.bag: not a readable ROS 1 bag: the record at byte" ${CARBENCH} validate ${SOURCE_DIR}/fuzz/regressions/bag/index_offset_outside_chunk.bag)
 run_in_cwd("graph_dir: is a folder, expected a file" ${CARBENCH} validate ${tmp}/graph_dir)
 run_in_cwd("--set applies to JSON files only" ${CARBENCH} validate ${SOURCE_DIR}/worlds/office.xml --set duration_s=1)
+
+# Nothing escaped the working folder: no file named by the hostile names above appeared beside it,
+# above it, or at the absolute paths they named.
+foreach(p ${tmp}/escape ${BINARY_DIR}/escape ${tmp}/X.xml ${BINARY_DIR}/X.xml ${tmp}/results /tmp/abs /tmp/carbench_evil
+          /tmp/carbench_evil.xml)
+  if(EXISTS ${p})
+    message(FATAL_ERROR "a hostile name wrote outside the working folder: ${p}")
+  endif()
+endforeach()
