@@ -7,6 +7,8 @@
 #include <fstream>
 #include <iterator>
 #include <set>
+#include <type_traits>
+#include <vector>
 
 #include <fmt/format.h>
 #include <geometry_msgs/Twist.h>
@@ -196,19 +198,54 @@ M toMessage(const R& record) {
   return m;
 }
 
+// ROS's deserializer sizes a vector from its length field before it checks that the message
+// holds that many bytes, so one corrupt length allocates gigabytes. This input stream checks the
+// length against the bytes left first (a StreamOverrunException, as ROS throws for a short read).
+class BoundedStream : public ros::serialization::IStream {
+ public:
+  using IStream::IStream;
+  template <class T>
+  void next(T& t) {
+    read(t);
+  }
+
+ private:
+  template <class T>
+  void read(T& t) {
+    ros::serialization::deserialize(*this, t);  // messages call next() for their fields: back here
+  }
+  template <class T, class A>
+  void read(std::vector<T, A>& v) {
+    std::uint32_t len = 0;
+    read(len);
+    const std::uint64_t least = static_cast<std::uint64_t>(len) * (std::is_arithmetic_v<T> ? sizeof(T) : 1);
+    if (least > getLength()) {
+      throw ros::serialization::StreamOverrunException(
+          fmt::format("an array of {} elements needs at least {} bytes, {} are left", len, least, getLength()));
+    }
+    v.resize(len);
+    for (auto& e : v) read(e);
+  }
+};
+
 // Decodes `m` into `out` when it is a message of type M. A message that names M's type with
 // another definition (its md5sum differs) cannot be decoded as M: an error naming the topic.
 template <class M, class R>
 bool decodeAs(const rosbag::MessageInstance& m, BagPayload& out) {
   if (m.getDataType() != ros::message_traits::datatype<M>()) return false;
-  const auto message = m.instantiate<M>();
-  if (!message) {
+  if (m.getMD5Sum() != ros::message_traits::md5sum<M>()) {
     throw core::ConfigError(fmt::format("topic {}: type {} with md5sum {}, but this definition of {} has md5sum {}",
                                         m.getTopic(), m.getDataType(), m.getMD5Sum(), m.getDataType(),
                                         ros::message_traits::md5sum<M>()));
   }
+  std::vector<std::uint8_t> bytes(m.size());
+  ros::serialization::OStream raw(bytes.data(), static_cast<std::uint32_t>(bytes.size()));
+  m.write(raw);
+  BoundedStream in(bytes.data(), static_cast<std::uint32_t>(bytes.size()));
+  M message;
+  ros::serialization::deserialize(in, message);
   R r;
-  fields(ToRecord{}, *message, r);
+  fields(ToRecord{}, message, r);
   out = std::move(r);
   return true;
 }
