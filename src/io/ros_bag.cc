@@ -267,19 +267,32 @@ ros::Time bagTime(std::int64_t ns) {
   return t;
 }
 
-// One record's header fields ("op", "size", "compression" ...), name -> raw bytes.
-std::map<std::string, std::string> recordFields(const std::string& header) {
+// One record's header fields ("op", "size", "compression" ...), name -> raw bytes. Each field is
+// a 4-byte length and "name=value"; `*problem` says what is wrong when they do not tile the
+// header exactly (ros::Header::parse reads past the header then).
+std::map<std::string, std::string> recordFields(const std::string& header, std::string* problem) {
   std::map<std::string, std::string> fields;
   std::size_t pos = 0;
-  while (pos + 4 <= header.size()) {
+  while (pos < header.size()) {
     std::uint32_t len = 0;
+    if (header.size() - pos < 4) {
+      *problem = fmt::format("has a header field cut off at header byte {}", pos);
+      return fields;
+    }
     std::memcpy(&len, header.data() + pos, 4);  // little-endian, as the format and x86 are
     pos += 4;
-    if (len > header.size() - pos) break;
+    if (len > header.size() - pos) {
+      *problem = fmt::format("has a {}-byte header field past the end of its {}-byte header", len, header.size());
+      return fields;
+    }
     const std::string field = header.substr(pos, len);
     pos += len;
     const std::size_t eq = field.find('=');
-    if (eq != std::string::npos) fields[field.substr(0, eq)] = field.substr(eq + 1);
+    if (eq == std::string::npos) {
+      *problem = "has a header field without '='";
+      return fields;
+    }
+    fields[field.substr(0, eq)] = field.substr(eq + 1);
   }
   return fields;
 }
@@ -340,7 +353,9 @@ class BagFraming {
     if (end - pos - 4 - header_len < 4) fail(pos, "is cut off after its header");
     const std::uint32_t data_len = u32(data_at - 4);
     if (data_len > end - data_at) fail(pos, fmt::format("declares {} bytes of data past its end", data_len));
-    const auto fields = recordFields(bytes_.substr(pos + 4, header_len));
+    std::string problem;
+    const auto fields = recordFields(bytes_.substr(pos + 4, header_len), &problem);
+    if (!problem.empty()) fail(pos, problem);
     if (!top_level) return data_at + data_len;
     starts_.insert(pos);
     if (isOp(fields, '\x03')) seeks_.emplace_back(pos, fieldValue<std::uint64_t>(fields, "index_pos"));

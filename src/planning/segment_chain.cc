@@ -36,6 +36,11 @@ SegmentProblem checkSegment(const Segment& s) {
     if (bad(s.length_m)) return {"length_m", positive(s.length_m)};
     if (bad(s.amplitude_m)) return {"amplitude_m", positive(s.amplitude_m)};
     if (bad(s.wavelength_m)) return {"wavelength_m", positive(s.wavelength_m)};
+    if (const double slope = 2.0 * core::kPi * s.amplitude_m / s.wavelength_m; slope > kMaxSineSlope) {
+      return {"amplitude_m", fmt::format("= {:g} with wavelength_m = {:g} is a slope 2 pi amplitude / wavelength of {:.4g}; "
+                                         "at most {:g} (headings within +-87 deg)",
+                                         s.amplitude_m, s.wavelength_m, slope, kMaxSineSlope)};
+    }
   } else {
     return {"type", fmt::format("= \"{}\" is not one of: line, arc, sine", s.type)};
   }

@@ -22,6 +22,11 @@ struct SegmentProblem {
 };
 SegmentProblem checkSegment(const Segment& segment);
 
+// The steepest sine a path may hold: slope 2 pi amplitude / wavelength <= 20 (headings within
+// +-87 deg of the segment's direction). Steeper ones are no car's path, and sampling them by
+// inverting the elliptic arc length costs minutes (slope 1600 ran past 5 minutes).
+inline constexpr double kMaxSineSlope = 20.0;
+
 // y = amplitude * sin(k x) with k = 2 pi / wavelength, described by its arc length sigma
 // (m, from x = 0; negative for x < 0, so the curve extends naturally beyond both ends).
 class SineCurve {

@@ -84,7 +84,8 @@ struct TrajectoryParams {
 // One analytic piece: "line" (length_m), "arc" (radius_m, angle_rad: positive turns left),
 // "sine" (length_m, amplitude_m, wavelength_m: lateral offset amplitude*sin(2*pi*x/wavelength)
 // along the current heading, for x from 0 to length_m; the heading after it is the heading
-// before it). Lengths and the amplitude are in m, the angle in rad.
+// before it; 2*pi*amplitude/wavelength at most kMaxSineSlope = 20). Lengths and the amplitude are
+// in m, the angle in rad.
 struct Segment {
   std::string type;
   double length_m = 0.0;
