@@ -314,7 +314,8 @@ bool isOp(const std::map<std::string, std::string>& fields, char op) {
 // allocate up to 4 GiB and assert, a corrupt offset makes it read outside its buffers. BagFraming
 // walks the file first and turns such a bag into an error naming the byte where it goes wrong:
 // every record (a 4-byte header length, the header, a 4-byte data length, the data) lies inside
-// the file, every record of a chunk inside the chunk, the offsets rosbag seeks to (the bag
+// the file, every record of a chunk inside the chunk, every header (and a connection's data, a
+// header too) exactly tiled by its "name=value" fields, the offsets rosbag seeks to (the bag
 // header's index_pos, each chunk info's chunk_pos) are where a record starts, and each index
 // entry points to a record of the chunk before it. Compressed chunks cannot be walked without
 // unpacking them and are refused (`rosbag decompress` makes an uncompressed copy).
@@ -356,6 +357,10 @@ class BagFraming {
     std::string problem;
     const auto fields = recordFields(bytes_.substr(pos + 4, header_len), &problem);
     if (!problem.empty()) fail(pos, problem);
+    if (isOp(fields, '\x07')) {  // a connection: its data is a header too (topic, type, md5sum ...)
+      recordFields(bytes_.substr(data_at, data_len), &problem);
+      if (!problem.empty()) fail(pos, "is a connection whose data " + problem);
+    }
     if (!top_level) return data_at + data_len;
     starts_.insert(pos);
     if (isOp(fields, '\x03')) seeks_.emplace_back(pos, fieldValue<std::uint64_t>(fields, "index_pos"));
