@@ -207,6 +207,7 @@ int replay(const Target& t, const Options& o, const std::string& work) {
   }
   std::printf("carbench-fuzz %s: %zu inputs replayed, no finding (%d rejected as bad input)\n", o.target.c_str(),
               files.size(), rejected_count);
+  std::fflush(stdout);
   return 0;
 }
 
@@ -234,6 +235,7 @@ int fuzz(const Target& t, const Options& o, const std::string& work) {
   }
   std::printf("carbench-fuzz %s: %lld runs (%zu seeds, seed %llu) in %.1f s, no finding; %lld rejected as bad input\n",
               o.target.c_str(), runs, seeds.size(), static_cast<unsigned long long>(o.seed), elapsed(), rejected_count);
+  std::fflush(stdout);  // a sanitizer's exit-time report ends the process without flushing
   return 0;
 }
 
