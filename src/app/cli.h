@@ -27,6 +27,12 @@ std::string loadModelArgument(const std::string& file);
 
 // Fails early (before a long run) when `path` cannot be written as a file.
 void checkWritable(const std::string& path);
+// Before a command writes into the --out folder `dir`: a folder that holds files is refused
+// unless it holds one of `markers` (the command's own output from an earlier run, rewritten; a
+// marker "*.tum" matches by extension) or `force` (--force) says to write beside them, so a
+// mistyped --out never mixes results into someone's files. A new or empty folder is used as is.
+// Throws core::ConfigError naming the folder, one of its files and the fix.
+void checkOutFolderFree(const std::string& dir, const std::vector<std::string>& markers, bool force);
 // Creates the output folder `path` (and its parents); throws core::ConfigError naming --out.
 void createOutFolder(const std::string& path);
 // createOutFolder as a scope: unless keep() is called, the folder is removed again at scope exit

@@ -31,6 +31,25 @@ void checkWritable(const std::string& path) {
   if (core::isFolder(target)) throw core::ConfigError(fmt::format("{}: is a folder, expected a file name", path));
 }
 
+void checkOutFolderFree(const std::string& dir, const std::vector<std::string>& markers, bool force) {
+  if (force || !core::isFolder(dir)) return;
+  std::error_code ec;
+  std::string first;
+  for (fs::directory_iterator it(dir, ec), end; !ec && it != end; it.increment(ec)) {
+    const std::string name = it->path().filename().string();
+    for (const auto& m : markers) {
+      const bool by_extension = m.starts_with("*");
+      if (by_extension ? name.ends_with(m.substr(1)) : name == m) return;
+    }
+    if (first.empty()) first = name;
+  }
+  if (first.empty()) return;
+  throw core::ConfigError(fmt::format(
+      "--out {}: the folder holds files that are not this command's output (e.g. {}); choose an empty or new folder, "
+      "or pass --force to write beside them",
+      dir, first));
+}
+
 void createOutFolder(const std::string& path) { core::createFolder(path, "--out"); }
 
 OutFolder::OutFolder(const std::string& path) : path_(path), created_(!core::pathExists(path)) { createOutFolder(path); }

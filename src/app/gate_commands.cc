@@ -28,11 +28,13 @@ struct GateOptions {
   std::string out;
   bool brief = false;
   bool quiet = false;
+  bool force = false;
 };
 
 int runGate(const GateOptions& o) {
   std::string junit = o.junit, markdown = o.markdown;
   if (!o.out.empty()) {
+    checkOutFolderFree(o.out, {"gate.json"}, o.force);
     std::error_code ec;
     fs::create_directories(o.out, ec);
     if (!core::isFolder(o.out)) throw core::ConfigError(fmt::format("{}: cannot create the output folder", o.out));
@@ -69,6 +71,7 @@ void addGate(CLI::App& app) {
   cmd->add_option("--junit", o->junit, "write JUnit XML here (Jenkins, GitLab, GitHub Actions reporters)");
   cmd->add_option("--markdown", o->markdown, "write a Markdown summary here (a pull-request comment)");
   cmd->add_option("--out", o->out, "write DIR/gate.json (and DIR/junit.xml, DIR/gate.md unless given)");
+  cmd->add_flag("--force", o->force, "write into an --out folder that holds other files (refused otherwise; one with gate.json is rewritten)");
   cmd->add_flag("--brief", o->brief, "print only the rows that are not ok");
   cmd->add_flag("--quiet", o->quiet, "print no table (warnings and errors still go to stderr)");
   cmd->footer(

@@ -61,7 +61,7 @@ void addScore(CLI::App& app) {
       opts.path.clear();
     }
     const std::string dir = out->empty() ? fmt::format("results/score/{}", fs::path(opts.bag).stem().string()) : *out;
-    scenario::checkRunOutFolder(dir, *force);
+    checkOutFolderFree(dir, {"result.json"}, *force);
     const io::BagScore s = io::scoreBag(opts);
     scenario::writeRunFolder(dir, s.scenario, s.result);
     fmt::print("{}: {} samples scored{}\n", opts.bag, s.result.trajectory.size(),
@@ -107,15 +107,18 @@ void addTum(CLI::App& app) {
   auto input = std::make_shared<std::string>();
   auto out = std::make_shared<std::string>();
   auto topic_list = std::make_shared<std::vector<std::string>>();
+  auto force = std::make_shared<bool>(false);
   auto* cmd = app.add_subcommand("tum", "Export trajectories in TUM format (timestamp tx ty tz qx qy qz qw) for evo");
   cmd->add_option("input", *input, "a bag, or a run folder (its trajectory.csv)")->required()->check(CLI::ExistingPath);
   cmd->add_option("--out", *out, "output folder (created)")->required();
+  cmd->add_flag("--force", *force, "write into an --out folder that holds other files (refused otherwise; one with .tum files is rewritten)");
   cmd->add_option("--topic", *topic_list,
                   "bag: nav_msgs/Odometry topics (default: /ground_truth/odom, /odometry/filtered, /wheel_odom where present)");
   cmd->footer(
       "A bag gives one TOPIC.tum per topic (slashes become underscores: ground_truth_odom.tum ...);\n"
       "a run folder gives truth.tum and estimate.tum. Then e.g.: evo_ape tum ground_truth_odom.tum odometry_filtered.tum");
-  commands().push_back({cmd, [input, out, topic_list] {
+  commands().push_back({cmd, [input, out, topic_list, force] {
+    checkOutFolderFree(*out, {"*.tum"}, *force);
     OutFolder folder(*out);
     if (core::isFolder(*input)) {
       const auto rows = readTrajectoryCsv((fs::path(*input) / "trajectory.csv").string());
@@ -208,17 +211,20 @@ void addReplay(CLI::App& app) {
   auto scenario_file = std::make_shared<std::string>();
   auto sets = std::make_shared<std::vector<std::string>>();
   auto out = std::make_shared<std::string>();
+  auto force = std::make_shared<bool>(false);
   auto* cmd = app.add_subcommand("replay", "Feed a bag's recorded sensor topics to an estimator offline");
   cmd->add_option("--bag", o->bag, "the bag")->required()->check(CLI::ExistingFile);
   cmd->add_option("--scenario", *scenario_file, "estimator (type, parameters, timing), nominal geometry and start pose")->required()->check(CLI::ExistingFile);
   cmd->add_option("--set", *sets, "override a scenario key, e.g. --set estimator.type=wheel_odometry (repeatable)");
   cmd->add_option("--out", *out, "folder for estimate.tum (the replayed estimates)");
+  cmd->add_flag("--force", *force, "write into an --out folder that holds other files (refused otherwise; one with estimate.tum is rewritten)");
   cmd->footer(
       "Topics: /joint_states, /imu/data, /jp61/imu, /scan and /cmd_vel (see docs/ros.md). With /ground_truth/odom in the bag\n"
       "the position error of the replayed estimate is printed.\n"
       "Example: carbench replay --bag run.bag --scenario scenarios/standard_track.json --set estimator.type=ekf_jp61");
-  commands().push_back({cmd, [o, scenario_file, sets, out] {
+  commands().push_back({cmd, [o, scenario_file, sets, out, force] {
     const auto sc = scenario::loadScenario(*scenario_file, *sets);
+    if (!out->empty()) checkOutFolderFree(*out, {"estimate.tum"}, *force);
     std::optional<OutFolder> folder;
     if (!out->empty()) folder.emplace(*out);
     const io::ReplayResult r = io::replayBag(sc, *o);

@@ -74,7 +74,7 @@ int runOne(const RunOptions& o) {
   const scenario::Scenario sc = scenario::loadScenario(o.file, o.sets);
   const std::int64_t seed = o.seed >= 0 ? o.seed : sc.seed;
   const std::string dir = o.out.empty() ? fmt::format("results/{}/seed_{}", sc.name, seed) : o.out;
-  scenario::checkRunOutFolder(dir, o.force);
+  checkOutFolderFree(dir, {"result.json"}, o.force);
   scenario::RunOptions run_options{progressLine(sc.name, o.quiet), {}};
   std::unique_ptr<io::BagRecorder> recorder;
   if (!o.bag.empty()) {
@@ -100,7 +100,7 @@ int runSuite(const RunOptions& o) {
   // Validate every scenario before running any, so bad input fails fast and writes nothing.
   const std::vector<scenario::Scenario> scenarios = scenario::loadSuiteScenarios(suite, o.file, o.sets);
   const std::string root = o.out.empty() ? fmt::format("results/{}", suite.name) : o.out;
-  scenario::checkRunOutFolder(root, o.force);
+  checkOutFolderFree(root, {"suite.json"}, o.force);
   std::vector<scenario::RunResult> results;
   for (std::size_t i = 0; i < scenarios.size(); ++i) {
     const auto& sc = scenarios[i];

@@ -103,6 +103,7 @@ struct SlamCliOptions {
   std::vector<std::string> sets;
   int max_lines = 0;
   bool quiet = false;
+  bool force = false;
 };
 
 // Progress of the scan loop on stderr (wall clock, for display only): on a terminal one line
@@ -260,6 +261,7 @@ std::vector<slam::LoopRecord> loopRecords(const slam::LidarSlam& slam) {
 
 int runSlamCommand(const SlamCliOptions& o) {
   const auto params = readSlamParams(o);
+  checkOutFolderFree(o.out, {"trajectory.tum"}, o.force);
   SlamTiming timing;
   const auto t0 = std::chrono::steady_clock::now();
   const ScanLog log = readScanLog(o);
@@ -303,6 +305,7 @@ void addSlamCommand(CLI::App& app) {
   cmd->add_option("--set", o->sets, "override a parameter, e.g. --set icp.max_iterations=10 (repeatable)");
   cmd->add_option("--max-lines", o->max_lines, "read only the first N lines of the log (0: all)");
   cmd->add_flag("--quiet", o->quiet, "no progress on stderr (the summary still prints)");
+  cmd->add_flag("--force", o->force, "write into an --out folder that holds other files (refused otherwise; an earlier slam folder is rewritten)");
   cmd->footer(
       "Odometry is the log's raw odometry (FLASER odom_x odom_y odom_theta; in a bag the --odom-topic pose at each\n"
       "scan's stamp, the laser mount from /tf_static) refined by scan-to-submap ICP. NaN\n"

@@ -79,19 +79,6 @@ void writeSuiteFile(const std::string& dir, const std::string& suite, const std:
   writeFileAtomic((fs::path(dir) / "suite.json").string(), j.dump(2) + "\n");
 }
 
-void checkRunOutFolder(const std::string& dir, bool force) {
-  if (force || !core::isFolder(dir)) return;
-  const fs::path p(dir);
-  if (core::pathExists(p / "result.json") || core::pathExists(p / "suite.json")) return;  // a re-run replaces its files
-  std::error_code ec;
-  const fs::directory_iterator it(p, ec);
-  if (ec || it == fs::directory_iterator()) return;
-  throw core::ConfigError(fmt::format(
-      "--out {}: the folder holds files that are not a carbench run (e.g. {}); choose an empty or new folder, or "
-      "pass --force to write into it",
-      dir, it->path().filename().string()));
-}
-
 void writeRunFolder(const std::string& dir, const Scenario& s, const RunResult& r) {
   std::error_code ec;
   fs::create_directories(dir, ec);

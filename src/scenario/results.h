@@ -26,12 +26,6 @@ core::Json resultJson(const Scenario& scenario, const RunResult& result);
 // key is absent or holds something else. Each reader says what a missing status means to it.
 std::optional<RunStatus> runStatusOf(const core::Json& result);
 
-// Before a run or a suite writes into `dir`: a folder that holds files but is not an earlier run
-// or suite folder (no result.json, no suite.json) is refused, so a mistyped --out never mixes a
-// run into someone's files; `force` writes into it anyway. Throws core::ConfigError naming the
-// option, the folder and one of its files.
-void checkRunOutFolder(const std::string& dir, bool force);
-
 // Writes the three files into `dir` (created if needed).
 void writeRunFolder(const std::string& dir, const Scenario& scenario, const RunResult& result);
 

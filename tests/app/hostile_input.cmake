@@ -140,7 +140,7 @@ execute_process(COMMAND ${CARBENCH} run ${track} --set duration_s=0.5 --out mine
                 RESULT_VARIABLE code ERROR_VARIABLE err)
 file(GLOB mine ${tmp}/cwd/mine/*)
 list(LENGTH mine n)
-if(NOT code EQUAL 2 OR NOT err MATCHES "the folder holds files that are not a carbench run \\(e.g. notes.txt\\)" OR NOT n EQUAL 1)
+if(NOT code EQUAL 2 OR NOT err MATCHES "the folder holds files that are not this command's output \\(e.g. notes.txt\\)" OR NOT n EQUAL 1)
   message(FATAL_ERROR "run --out into a folder of other files: exit ${code}, ${n} files: ${err}")
 endif()
 execute_process(COMMAND ${CARBENCH} run ${track} --set duration_s=0.5 --out mine --quiet --force WORKING_DIRECTORY ${tmp}/cwd
@@ -154,7 +154,20 @@ execute_process(COMMAND ${CARBENCH} run ${track} --set duration_s=0.5 --out mine
 if(code EQUAL 2)
   message(FATAL_ERROR "run into an earlier run's folder was refused")
 endif()
+# The other commands that write into an --out folder refuse it the same way, before any work.
 file(REMOVE_RECURSE ${tmp}/cwd/mine)
+file(MAKE_DIRECTORY ${tmp}/mine)
+file(WRITE ${tmp}/mine/notes.txt "mine")
+set(bag ${SOURCE_DIR}/fuzz/regressions/bag/index_offset_outside_chunk.bag)
+foreach(cmd "slam;${tmp}/tiny.clf;--quiet" "tum;${bag}" "replay;--bag;${bag};--scenario;${track}"
+            "score;--bag;${bag}" "gate;${tmp}/mine;--baseline;${tmp}/mine")
+  run_in_cwd("--out ${tmp}/mine: the folder holds files that are not this command's output (e.g. notes.txt)" ${CARBENCH} ${cmd} --out ${tmp}/mine)
+endforeach()
+file(GLOB mine ${tmp}/mine/*)
+list(LENGTH mine n)
+if(NOT n EQUAL 1)
+  message(FATAL_ERROR "a refused --out folder was written into: ${mine}")
+endif()
 
 # check loads what its help promises: the shipped URDF (.dae meshes, converted as a run does),
 # generated worlds and a map; a missing URDF is exit 2.
