@@ -110,11 +110,6 @@ void installCrashHandlers(const Options& o) {
   std::signal(SIGALRM, onTimeout);
 }
 
-std::string readBytes(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
-
 std::string hexHash(const std::string& s) { return fmt::format("{:016x}", carbench::core::hashName(s)); }
 
 // Files named by a glob ("dir/*.ext", "dir/*") under the source folder, sorted.
@@ -144,7 +139,7 @@ std::vector<std::string> loadSeeds(const Target& t, const Options& o, const std:
   for (auto& f : carbench::fuzz::generatedSeeds(t, work)) files.push_back(std::move(f));
   for (const auto& f : o.extra_seeds) files.push_back(f);
   std::vector<std::string> seeds;
-  for (const auto& f : files) seeds.push_back(t.seed != nullptr ? t.seed(f) : readBytes(f));
+  for (const auto& f : files) seeds.push_back(t.seed != nullptr ? t.seed(f) : carbench::fuzz::readBytes(f));
   return seeds;
 }
 
@@ -199,7 +194,7 @@ int replay(const Target& t, const Options& o, const std::string& work) {
   const auto files = replayFiles(o.replay);
   for (const auto& f : files) {
     if (!fs::is_regular_file(f)) throw carbench::core::ConfigError(fmt::format("--replay {}: no such file", f));
-    const std::string input = t.seed != nullptr && f.ends_with(".yaml") ? t.seed(f) : readBytes(f);
+    const std::string input = t.seed != nullptr && f.ends_with(".yaml") ? t.seed(f) : carbench::fuzz::readBytes(f);
     bool rejected = false;
     const std::string finding = runOne(t, input, work, o, &rejected);
     if (!finding.empty()) return reportFinding(o, input, finding);

@@ -22,10 +22,6 @@ void writeBytes(const std::string& file, const std::string& bytes) {
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
 }
 
-std::string readBytes(const std::string& file) {
-  std::ifstream in(file, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
-}
 
 // Scenario, suite, league, sweep and gate files through `carbench validate`'s own code, which
 // parses, expands and builds the world and stack of what the file names. The input sits in
@@ -111,6 +107,11 @@ std::string writeSeedBag(const std::string& work) {
 }
 
 }  // namespace
+
+std::string readBytes(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
 
 const std::vector<Target>& targets() {
   static const std::vector<Target> table = {

@@ -20,6 +20,8 @@ struct Target {
 };
 
 const std::vector<Target>& targets();
+// The bytes of a file (empty when it cannot be read).
+std::string readBytes(const std::string& file);
 const Target* findTarget(const std::string& name);
 
 // Seeds built in code rather than shipped (the bag target writes a small bag of every message

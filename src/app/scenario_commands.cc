@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <initializer_list>
 #include <memory>
+#include <set>
 
 #include <fmt/format.h>
 
@@ -171,7 +172,9 @@ std::string validateAnyFile(const std::string& f, const std::vector<std::string>
   }
   if (is({".bag"})) {
     const auto messages = io::readBag(f);
-    return fmt::format("ROS 1 bag: {} topics, {} messages", io::bagTopics(f).size(), messages.size());
+    std::set<std::string> topics;
+    for (const auto& m : messages) topics.insert(m.topic);
+    return fmt::format("ROS 1 bag: {} topics with messages, {} messages", topics.size(), messages.size());
   }
   if (is({".urdf", ".xml", ".yaml"})) return loadModelArgument(f);
   return batch::validateFile(f, sets);

@@ -5,7 +5,6 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <iterator>
 #include <set>
 #include <type_traits>
 #include <vector>
@@ -321,14 +320,16 @@ bool isOp(const std::map<std::string, std::string>& fields, char op) {
 // unpacking them and are refused (`rosbag decompress` makes an uncompressed copy).
 class BagFraming {
  public:
-  BagFraming(std::string path, std::string bytes) : path_(std::move(path)), bytes_(std::move(bytes)) {}
+  // Reads the file piece by piece (a bag of several GB is never held in memory for this).
+  explicit BagFraming(std::string path)
+      : path_(std::move(path)), in_(path_, std::ios::binary), size_(fs::file_size(path_)) {}
 
   void check() {
     const std::string magic = "#ROSBAG V2.0\n";
-    if (bytes_.compare(0, magic.size(), magic) != 0) {
+    if (size_ < magic.size() || bytes(0, magic.size()) != magic) {
       throw core::ConfigError(path_ + ": not a readable ROS 1 bag (no '#ROSBAG V2.0' line)");
     }
-    for (std::uint64_t pos = magic.size(); pos < bytes_.size();) pos = record(pos, bytes_.size(), true);
+    for (std::uint64_t pos = magic.size(); pos < size_;) pos = record(pos, size_, true);
     for (const auto& [from, to] : seeks_) {
       if (to != 0 && starts_.count(to) == 0) fail(from, fmt::format("points to byte {}, where no record starts", to));
     }
@@ -339,10 +340,19 @@ class BagFraming {
     throw core::ConfigError(fmt::format("{}: not a readable ROS 1 bag: the record at byte {} {}", path_, at, what));
   }
 
-  std::uint32_t u32(std::uint64_t at) const {
+  std::uint32_t u32(std::uint64_t at) {
     std::uint32_t v = 0;
-    std::memcpy(&v, bytes_.data() + at, 4);  // little-endian, as the format and x86 are
+    std::memcpy(&v, bytes(at, 4).data(), 4);  // little-endian, as the format and x86 are
     return v;
+  }
+
+  // `len` bytes of the file from `at` (callers keep at + len within the file).
+  std::string bytes(std::uint64_t at, std::uint64_t len) {
+    std::string s(len, '\0');
+    in_.seekg(static_cast<std::streamoff>(at));
+    in_.read(s.data(), static_cast<std::streamsize>(len));
+    if (!in_) throw core::ConfigError(fmt::format("{}: cannot read {} bytes at byte {}", path_, len, at));
+    return s;
   }
 
   // Checks the record at `pos` (ending by `end`); returns where the next one starts.
@@ -355,10 +365,10 @@ class BagFraming {
     const std::uint32_t data_len = u32(data_at - 4);
     if (data_len > end - data_at) fail(pos, fmt::format("declares {} bytes of data past its end", data_len));
     std::string problem;
-    const auto fields = recordFields(bytes_.substr(pos + 4, header_len), &problem);
+    const auto fields = recordFields(bytes(pos + 4, header_len), &problem);
     if (!problem.empty()) fail(pos, problem);
     if (isOp(fields, '\x07')) {  // a connection: its data is a header too (topic, type, md5sum ...)
-      recordFields(bytes_.substr(data_at, data_len), &problem);
+      recordFields(bytes(data_at, data_len), &problem);
       if (!problem.empty()) fail(pos, "is a connection whose data " + problem);
     }
     if (!top_level) return data_at + data_len;
@@ -391,14 +401,17 @@ class BagFraming {
              std::uint32_t data_len) {
     const auto count = fieldValue<std::uint32_t>(fields, "count");
     if (static_cast<std::uint64_t>(count) * 12 != data_len) fail(pos, fmt::format("holds {} bytes for {} index entries", data_len, count));
+    const std::string entries = bytes(data_at, data_len);
     for (std::uint32_t i = 0; i < count; ++i) {
-      const std::uint32_t offset = u32(data_at + 12 * i + 8);
+      std::uint32_t offset = 0;
+      std::memcpy(&offset, entries.data() + 12 * i + 8, 4);
       if (chunk_records_.count(offset) == 0) fail(pos, fmt::format("has an entry at offset {}, where its chunk holds no record", offset));
     }
   }
 
   std::string path_;
-  std::string bytes_;
+  std::ifstream in_;
+  std::uint64_t size_;
   std::set<std::uint64_t> starts_;                                // where each top-level record starts
   std::vector<std::pair<std::uint64_t, std::uint64_t>> seeks_;    // (record, offset it points to)
   std::set<std::uint64_t> chunk_records_;                         // record offsets inside the last chunk
@@ -408,10 +421,7 @@ class BagFraming {
 
 void checkBagFraming(const std::string& path) {
   if (!core::isFile(path)) throw core::ConfigError(path + ": bag file not found");
-  std::ifstream in(path, std::ios::binary);
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (!in && !in.eof()) throw core::ConfigError(path + ": cannot read the bag");
-  BagFraming(path, std::move(bytes)).check();
+  BagFraming(path).check();
 }
 
 struct BagWriter::Impl {
