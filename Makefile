@@ -10,8 +10,12 @@ CARBENCH = $(BUILD_DIR)/src/app/carbench
 
 all: build
 
+# make test also installs Slurm and munge (the Slurm test); make demo does not need them.
+DEPS_FLAGS ?=
+test: DEPS_FLAGS = --slurm
+
 deps:
-	@bash scripts/install-deps.sh
+	@bash scripts/install-deps.sh $(DEPS_FLAGS)
 
 configure: deps
 	cmake -S . -B $(BUILD_DIR) -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) $(CMAKE_FLAGS)

@@ -1,8 +1,23 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package carbench needs to build, test and run.
 # Idempotent: when everything is present it only runs dpkg-query and exits.
-# Usage: scripts/install-deps.sh [--check]   (--check: list what is missing, exit 1 if anything is)
+# Usage: scripts/install-deps.sh [--slurm] [--check]
+#   --slurm  also Slurm and munge (slurm-wlm, munge), for the Slurm test and scripts/slurm-local.sh;
+#            `make test` passes it, `make demo` does not. On a machine with systemd, installing
+#            them enables the packaged munge/slurmctld/slurmd services; the test does not use those
+#            (it runs its own cluster in a temporary folder, on its own ports).
+#   --check  list what is missing, exit 1 if anything is
 set -euo pipefail
+
+check=0
+slurm=0
+for arg in "$@"; do
+  case "$arg" in
+    --check) check=1 ;;
+    --slurm) slurm=1 ;;
+    *) echo "install-deps: unknown option '$arg' (allowed: --slurm, --check)" >&2; exit 2 ;;
+  esac
+done
 
 PACKAGES=(
   build-essential cmake pkg-config
@@ -38,6 +53,9 @@ PACKAGES=(
   # headless browser: the report test renders the HTML pages (tests/report/test_browser.cc)
   chromium
 )
+# Optional (--slurm): a real single-node Slurm for tests/batch/slurm/test_slurm.cc
+SLURM_PACKAGES=(slurm-wlm munge)
+[[ $slurm -eq 1 ]] && PACKAGES+=("${SLURM_PACKAGES[@]}")
 
 missing=()
 for p in "${PACKAGES[@]}"; do
@@ -50,7 +68,7 @@ if [[ ${#missing[@]} -eq 0 ]]; then
   exit 0
 fi
 
-if [[ "${1:-}" == "--check" ]]; then
+if [[ $check -eq 1 ]]; then
   echo "install-deps: missing: ${missing[*]}"
   exit 1
 fi

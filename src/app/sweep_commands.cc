@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "app/cli.h"
+#include "app/slurm_submit.h"
 #include "app/video_options.h"
 #include "batch/sweep.h"
 #include "batch/sweep_files.h"
@@ -30,6 +31,7 @@ struct SweepOptions {
   bool quiet = false;
   std::vector<std::string> sets;
   std::shared_ptr<VideoRequest> video;
+  SlurmOptions slurm;
 };
 
 std::string valueText(const Json& v) {
@@ -107,8 +109,25 @@ void printFailures(const std::vector<batch::CaseRecord>& records) {
   }
 }
 
+// --slurm with options that only a local run has.
+void checkSlurmOptions(const SweepOptions& o) {
+  if (!o.slurm.enabled) {
+    if (o.slurm.dry_run) throw core::ConfigError("--dry-run: only with --slurm (--list shows the cases of a local sweep)");
+    return;
+  }
+  if (!o.shard.empty()) throw core::ConfigError("--slurm runs every shard itself (--shards N); --shard is for one machine");
+  if (o.jobs != 0) throw core::ConfigError("--slurm: each task runs --cpus-per-task workers; -j is for a local run");
+  if (o.list) throw core::ConfigError("--slurm with --list: use --dry-run to see the scripts, --list alone for the cases");
+  if (wantsVideo(*o.video)) throw core::ConfigError("--slurm: --video renders after a local run; render cases with carbench render");
+}
+
 int runSweepCommand(const SweepOptions& o) {
+  checkSlurmOptions(o);
   const batch::Sweep sweep = batch::loadSweep(o.file, o.sets);
+  if (o.slurm.enabled) {
+    return submitSweepToSlurm(o.slurm, sweep, o.file, o.sets, o.out.empty() ? fmt::format("results/sweeps/{}", sweep.name) : o.out,
+                              o.resume, o.quiet);
+  }
   std::optional<batch::Shard> shard;
   if (!o.shard.empty()) shard = batch::parseShard(o.shard);
   if (o.list) {
@@ -145,6 +164,23 @@ int runSweepCommand(const SweepOptions& o) {
   return r.failed == 0 ? 0 : 1;
 }
 
+void addSlurmOptions(CLI::App* cmd, SlurmOptions& s) {
+  const std::string g = "Slurm (with --slurm)";
+  cmd->add_flag("--slurm", s.enabled,
+                "submit the sweep to Slurm as a job array of --shards tasks plus a merge job that runs after them "
+                "(afterany) into --out; the shards go to <out>.shards/K")
+      ->group(g);
+  cmd->add_option("--shards", s.shards, "array tasks, one shard each (default: one per 50 cases)")->check(CLI::Range(1, 100000))->group(g);
+  cmd->add_option("--cpus-per-task", s.cpus_per_task, "CPUs of each task, its -j (default 1)")->check(CLI::Range(1, 1024))->group(g);
+  cmd->add_option("--time", s.time, "time limit of each task and of the merge, in sbatch's format (HH:MM:SS, D-HH); default: the partition's")
+      ->group(g);
+  cmd->add_option("--partition", s.partition, "partition (default: the cluster's default partition)")->group(g);
+  cmd->add_option("--sbatch", s.sbatch_args, "another sbatch option for both jobs, e.g. --sbatch=--mem=2G (repeatable)")->group(g);
+  cmd->add_option("--shards-dir", s.shards_dir, "folder of the shard folders and the two scripts (default: <out>.shards)")->group(g);
+  cmd->add_option("--logs", s.logs, "folder of the job logs (default: <shards-dir>/logs)")->group(g);
+  cmd->add_flag("--dry-run", s.dry_run, "print the two scripts and the sbatch commands; write and submit nothing")->group(g);
+}
+
 void addSweep(CLI::App& app) {
   auto o = std::make_shared<SweepOptions>();
   auto* cmd = app.add_subcommand("sweep", "Run a parameter sweep (grid, random draws, seeds) over a scenario or suite");
@@ -158,6 +194,7 @@ void addSweep(CLI::App& app) {
   cmd->add_flag("--list", o->list, "print the cases (id, scenario, seed, parameters) and exit without running");
   cmd->add_flag("--quiet", o->quiet, "no progress and no table; the exit code tells all passed (0) / some failed (1) / bad input (2)");
   o->video = addVideoOptions(cmd, true);
+  addSlurmOptions(cmd, o->slurm);
   cmd->footer(
       "Every case is validated before anything runs. Each finished case is appended to DIR/cases.jsonl\n"
       "at once, so a killed sweep loses only the cases that were running: run it again with --resume.\n"
@@ -174,7 +211,10 @@ void addSweep(CLI::App& app) {
       "  carbench sweep scenarios/sweeps/delay_x_controller.json --set duration_s=20\n"
       "  # four machines (or a Slurm array, see docs/sweeps.md), then one merge:\n"
       "  parallel carbench sweep S.json --shard {}/4 -j 1 --out out/{} ::: 0 1 2 3\n"
-      "  carbench merge out/0 out/1 out/2 out/3 --out out/all");
+      "  carbench merge out/0 out/1 out/2 out/3 --out out/all\n"
+      "  # a Slurm job array of 8 shards and the merge after it (docs/sweeps.md, \"Slurm\"):\n"
+      "  carbench sweep S.json --slurm --shards 8 --cpus-per-task 4 --time 01:00:00 --out /shared/out/S\n"
+      "  carbench sweep S.json --slurm --shards 8 --dry-run              # the scripts, nothing submitted");
   commands().push_back({cmd, [o] { return runSweepCommand(*o); }});
 }
 
@@ -182,22 +222,26 @@ void addMerge(CLI::App& app) {
   auto dirs = std::make_shared<std::vector<std::string>>();
   auto out = std::make_shared<std::string>();
   auto quiet = std::make_shared<bool>(false);
+  auto replace = std::make_shared<bool>(false);
   auto* cmd = app.add_subcommand("merge", "Join the shard folders of one sweep into one sweep folder");
   cmd->add_option("dirs", *dirs, "sweep folders (carbench sweep --shard K/N ... --out DIR)")->required()->check(CLI::ExistingDirectory);
   cmd->add_option("--out", *out, "the merged sweep folder (must not exist, or be empty)")->required();
   cmd->add_flag("--quiet", *quiet, "print nothing but errors");
+  cmd->add_flag("--replace", *replace,
+                "rewrite an --out that holds an earlier merge and nothing else (merge again after missing shards ran)");
   cmd->footer(
       "cases.jsonl is concatenated and de-duplicated by id (sorted by id), summary.csv rebuilt, and\n"
       "sweep.json written with \"shard\": null; a merge of every shard equals the unsharded sweep.\n"
       "Refused (exit 2, nothing written): folders of different sweeps (sweep_sha256), a case with\n"
-      "different results in two folders, an existing non-empty --out. Missing cases and shards are\n"
-      "listed; the exit code is 1 when a case is missing or failed its criteria, 0 otherwise.\n"
+      "different results in two folders, an existing non-empty --out (unless --replace and it holds\n"
+      "an earlier merge). Missing cases and shards are listed; the exit code is 1 when a case is\n"
+      "missing or failed its criteria, 0 otherwise.\n"
       "\n"
       "Examples:\n"
       "  carbench merge out/0 out/1 out/2 out/3 --out out/all\n"
       "  carbench merge results/sweeps/lag_x_lookahead.shard-*-of-4 --out results/sweeps/lag_x_lookahead");
-  commands().push_back({cmd, [dirs, out, quiet] {
-    const batch::MergeReport r = batch::mergeSweepFolders(*dirs, *out);
+  commands().push_back({cmd, [dirs, out, quiet, replace] {
+    const batch::MergeReport r = batch::mergeSweepFolders(*dirs, *out, *replace);
     if (!*quiet) {
       fmt::print("merged {} folders: {} of {} cases recorded ({} duplicate lines dropped), {} failed; results in {}/\n",
                  r.inputs, r.recorded, r.sweep_total, r.duplicates, r.failed, r.out);

@@ -1,7 +1,5 @@
 #include "batch/bench_report.h"
 
-#include <spawn.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -15,9 +13,8 @@
 
 #include "core/error.h"
 #include "core/files.h"
+#include "core/process.h"
 #include "scenario/results.h"
-
-extern char** environ;
 
 namespace carbench::batch {
 
@@ -272,22 +269,6 @@ std::string benchHtml(const Json& merged) {
   return h;
 }
 
-int runProgram(const std::vector<std::string>& argv) {
-  if (argv.empty()) return 127;
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  pid_t pid = 0;
-  if (posix_spawn(&pid, args[0], nullptr, nullptr, args.data(), environ) != 0) return 127;
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0) {
-    if (errno != EINTR) return 127;
-  }
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
-  return 127;
-}
-
 int runBench(const BenchOptions& o, const std::function<void(const std::string&)>& log) {
   const std::string dir = o.bench_dir.empty() ? defaultBenchDir() : o.bench_dir;
   const auto programs = benchPrograms(dir);
@@ -312,7 +293,7 @@ int runBench(const BenchOptions& o, const std::function<void(const std::string&)
                                      fmt::format("--benchmark_min_time={:g}", o.min_time_s)};
     if (!o.filter.empty()) argv.push_back("--benchmark_filter=" + o.filter);
     if (log) log(fmt::format("running {}", p));
-    const int code = runProgram(argv);
+    const int code = core::runProgram(argv);
     if (code != 0) {
       if (log) log(fmt::format("{} exited with {}", p, code));
       fs::remove(json_file, ec);

@@ -43,10 +43,6 @@ std::vector<std::pair<std::string, double>> benchCounters(const core::Json& entr
 std::string benchMarkdown(const core::Json& merged);
 std::string benchHtml(const core::Json& merged);
 
-// Runs argv[0] with the arguments, inheriting stdout and stderr; returns its exit status
-// (128 + signal when killed; 127 when it cannot be started).
-int runProgram(const std::vector<std::string>& argv);
-
 // The whole `carbench bench`: runs the programs, writes OUT/bench.json, bench.md, bench.html.
 // Returns 0, or 1 when a program failed. Throws core::ConfigError on bad input (a missing
 // program, an unreadable --compare file) before running anything.

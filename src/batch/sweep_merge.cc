@@ -137,6 +137,25 @@ Json mergedMeta(const std::vector<ResultsFolder>& inputs, const std::map<std::st
   return meta;
 }
 
+// Whether `out` holds the output of an earlier merge and nothing else, and is none of `dirs`.
+bool holdsEarlierMerge(const std::string& out, const std::vector<std::string>& dirs) {
+  if (!core::isFile((fs::path(out) / "sweep.json").string())) return false;
+  std::error_code ec;
+  for (const auto& d : dirs) {
+    if (fs::equivalent(d, out, ec)) throw core::ConfigError(fmt::format("merge --out {}: is one of the folders merged", out));
+  }
+  const std::set<std::string> own{"sweep.json", "cases.jsonl", "summary.csv"};
+  for (const auto& e : fs::directory_iterator(out, ec)) {
+    if (!own.count(e.path().filename().string())) return false;
+  }
+  if (ec) return false;
+  try {
+    return core::loadJsonFile((fs::path(out) / "sweep.json").string()).value("shard", core::Json(0)).is_null();
+  } catch (const core::ConfigError&) {
+    return false;
+  }
+}
+
 // cases.jsonl and summary.csv, then sweep.json (which marks the folder as a sweep).
 void writeMerged(const std::string& out, const CaseRecords& records, const Json& meta) {
   std::vector<CaseRecord> rows;
@@ -156,9 +175,9 @@ void writeMerged(const std::string& out, const CaseRecords& records, const Json&
 
 }  // namespace
 
-MergeReport mergeSweepFolders(const std::vector<std::string>& dirs, const std::string& out) {
+MergeReport mergeSweepFolders(const std::vector<std::string>& dirs, const std::string& out, bool replace) {
   if (dirs.empty()) throw core::ConfigError("merge: no folders to merge");
-  checkOutputFolder(out, false);
+  if (!(replace && holdsEarlierMerge(out, dirs))) checkOutputFolder(out, false);
   const std::vector<ResultsFolder> inputs = loadMergeInputs(dirs);
 
   MergeReport report;

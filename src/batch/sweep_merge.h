@@ -24,7 +24,9 @@ struct MergeReport {
 
 // Throws core::ConfigError (writing nothing) when `out` exists and is not empty, an input is not
 // a sweep folder, the inputs are not of one sweep (sweep_sha256), or two inputs hold different
-// results for the same case. Missing cases are reported, not an error.
-MergeReport mergeSweepFolders(const std::vector<std::string>& dirs, const std::string& out);
+// results for the same case. Missing cases are reported, not an error. With `replace`, an `out`
+// that holds an earlier merge and nothing else (sweep.json with "shard": null, cases.jsonl,
+// summary.csv) is rewritten, so a merge can be run again after the missing shards ran.
+MergeReport mergeSweepFolders(const std::vector<std::string>& dirs, const std::string& out, bool replace = false);
 
 }  // namespace carbench::batch

@@ -116,11 +116,5 @@ TEST(BenchReport, RunBenchNeedsThePrograms) {
   EXPECT_NE(e.find("bench_sim"), std::string::npos) << e;
 }
 
-TEST(BenchReport, RunProgramReportsTheExitStatus) {
-  EXPECT_EQ(runProgram({"/bin/sh", "-c", "exit 0"}), 0);
-  EXPECT_EQ(runProgram({"/bin/sh", "-c", "exit 3"}), 3);
-  EXPECT_EQ(runProgram({"/no/such/program"}), 127);
-}
-
 }  // namespace
 }  // namespace carbench::batch

@@ -610,6 +610,31 @@ TEST(SweepMerge, AllShardsEqualTheWholeSweep) {
   EXPECT_EQ(core::loadJsonFile((d / "partial" / "sweep.json").string())["sweep_total"], 6);
 }
 
+TEST(SweepMerge, ReplaceRewritesAnEarlierMergeOnly) {
+  const auto d = freshDir("merge_replace");
+  const Sweep s = loadSweep(writeSweep(d, tinySweep({{"car.motor.tau_s", {0.05, 0.1, 0.15, 0.2}}})));
+  std::vector<std::string> shards;
+  for (int k = 0; k < 2; ++k) {
+    auto o = quietRun(d / fmt::format("shard{}", k), 1);
+    o.shard = Shard{k, 2};
+    runSweep(s, o);
+    shards.push_back((d / fmt::format("shard{}", k)).string());
+  }
+  const std::string out = (d / "merged").string();
+  EXPECT_FALSE(mergeSweepFolders({shards[0]}, out).complete());
+  // Without --replace the earlier (partial) merge is kept; with it, the merge is redone.
+  EXPECT_THROW(mergeSweepFolders(shards, out), core::ConfigError);
+  const auto again = mergeSweepFolders(shards, out, true);
+  EXPECT_TRUE(again.complete());
+  EXPECT_EQ(casesById(out).size(), 4u);
+  // Not over a shard (a sweep folder with "shard": "K/N"), an input, or a folder with other files.
+  EXPECT_THROW(mergeSweepFolders({shards[0]}, shards[1], true), core::ConfigError);
+  EXPECT_THROW(mergeSweepFolders({shards[0], out}, out, true), core::ConfigError);
+  writeFile(d / "merged" / "notes.txt", "mine");
+  EXPECT_THROW(mergeSweepFolders(shards, out, true), core::ConfigError);
+  EXPECT_EQ(readFile(d / "merged" / "notes.txt"), "mine");
+}
+
 TEST(SweepMerge, RefusesDifferentSweepsInconsistentShardsAndExistingOutput) {
   const auto d = freshDir("merge_bad");
   const Sweep a = loadSweep(writeSweep(d, tinySweep({{"car.motor.tau_s", {0.05, 0.1}}}), "a.json"));
