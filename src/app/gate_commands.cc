@@ -29,6 +29,7 @@ struct GateOptions {
   bool brief = false;
   bool quiet = false;
   bool force = false;
+  bool strict_config = false;
 };
 
 int runGate(const GateOptions& o) {
@@ -43,7 +44,8 @@ int runGate(const GateOptions& o) {
   }
   if (!junit.empty()) checkWritable(junit);
   if (!markdown.empty()) checkWritable(markdown);
-  const batch::GateConfig config = o.gate_file.empty() ? batch::defaultGateConfig() : batch::loadGateConfig(o.gate_file);
+  batch::GateConfig config = o.gate_file.empty() ? batch::defaultGateConfig() : batch::loadGateConfig(o.gate_file);
+  config.strict_config = o.strict_config;
   const batch::GateReport report = batch::gateFolders(o.current, o.baseline, config);
 
   if (!junit.empty()) scenario::writeFileAtomic(junit, batch::junitXml(report));
@@ -73,6 +75,8 @@ void addGate(CLI::App& app) {
   cmd->add_option("--out", o->out, "write DIR/gate.json (and DIR/junit.xml, DIR/gate.md unless given)");
   cmd->add_flag("--force", o->force, "write into an --out folder that holds other files (refused otherwise; one with gate.json is rewritten)");
   cmd->add_flag("--brief", o->brief, "print only the rows that are not ok");
+  cmd->add_flag("--strict-config", o->strict_config,
+                "a case whose scenario changed (config_sha256 differs from the baseline's) fails instead of warning");
   cmd->add_flag("--quiet", o->quiet, "print no table (warnings and errors still go to stderr)");
   cmd->footer(
       "Each case of CURRENT (by id) is compared with the same case of the baseline. A metric\n"

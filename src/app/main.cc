@@ -10,6 +10,7 @@
 
 #include "app/commands.h"
 #include "core/error.h"
+#include "scenario/results.h"
 
 namespace {
 
@@ -44,7 +45,7 @@ int main(int argc, char** argv) {
       "carbench: simulation and benchmarking harness for small differential-drive robot cars.\n"
       "Exit codes: 0 success, 1 a criterion failed, 2 bad input or usage, 3 internal error (a bug: please report it)."};
   app.require_subcommand(1);
-  app.set_version_flag("--version", std::string(carbench::app::kVersion));
+  app.set_version_flag("--version", "carbench " + carbench::scenario::versionText());
   carbench::app::registerCommands(app);
   try {
     app.parse(argc, argv);

@@ -44,10 +44,11 @@ Json recordBaseline(const std::string& dir, const BaselineOptions& options) {
     }
     cases[c.id] = {{"config_sha256", c.result.value("config_sha256", std::string())},
                    {"version", c.result.value("version", std::string())},
+                   {"commit", c.result.value("commit", std::string("unknown"))},
                    {"seed", c.seed},
                    {"pass", c.result.value("pass", false)}};
   }
-  Json j{{"suite", f.name}, {"version", scenario::version()}, {"created_from", options.suite_file}, {"cases", cases}};
+  Json j{{"suite", f.name}, {"version", scenario::version()}, {"commit", scenario::commitId()}, {"created_from", options.suite_file}, {"cases", cases}};
   if (!options.overrides.empty()) j["overrides"] = options.overrides;
   if (options.seed >= 0) j["seed"] = options.seed;
   scenario::writeFileAtomic((fs::path(dir) / "baseline.json").string(), j.dump(2) + "\n");

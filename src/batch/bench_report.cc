@@ -138,7 +138,7 @@ std::vector<std::string> benchPrograms(const std::string& bench_dir) {
 }
 
 Json mergeBenchmarks(const std::vector<std::pair<std::string, Json>>& runs) {
-  Json merged{{"carbench_version", scenario::version()}, {"programs", Json::array()}, {"benchmarks", Json::array()}};
+  Json merged{{"carbench_version", scenario::version()}, {"carbench_commit", scenario::commitId()}, {"programs", Json::array()}, {"benchmarks", Json::array()}};
   for (const auto& [program, j] : runs) {
     if (!j.is_object() || !j.contains("benchmarks") || !j["benchmarks"].is_array()) {
       throw core::ConfigError(fmt::format("{}: not Google Benchmark JSON output (no \"benchmarks\" array)", program));

@@ -3,7 +3,7 @@
 // compares against an older bench.json with ratios (never absolute times, which depend on the
 // machine).
 //
-// bench.json: {"carbench_version", "min_time_s", "programs": [{"name", "path", "context"}],
+// bench.json: {"carbench_version", "carbench_commit", "min_time_s", "programs": [{"name", "path", "context"}],
 //              "benchmarks": [<Google Benchmark entry> + "program" (+ "ratio", "ratio_basis")],
 //              "compare": {"against", "matched", "only_new": [...], "only_old": [...]}}   (with --compare)
 // ratio: new/old items_per_second when both have it, otherwise old/new cpu_time; > 1 is faster.

@@ -50,7 +50,35 @@ constexpr DefaultTolerance kDefaults[] = {
     {"progress_m", Direction::kHigherIsBetter, 0.05, 0.02},
     {"cmd_dropped_fraction", Direction::kLowerIsBetter, 0.02, 0.10},
     {"cmd_age_mean_s", Direction::kLowerIsBetter, 0.005, 0.10},
+    // Navigation (per case; in a sweep the outcomes are gated as rates, see kRateMetrics).
+    {"nav_success", Direction::kHigherIsBetter, 0.0, 0.0},
+    {"nav_collision", Direction::kLowerIsBetter, 0.0, 0.0},
+    {"nav_timeout", Direction::kLowerIsBetter, 0.0, 0.0},
+    {"nav_stuck", Direction::kLowerIsBetter, 0.0, 0.0},
+    {"nav_no_path", Direction::kLowerIsBetter, 0.0, 0.0},
+    {"nav_time_s", Direction::kLowerIsBetter, 0.5, 0.10},
+    {"nav_score", Direction::kHigherIsBetter, 0.02, 0.05},
+    {"nav_reference_length_m", Direction::kInformational, 0.0, 0.0},  // a property of the world
+    {"path_length_m", Direction::kLowerIsBetter, 0.1, 0.05},
+    {"min_clearance_m", Direction::kHigherIsBetter, 0.01, 0.20},
+    // SLAM and AMCL.
+    {"ate_rmse_m", Direction::kLowerIsBetter, 0.001, 0.15},
+    {"rpe_trans_rmse_m", Direction::kLowerIsBetter, 0.0005, 0.15},
+    {"rpe_rot_rmse_rad", Direction::kLowerIsBetter, 0.001, 0.15},
+    {"loop_closures", Direction::kHigherIsBetter, 1.0, 0.20},
+    {"loop_closure_precision", Direction::kHigherIsBetter, 0.0, 0.0},
+    {"map_iou", Direction::kHigherIsBetter, 0.02, 0.05},
+    {"amcl_position_rms_m", Direction::kLowerIsBetter, 0.002, 0.15},
+    {"amcl_yaw_rms_rad", Direction::kLowerIsBetter, 0.002, 0.15},
+    {"amcl_converged_s", Direction::kLowerIsBetter, 0.5, 0.20},
 };
+
+// In a sweep these 0/1 outcomes are gated as rates over the cases (with "criteria", the pass
+// rate): a case that changes outcome is listed, and the rate fails when it drops by more than
+// kRateZ binomial standard errors for the number of cases.
+constexpr double kRateZ = 2.0;
+const std::set<std::string> kRateMetrics = {"criteria", "completed", "nav_success", "nav_collision",
+                                            "nav_timeout", "nav_stuck", "nav_no_path"};
 
 std::optional<Direction> parseDirection(const std::string& s) {
   if (s == "lower_is_better") return Direction::kLowerIsBetter;
@@ -203,7 +231,7 @@ GateConfig defaultGateConfig() {
   GateConfig c;
   for (const auto& d : kDefaults) c.metrics[d.metric] = Tolerance{d.abs, d.rel, d.direction};
   // A metric added to the scorer without a default here is shown nowhere until it gets one.
-  for (const auto& m : scenario::metricNames()) {
+  for (const auto& m : scenario::criterionMetrics()) {
     c.metrics.try_emplace(m, Tolerance{0.0, 0.0, Direction::kInformational});
   }
   return c;
@@ -365,12 +393,42 @@ GateRow missingCaseRow(const CaseRecord& c, std::string message) {
   return row;
 }
 
+// In a sweep, a case's 0/1 outcome that changed is listed, not failed: the rate over the sweep
+// (rateRow) decides.
+void asOutcomeChange(GateRow& row) {
+  if (row.verdict != Verdict::kRegressed && row.verdict != Verdict::kImproved && row.verdict != Verdict::kCriteriaFailed) return;
+  if (row.baseline && row.current && *row.baseline == *row.current) {
+    row.verdict = Verdict::kOk;  // failed its criteria in the baseline too
+    return;
+  }
+  row.verdict = Verdict::kOk;
+  row.message = fmt::format("outcome changed: {} -> {} (gated as a rate over the sweep)", formatValue(row.baseline),
+                            formatValue(row.current));
+}
+
+// The row that fails a case whose scenario changed (--strict-config).
+GateRow configChangedRow(const CaseRecord& c, const std::string& what) {
+  GateRow row;
+  row.group = c.group;
+  row.case_id = c.id;
+  row.metric = "config_sha256";
+  row.verdict = Verdict::kRegressed;
+  row.message = what + " and the baseline was not re-recorded (--strict-config): run carbench baseline update "
+                       "and commit the baseline with the change";
+  return row;
+}
+
 // What differs between a case and its baseline besides the metrics.
-void caseWarnings(const CaseRecord& c, const CaseRecord& b, bool base_pass, GateReport& rep) {
+void caseWarnings(const CaseRecord& c, const CaseRecord& b, bool base_pass, const GateConfig& config, GateReport& rep) {
   const std::string bh = stringField(b.result, "config_sha256"), ch = stringField(c.result, "config_sha256");
   if (bh != ch) {
-    rep.warnings.push_back(fmt::format("case {}: config_sha256 differs from the baseline's (the scenario itself changed): {} -> {}",
-                                       c.id, bh.empty() ? "none" : bh.substr(0, 12), ch.empty() ? "none" : ch.substr(0, 12)));
+    const std::string what = fmt::format("the scenario changed: config_sha256 {} -> {}", bh.empty() ? "none" : bh.substr(0, 12),
+                                         ch.empty() ? "none" : ch.substr(0, 12));
+    if (config.strict_config) {
+      rep.rows.push_back(configChangedRow(c, what));
+    } else {
+      rep.warnings.push_back(fmt::format("case {}: config_sha256 differs from the baseline's ({})", c.id, what));
+    }
   }
   const std::string bv = stringField(b.result, "version"), cv = stringField(c.result, "version");
   if (bv != cv) {
@@ -380,7 +438,8 @@ void caseWarnings(const CaseRecord& c, const CaseRecord& b, bool base_pass, Gate
   if (b.seed != c.seed) {
     rep.warnings.push_back(fmt::format("case {}: seed differs from the baseline's: {} -> {}", c.id, b.seed, c.seed));
   }
-  if (!base_pass) rep.warnings.push_back(fmt::format("case {}: the baseline itself fails its criteria", c.id));
+  // In a sweep, failing cases are part of what is measured (a success rate): not a warning.
+  if (!base_pass && rep.kind != "sweep") rep.warnings.push_back(fmt::format("case {}: the baseline itself fails its criteria", c.id));
 }
 
 GateRow criteriaRow(const CaseRecord& c, bool base_pass, bool cur_pass) {
@@ -398,14 +457,19 @@ GateRow criteriaRow(const CaseRecord& c, bool base_pass, bool cur_pass) {
 // The known metrics, then the extra ones either result has that the gate file names; the
 // extra ones it does not name go to `unknown`.
 std::vector<std::string> metricsToCompare(const Json& bm, const Json& cm, const GateConfig& config, std::set<std::string>& unknown) {
+  // Every run has the tracking metrics; the navigation and localization ones only the runs that
+  // navigate or localize: compared when either side has them.
   std::vector<std::string> names = scenario::metricNames();
-  std::set<std::string> extra;
+  const std::vector<std::string> known = scenario::criterionMetrics();
+  std::set<std::string> present;
   for (const Json* m : {&bm, &cm}) {
-    for (const auto& [k, v] : m->items()) {
-      if (std::find(names.begin(), names.end(), k) == names.end()) extra.insert(k);
-    }
+    for (const auto& [k, v] : m->items()) present.insert(k);
   }
-  for (const auto& k : extra) {
+  for (const auto& k : known) {
+    if (present.count(k) != 0 && std::find(names.begin(), names.end(), k) == names.end()) names.push_back(k);
+  }
+  for (const auto& k : present) {
+    if (std::find(known.begin(), known.end(), k) != known.end()) continue;
     if (config.metrics.count(k) == 0) {
       unknown.insert(k);
     } else {
@@ -470,10 +534,53 @@ void gateCase(const CaseRecord& c, const CaseRecord& b, const std::string& curre
   const Json& bm = resultMetrics(b, base_where);
   const CaseSide cur{cur_where, cm, resultPass(c, cur_where)};
   const CaseSide base{base_where, bm, resultPass(b, base_where)};
-  caseWarnings(c, b, base.pass, rep);
+  caseWarnings(c, b, base.pass, config, rep);
+  const bool as_rates = rep.kind == "sweep";
   rep.rows.push_back(criteriaRow(c, base.pass, cur.pass));
+  if (as_rates) asOutcomeChange(rep.rows.back());
   for (const auto& name : metricsToCompare(base.metrics, cur.metrics, config, unknown)) {
-    if (config.gated(name)) rep.rows.push_back(metricRow(c, name, base, cur, config));
+    if (!config.gated(name)) continue;
+    rep.rows.push_back(metricRow(c, name, base, cur, config));
+    if (as_rates && kRateMetrics.count(name) != 0) asOutcomeChange(rep.rows.back());
+  }
+}
+
+// The rate of `metric` over the cases both sides have, against a binomial tolerance: the drop
+// (or rise, for a lower-is-better outcome) allowed is kRateZ standard errors of a rate over n
+// cases, sqrt(p (1 - p) / n) with p = (k + 1) / (n + 2) from the baseline's k of n (so that a
+// baseline of 0 or n cases still allows for chance).
+std::optional<GateRow> rateRow(const std::string& metric, const GateReport& rep, const GateConfig& config) {
+  double kb = 0.0, kc = 0.0;
+  std::size_t n = 0;
+  std::vector<std::string> changed;
+  for (const auto& row : rep.rows) {
+    if (row.metric != metric || row.case_id == "*" || !row.baseline || !row.current) continue;
+    ++n;
+    kb += *row.baseline;
+    kc += *row.current;
+    if (*row.baseline != *row.current) changed.push_back(fmt::format("{} ({:g} -> {:g})", row.case_id, *row.baseline, *row.current));
+  }
+  if (n == 0) return std::nullopt;
+  const double p = (kb + 1.0) / (static_cast<double>(n) + 2.0);
+  const Direction dir = metric == "criteria" ? Direction::kHigherIsBetter : config.metrics.at(metric).direction;
+  GateRow row;
+  row.group = rep.name;
+  row.case_id = "(rate)";
+  row.metric = metric;
+  row.baseline = kb / static_cast<double>(n);
+  row.current = kc / static_cast<double>(n);
+  row.tolerance = Tolerance{kRateZ * std::sqrt(p * (1.0 - p) / static_cast<double>(n)), 0.0, dir};
+  row.verdict = compareMetric(*row.baseline, *row.current, *row.tolerance, &row.limit);
+  row.message = fmt::format("{} rate {:.4g} -> {:.4g} ({:g} -> {:g} of {} cases; allowed {:.4g} = {:g} binomial standard errors){}",
+                            metric, *row.baseline, *row.current, kb, kc, n, row.tolerance->abs, kRateZ,
+                            changed.empty() ? "" : "; changed: " + joinNames(changed));
+  return row;
+}
+
+void rateRows(const GateConfig& config, GateReport& rep) {
+  for (const auto& metric : kRateMetrics) {
+    if (metric != "criteria" && !config.gated(metric)) continue;
+    if (auto row = rateRow(metric, rep, config)) rep.rows.push_back(*row);
   }
 }
 
@@ -489,10 +596,23 @@ void summaryWarnings(const std::set<std::string>& unknown, GateReport& rep) {
   }
 }
 
+
+// The distinct "commit" fields of a folder's results, joined with ",".
+std::string commitsOf(const ResultsFolder& f) {
+  std::set<std::string> commits;
+  for (const auto& c : f.cases) {
+    const std::string s = stringField(c.result, "commit");
+    commits.insert(s.empty() ? "none" : s);
+  }
+  return commits.empty() ? "none" : joinNames(std::vector<std::string>(commits.begin(), commits.end()));
+}
+
 }  // namespace
 
 GateReport gateResults(const ResultsFolder& current, const ResultsFolder& baseline, const GateConfig& config) {
   GateReport rep;
+  rep.baseline_commit = commitsOf(baseline);
+  rep.current_commit = commitsOf(current);
   rep.baseline_path = baseline.path;
   rep.current_path = current.path;
   rep.kind = current.kind;
@@ -520,6 +640,7 @@ GateReport gateResults(const ResultsFolder& current, const ResultsFolder& baseli
     rep.rows.push_back(
         missingCaseRow(b, fmt::format("case {} of the baseline is missing in {} (not run, or renamed)", b.id, current.path)));
   }
+  if (rep.kind == "sweep") rateRows(config, rep);
   summaryWarnings(unknown, rep);
   return rep;
 }
@@ -580,6 +701,7 @@ Json gateJson(const GateReport& r) {
           {"current", r.current_path},
           {"pass", r.pass()},
           {"warnings", r.warnings},
+          {"commits", {{"baseline", r.baseline_commit}, {"current", r.current_commit}}},
           {"rows", rows},
           {"kind", r.kind},
           {"name", r.name},
@@ -646,6 +768,7 @@ std::string gateTable(const GateReport& r, bool brief) {
   }
   out += fmt::format("gate {} {}: {} — {} (baseline {})\n", kindName(r.kind), r.name, r.pass() ? "PASS" : "FAIL",
                      summaryLine(r), r.baseline_path);
+  out += fmt::format("code: baseline run at commit {}, current at commit {}\n", r.baseline_commit, r.current_commit);
   return out;
 }
 
@@ -656,6 +779,8 @@ std::string gateMarkdown(const GateReport& r) {
   md += fmt::format("**{}**\n\n", summaryLine(r));
   md += fmt::format("Current {} against baseline {}{}.\n\n", mdCode(r.current_path), mdCode(r.baseline_path),
                     r.gate_file.empty() ? "" : " with gate file " + mdCode(r.gate_file));
+  md += fmt::format("Code: baseline run at commit {}, current at commit {}.\n\n", mdCode(r.baseline_commit),
+                    mdCode(r.current_commit));
 
   std::vector<const GateRow*> failures, improved;
   for (const auto& row : r.rows) {

@@ -53,6 +53,10 @@ struct GateConfig {
   std::map<std::string, Tolerance> metrics;  // every metric carbench knows, with its tolerance
   std::set<std::string> ignore;              // metrics not gated
   std::string source;                        // the gate file, or "" for the defaults
+  // --strict-config: a case whose config_sha256 differs from the baseline's fails (a row with
+  // metric "config_sha256", verdict regressed) instead of warning, so an edited scenario cannot
+  // pass against a baseline recorded for the old one.
+  bool strict_config = false;
 
   // True when `metric` is compared (known, not ignored, not informational).
   bool gated(const std::string& metric) const;
@@ -95,6 +99,10 @@ struct GateReport {
   std::string name;  // the suite's / sweep's / scenario's name
   std::string gate_file;
   std::vector<std::string> warnings;
+  // The git commits the two sides were run at ("unknown" or "none" when not recorded; several
+  // joined with ", "). Information, not a warning: every commit differs from its baseline's.
+  std::string baseline_commit;
+  std::string current_commit;
   std::vector<GateRow> rows;
   std::vector<std::string> missing_in_current;   // case ids only in the baseline
   std::vector<std::string> missing_in_baseline;  // case ids only in the current folder

@@ -78,6 +78,7 @@ Json sweepMeta(const Sweep& sweep, const std::vector<SweepCase>& cases, const st
               {"base_kind", sweep.base_kind},
               {"scenarios", sweep.scenarios},
               {"version", scenario::version()},
+              {"commit", scenario::commitId()},
               {"axes", sweep.axes},
               {"set", sweep.set},
               {"random", sweep.random},

@@ -20,6 +20,8 @@ using core::Json;
 
 const char* version() { return CARBENCH_VERSION; }
 
+std::string versionText() { return fmt::format("{} (commit {})", version(), commitId()); }
+
 std::string sha256Hex(const std::string& text) {
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int len = 0;
@@ -46,6 +48,7 @@ Json resultJson(const Scenario& s, const RunResult& r) {
   j["scenario"] = r.scenario;
   j["seed"] = r.seed;
   j["version"] = version();
+  j["commit"] = commitId();
   j["config_sha256"] = sha256Hex(configText(s));
   j["status"] = runStatusName(r.status);
   j["reason"] = r.reason;
@@ -75,7 +78,7 @@ Json resultJson(const Scenario& s, const RunResult& r) {
 void writeSuiteFile(const std::string& dir, const std::string& suite, const std::vector<std::string>& scenarios) {
   std::error_code ec;
   fs::create_directories(dir, ec);
-  const Json j{{"suite", suite}, {"version", version()}, {"scenarios", scenarios}};
+  const Json j{{"suite", suite}, {"version", version()}, {"commit", commitId()}, {"scenarios", scenarios}};
   writeFileAtomic((fs::path(dir) / "suite.json").string(), j.dump(2) + "\n");
 }
 

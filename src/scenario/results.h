@@ -12,8 +12,14 @@
 
 namespace carbench::scenario {
 
-// The version recorded in result.json (a run is a function of scenario, seed and version).
+// The version recorded in result.json (a run is a function of scenario, seed and version): the
+// CMake project version ("0.1.0"), and the git commit the program was built from
+// ("25d3834e1f0a", "...-dirty" with uncommitted changes, "unknown" outside a git checkout),
+// refreshed at every build (cmake/write_commit.cmake). Together they identify the code.
 const char* version();
+const char* commitId();
+// "0.1.0 (commit 25d3834e1f0a)", for --version and reports.
+std::string versionText();
 
 // SHA-256 of `text`, lowercase hex.
 std::string sha256Hex(const std::string& text);

@@ -11,7 +11,7 @@ file(MAKE_DIRECTORY ${tmp})
 
 file(GLOB shipped ${SOURCE_DIR}/scenarios/*.json ${SOURCE_DIR}/scenarios/suites/*.json ${SOURCE_DIR}/scenarios/sweeps/*.json)
 run(0 ${CARBENCH} validate ${shipped})
-foreach(needle "league.json: ok (league of 300 cases)" "smoke.json: ok (suite of 3)" "lag_x_lookahead.json: ok (sweep of 50 cases)"
+foreach(needle "league.json: ok (league of 300 cases)" "smoke.json: ok (suite of 17)" "lag_x_lookahead.json: ok (sweep of 50 cases)"
                "standard_track.json: ok (standard_track)")
   expect_in("${needle}")
 endforeach()

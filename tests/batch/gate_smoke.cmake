@@ -1,5 +1,6 @@
-# Dogfooding `carbench gate`: run the smoke suite fresh and gate it against the baseline
-# committed in results/baselines/smoke, so a change that makes tracking worse fails `make test`.
+# Dogfooding `carbench gate`, the fast tier: run the smoke suite (every controller and estimator,
+# SLAM, AMCL, two BARN worlds, two corridors) fresh and gate it against the baseline committed in
+# results/baselines/smoke, so a change that makes any of them worse fails `make test`.
 # Invoked by ctest (tests/batch/CMakeLists.txt) with -DCARBENCH, -DSOURCE_DIR, -DBINARY_DIR.
 #
 # When a change is meant to move the numbers, re-record the baseline and commit it with the change:
@@ -47,7 +48,9 @@ file(WRITE ${gate_file} [=[
 }
 ]=])
 
-execute_process(COMMAND ${CARBENCH} gate ${current} --baseline ${baseline} --gate ${gate_file} --junit ${report}/junit.xml
+# --strict-config: a smoke scenario edited without re-recording the baseline fails here, so the
+# baseline can never go stale silently (and an edit that makes a case easier cannot pass).
+execute_process(COMMAND ${CARBENCH} gate ${current} --baseline ${baseline} --gate ${gate_file} --strict-config --junit ${report}/junit.xml
                         --markdown ${report}/gate.md --out ${report} --brief
                 RESULT_VARIABLE code OUTPUT_VARIABLE out ERROR_VARIABLE err)
 if(NOT code EQUAL 0)

@@ -281,7 +281,7 @@ TEST(Gate, ConfigHashOrVersionChangeWarnsButDoesNotFail) {
   EXPECT_TRUE(r.pass());
   ASSERT_EQ(r.warnings.size(), 1u);
   EXPECT_NE(r.warnings[0].find("case a: config_sha256 differs"), std::string::npos) << r.warnings[0];
-  EXPECT_NE(r.warnings[0].find("the scenario itself changed"), std::string::npos);
+  EXPECT_NE(r.warnings[0].find("the scenario changed"), std::string::npos);
 
   // A different carbench version in the baseline's result.json.
   const fs::path f = p.base / "b" / "result.json";
@@ -293,6 +293,39 @@ TEST(Gate, ConfigHashOrVersionChangeWarnsButDoesNotFail) {
   bool found = false;
   for (const auto& w : r.warnings) found = found || w.find("case b: version differs from the baseline's: 0.0.1") != std::string::npos;
   EXPECT_TRUE(found);
+}
+
+TEST(Gate, StrictConfigFailsAChangedScenario) {
+  const auto p = makePair("strict", [](auto& cases) { cases[0].config["controller"] = "stanley"; });
+  GateConfig c = defaultGateConfig();
+  c.strict_config = true;
+  const auto r = gatePair(p, c);
+  EXPECT_FALSE(r.pass());
+  EXPECT_EQ(r.exitCode(), 1);
+  const GateRow* row = findRow(r, "a", "config_sha256");
+  ASSERT_NE(row, nullptr);
+  EXPECT_EQ(row->verdict, Verdict::kRegressed);
+  EXPECT_NE(row->message.find("baseline update"), std::string::npos) << row->message;
+  EXPECT_EQ(findRow(r, "b", "config_sha256"), nullptr) << "an unchanged case has no such row";
+  EXPECT_TRUE(r.warnings.empty()) << "the change is a failure, not also a warning";
+}
+
+TEST(Gate, CommitsAreReportedNotWarned) {
+  const auto p = makePair("commits");
+  const fs::path f = p.base / "a" / "result.json";
+  Json j = core::loadJsonFile(f.string());
+  EXPECT_EQ(j.value("commit", std::string()), scenario::commitId()) << "result.json records the commit";
+  j["commit"] = "0123456789ab";
+  std::ofstream(f) << j.dump(2);
+  const auto r = gatePair(p);
+  EXPECT_TRUE(r.pass());
+  EXPECT_TRUE(r.warnings.empty());
+  const std::string current = scenario::commitId();
+  EXPECT_EQ(r.baseline_commit, current < "0123456789ab" ? current + ", 0123456789ab" : "0123456789ab, " + current);
+  EXPECT_EQ(r.current_commit, current);
+  EXPECT_NE(gateTable(r).find("code: baseline run at commit " + r.baseline_commit + ", current at commit " + current),
+            std::string::npos);
+  EXPECT_EQ(gateJson(r)["commits"]["current"], current);
 }
 
 TEST(Gate, BaselineFromAnotherSuiteIsBadInput) {
@@ -343,6 +376,45 @@ TEST(Gate, SweepFoldersGateByCaseId) {
   EXPECT_NE(errorOf([&] { gateFolders(cur.string(), base.string(), defaultGateConfig()); }).find("'other'"), std::string::npos);
 }
 
+// A BARN-like sweep: 40 cases, nav_success 1 except `failed` cases.
+void outcomeSweep(const fs::path& d, const std::set<int>& failed) {
+  std::ofstream(d / "sweep.json") << Json{{"sweep", "barn"}, {"sweep_sha256", "abc"}, {"cases", Json::array()}}.dump();
+  std::ofstream out(d / "cases.jsonl");
+  for (int i = 0; i < 40; ++i) {
+    Case c(fmt::format("c{:02d}", i));
+    const bool ok = failed.count(i) == 0;
+    c.metrics["nav_success"] = ok ? 1.0 : 0.0;
+    c.pass = ok;
+    out << Json{{"id", c.id}, {"params", {{"world.file", fmt::format("barn:{}", i)}}}, {"seed", 1}, {"result", c.resultJson()}}.dump()
+        << "\n";
+  }
+}
+
+TEST(Gate, SweepOutcomesAreGatedAsBinomialRates) {
+  const auto base = freshDir("rate_base"), cur = freshDir("rate_cur");
+  outcomeSweep(base, {3});  // 39 of 40
+  // One case flips each way: the rate is the same, the changes are listed, nothing fails.
+  outcomeSweep(cur, {5});
+  auto r = gateFolders(cur.string(), base.string(), defaultGateConfig());
+  EXPECT_TRUE(r.pass()) << gateTable(r, true);
+  EXPECT_TRUE(r.warnings.empty()) << "a case failing in the baseline is part of a rate, not a warning";
+  const GateRow* rate = findRow(r, "(rate)", "nav_success");
+  ASSERT_NE(rate, nullptr);
+  EXPECT_DOUBLE_EQ(*rate->baseline, 39.0 / 40.0);
+  // p = 40/42, allowed = 2 sqrt(p (1 - p) / 40) = 0.0674: two cases of 40 more may fail.
+  EXPECT_NEAR(rate->tolerance->abs, 2.0 * std::sqrt((40.0 / 42.0) * (2.0 / 42.0) / 40.0), 1e-12);
+  EXPECT_EQ(findRow(r, "c05", "nav_success")->verdict, Verdict::kOk);
+  EXPECT_NE(findRow(r, "c05", "nav_success")->message.find("outcome changed: 1 -> 0"), std::string::npos);
+  EXPECT_NE(rate->message.find("c05 (1 -> 0)"), std::string::npos) << rate->message;
+  EXPECT_NE(findRow(r, "(rate)", "criteria"), nullptr);
+  // Three more failures (36 of 40) is beyond the tolerance: the rate regresses.
+  outcomeSweep(cur, {3, 5, 6, 7});
+  r = gateFolders(cur.string(), base.string(), defaultGateConfig());
+  EXPECT_EQ(r.exitCode(), 1);
+  EXPECT_EQ(findRow(r, "(rate)", "nav_success")->verdict, Verdict::kRegressed);
+  EXPECT_EQ(findRow(r, "(rate)", "criteria")->verdict, Verdict::kRegressed);
+}
+
 TEST(GateConfig, DefaultsCoverEveryMetric) {
   const GateConfig c = defaultGateConfig();
   for (const auto& m : scenario::metricNames()) EXPECT_EQ(c.metrics.count(m), 1u) << m;
@@ -353,6 +425,14 @@ TEST(GateConfig, DefaultsCoverEveryMetric) {
   EXPECT_EQ(c.metrics.at("collisions").direction, Direction::kLowerIsBetter);
   EXPECT_FALSE(c.gated("duration_s"));
   EXPECT_FALSE(c.gated("wall_time_s"));
+  // Every metric a run can produce has a real tolerance: none of a gated suite is "unknown" or
+  // silently informational, but the two that describe the input (run length, the world's path).
+  for (const auto& m : scenario::criterionMetrics()) {
+    ASSERT_EQ(c.metrics.count(m), 1u) << m;
+    if (m != "duration_s" && m != "nav_reference_length_m") {
+      EXPECT_TRUE(c.gated(m)) << m << " has no default tolerance";
+    }
+  }
 }
 
 TEST(GateConfig, CompareMetricDirections) {

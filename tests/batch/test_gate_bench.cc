@@ -7,6 +7,7 @@
 
 #include "batch/bench_report.h"
 #include "core/error.h"
+#include "scenario/results.h"
 #include "support/config_error.h"
 
 namespace carbench::batch {
@@ -39,6 +40,7 @@ Json scenarioRun(double rtf) {
 
 TEST(BenchReport, MergesProgramsAndFindsCounters) {
   const Json m = mergeBenchmarks({{"bench_sim", simRun(90000, 50)}, {"bench_scenario", scenarioRun(30)}});
+  EXPECT_EQ(m["carbench_commit"], scenario::commitId());
   ASSERT_EQ(m["programs"].size(), 2u);
   EXPECT_EQ(m["programs"][0]["name"], "bench_sim");
   EXPECT_EQ(m["programs"][0]["context"]["host_name"], "test");

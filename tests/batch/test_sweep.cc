@@ -24,6 +24,7 @@
 #include "batch/sweep.h"
 #include "batch/sweep_files.h"
 #include "batch/sweep_merge.h"
+#include "scenario/results.h"
 #include "batch/sweep_run.h"
 #include "core/error.h"
 #include "support/config_error.h"
@@ -287,7 +288,13 @@ TEST(SweepExpansion, IdsDoNotChangeWhenTheFileGrowsOrIsReordered) {
 
 TEST(SweepExpansion, SuiteBasesAndSeedRanges) {
   const auto d = freshDir("suite");
-  const Json j{{"suite", dataPath("scenarios/suites/smoke.json")},
+  // A suite of three scenarios, each shortened.
+  Json suite{{"name", "three"}, {"scenarios", Json::array()}};
+  for (const char* f : {"standard_track", "queue_drop", "calibration_error"}) {
+    suite["scenarios"].push_back({{"file", dataPath(std::string("scenarios/") + f + ".json")}, {"set", {{"duration_s", 2}}}});
+  }
+  writeFile(d / "three.json", suite.dump());
+  const Json j{{"suite", (d / "three.json").string()},
                {"grid", {{"car.motor.tau_s", {0.06, 0.1}}}},
                {"seeds", {{"from", 3}, {"to", 4}}}};
   const Sweep s = loadSweep(writeSweep(d, j, "smoke_tau.json"));
@@ -302,7 +309,7 @@ TEST(SweepExpansion, SuiteBasesAndSeedRanges) {
   }
   EXPECT_EQ(names.size(), 3u);
   // A seeds-only sweep: no axes, one case per base and seed.
-  const Json seeds_only{{"suite", dataPath("scenarios/suites/smoke.json")}, {"seeds", {1, 2, 3}}};
+  const Json seeds_only{{"suite", (d / "three.json").string()}, {"seeds", {1, 2, 3}}};
   EXPECT_EQ(loadSweep(writeSweep(d, seeds_only, "seeds.json")).cases.size(), 9u);
 }
 
@@ -589,6 +596,7 @@ TEST(SweepMerge, AllShardsEqualTheWholeSweep) {
     EXPECT_EQ(meta["shard"], fmt::format("{}/3", k));
     EXPECT_EQ(meta["total"], 2);
     EXPECT_EQ(meta["sweep_total"], 6);
+    EXPECT_EQ(meta["commit"], scenario::commitId()) << "sweep.json records the commit carbench was built from";
     shards.push_back((d / fmt::format("shard{}", k)).string());
   }
   // Given twice, a shard's cases are de-duplicated.
