@@ -146,9 +146,10 @@ void BM_ScanContextDescriptorAndQuery(benchmark::State& state) {
 }
 BENCHMARK(BM_ScanContextDescriptorAndQuery)->Arg(1000)->Unit(benchmark::kMillisecond);
 
+// The public SLAM data beside the repository (../shared/data/slam), or $CARBENCH_SLAM_DATA_DIR.
 std::string dataDir() {
   const char* e = std::getenv("CARBENCH_SLAM_DATA_DIR");
-  return e ? e : "/work/shared/data/slam";
+  return e ? e : CARBENCH_BENCH_DATA_DIR "/../shared/data/slam";
 }
 
 void BM_PoseGraph(benchmark::State& state, const std::string& name) {

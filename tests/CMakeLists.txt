@@ -1,12 +1,22 @@
 include(GoogleTest)
 
+# The public data sets beside the repository (../shared/data from its root); tests that need them
+# skip without them, and fail under CI=true (tests/support/test_data.h).
+set(CARBENCH_SHARED_DATA_DIR "" CACHE PATH "The public data sets (default: ../shared/data beside the repository)")
+if(CARBENCH_SHARED_DATA_DIR)
+  set(carbench_shared_data ${CARBENCH_SHARED_DATA_DIR})
+else()
+  get_filename_component(carbench_shared_data ${CARBENCH_SOURCE_DIR}/../shared/data ABSOLUTE)
+endif()
+
 # carbench_add_test(NAME SOURCES... DEPS ...): one GoogleTest program, tests discovered by ctest.
 function(carbench_add_test name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPS" ${ARGN})
   add_executable(${name} ${ARG_SOURCES})
   target_link_libraries(${name} PRIVATE ${ARG_DEPS} GTest::gtest GTest::gtest_main)
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/tests)
-  target_compile_definitions(${name} PRIVATE CARBENCH_TEST_DATA_DIR="${CARBENCH_SOURCE_DIR}")
+  target_compile_definitions(${name} PRIVATE CARBENCH_TEST_DATA_DIR="${CARBENCH_SOURCE_DIR}"
+                                             CARBENCH_SHARED_DATA_DIR="${carbench_shared_data}")
   carbench_target_options(${name})
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ENVIRONMENT "CARBENCH_DATA_DIR=${CARBENCH_SOURCE_DIR}")
 endfunction()

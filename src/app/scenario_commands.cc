@@ -119,11 +119,13 @@ int runSuite(const RunOptions& o) {
   for (const auto& sc : scenarios) names.push_back(sc.name);
   scenario::writeSuiteFile(root, suite.name, names);
   int failed = 0;
-  fmt::print("\n{:<24} {:>13} {:>11} {:>14} {:>6}  {}\n", "scenario", "lateral_rms_m", "yaw_rms_rad", "jitter_rad_s",
+  std::size_t w = 8;  // the scenario column fits the longest name
+  for (const auto& r : results) w = std::max(w, r.scenario.size());
+  fmt::print("\n{:<{}} {:>13} {:>11} {:>14} {:>6}  {}\n", "scenario", w, "lateral_rms_m", "yaw_rms_rad", "jitter_rad_s",
              "pass", "note");
   for (const auto& r : results) {
     failed += r.pass ? 0 : 1;
-    fmt::print("{:<24} {:>13} {:>11} {:>14} {:>6}  {}\n", r.scenario, metricText(r, "lateral_rms_m", 4),
+    fmt::print("{:<{}} {:>13} {:>11} {:>14} {:>6}  {}\n", r.scenario, w, metricText(r, "lateral_rms_m", 4),
                metricText(r, "yaw_rms_rad", 4), metricText(r, "cmd_jitter_std_rad_s", 4), r.pass ? "yes" : "NO",
                r.ok() ? "" : r.reason);
   }

@@ -13,6 +13,7 @@
 #include "sim/world_gen.h"
 #include "sim/world_map.h"
 #include "support/config_error.h"
+#include "support/test_data.h"
 
 namespace carbench::sim {
 namespace {
@@ -41,7 +42,7 @@ int countGeoms(const mjModel* m, const std::string& prefix) {
 
 TEST_F(WorldGenTest, BarnCsvLoadsEveryCylinderAndComposes) {
   const std::string dir = barnDir({});
-  if (!fs::is_regular_file(fs::path(dir) / "world_0.csv")) GTEST_SKIP() << "no BARN data in " << dir;
+  REQUIRE_DATA((fs::path(dir) / "world_0.csv").string());  // shipped in data/barn
   for (int index : {0, 123, 199}) {
     SCOPED_TRACE(index);
     const std::string file = (fs::path(dir) / ("world_" + std::to_string(index) + ".csv")).string();

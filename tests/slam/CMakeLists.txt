@@ -2,9 +2,7 @@ carbench_add_test(test_slam
   SOURCES synthetic_scans.cc test_pose_graph.cc test_icp.cc test_scan_context.cc test_grid.cc test_carmen.cc
           test_relations.cc test_reference_relations.cc test_correlative.cc test_lidar_slam.cc test_amcl.cc
   DEPS carbench::slam)
-# The public SLAM data sets (README there); tests that need them skip when the folder is absent.
-set(CARBENCH_SLAM_DATA_DIR "/work/shared/data/slam" CACHE PATH "Folder with laser_logs/ and posegraph/")
-target_compile_definitions(test_slam PRIVATE CARBENCH_SLAM_DATA_DIR="${CARBENCH_SLAM_DATA_DIR}")
+# The public SLAM data sets (README there) are found through test_support::sharedDataDir().
 
 # End to end through the runner: short versions of the SLAM and AMCL scenarios pass their criteria.
 carbench_add_test(test_slam_scenarios SOURCES test_slam_scenarios.cc DEPS carbench::scenario)

@@ -10,11 +10,12 @@
 #include "core/error.h"
 #include "slam/carmen.h"
 #include "support/config_error.h"
+#include "support/test_data.h"
 
 namespace carbench::slam {
 namespace {
 
-std::string logPath(const std::string& name) { return std::string(CARBENCH_SLAM_DATA_DIR) + "/laser_logs/" + name; }
+std::string logPath(const std::string& name) { return test_support::sharedDataDir() + "/slam/laser_logs/" + name; }
 
 TEST(Carmen, FirstLinesOfEachShippedLog) {
   struct Case {
@@ -24,7 +25,7 @@ TEST(Carmen, FirstLinesOfEachShippedLog) {
   };
   for (const Case c : {Case{"intel.clf.xz", 180, true}, Case{"fr079.clf.xz", 360, true}, Case{"mit-csail.clf.xz", 361, false}}) {
     const std::string f = logPath(c.file);
-    if (!std::filesystem::exists(f)) GTEST_SKIP() << f << " not present";
+    REQUIRE_DATA(f);
     const CarmenLog log = readCarmen(f, 400);
     ASSERT_FALSE(log.scans.empty()) << c.file;
     EXPECT_EQ(log.lines, 400);

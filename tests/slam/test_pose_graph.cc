@@ -12,6 +12,7 @@
 #include "slam/pose_graph.h"
 #include "slam/trajectory_metrics.h"
 #include "support/config_error.h"
+#include "support/test_data.h"
 
 namespace carbench::slam {
 namespace {
@@ -199,8 +200,8 @@ TEST(PoseGraph, FixHoldsTheNamedVertices) {
 
 // The shipped Manhattan graph: the target is Ceres' pose_graph_2d figure (68.96) or better.
 TEST(PoseGraph, M3500ReachesReferenceCost) {
-  const std::string file = std::string(CARBENCH_SLAM_DATA_DIR) + "/posegraph/input_M3500_g2o.g2o";
-  if (!std::filesystem::exists(file)) GTEST_SKIP() << file << " not present";
+  const std::string file = test_support::sharedDataDir() + "/slam/posegraph/input_M3500_g2o.g2o";
+  REQUIRE_DATA(file);
   PoseGraph g = readG2o(file);
   const auto s = optimizePoseGraph(g);
   EXPECT_TRUE(s.converged);
