@@ -6,7 +6,7 @@ JOBS ?= $(shell nproc)
 CMAKE_FLAGS ?=
 CARBENCH = $(BUILD_DIR)/src/app/carbench
 
-.PHONY: all deps configure build demo test sanitize bench clean
+.PHONY: all deps configure build demo test gate-full sanitize bench clean
 
 all: build
 
@@ -30,6 +30,11 @@ demo: build
 
 test: build
 	cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS)
+
+# The full gate tier: the league, 40 BARN worlds, 100 corridors and the SLAM / AMCL / navigation
+# scenarios at full length, each against its baseline in results/baselines/ (docs/gating.md).
+gate-full: build
+	bash scripts/gate-full.sh --build $(BUILD_DIR)
 
 # The same tests under AddressSanitizer + UndefinedBehaviorSanitizer, in their own build folder.
 sanitize:

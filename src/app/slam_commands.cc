@@ -3,9 +3,12 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstring>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 
@@ -18,6 +21,7 @@
 #include "core/map_io.h"
 #include "core/params.h"
 #include "io/bag_scans.h"
+#include "scenario/results.h"
 #include "slam/carmen.h"
 #include "slam/lidar_slam.h"
 #include "slam/pose_graph.h"
@@ -28,9 +32,38 @@ namespace carbench::app {
 
 namespace {
 
+// DIR/result.json in the form of a run's result (scenario = `name`, metrics, config_sha256 of
+// `config`, pass), so that `carbench gate` compares real-data figures as it compares runs
+// (scripts/gate-full.sh). `config` names its input files by file name only: the hash does not
+// depend on where the data sit.
+void writeDataResult(const std::string& dir, const std::string& name, const core::Json& config,
+                     const std::map<std::string, double>& metrics) {
+  createOutFolder(dir);
+  core::Json m = core::Json::object();
+  for (const auto& [k, v] : metrics) m[k] = std::isfinite(v) ? core::Json(v) : core::Json(nullptr);
+  const core::Json r{{"scenario", name},      {"seed", 0},
+                     {"version", scenario::version()}, {"commit", scenario::commitId()},
+                     {"config_sha256", scenario::sha256Hex(config.dump())}, {"config", config},
+                     {"status", "ok"},        {"reason", ""},
+                     {"metrics", m},          {"criteria", core::Json::array()},
+                     {"pass", true}};
+  core::writeFileAtomic(dir + "/result.json", r.dump(2) + "\n");
+}
+
+std::string fileName(const std::string& path) { return std::filesystem::path(path).filename().string(); }
+std::string fileStem(const std::string& path) {
+  std::string name = fileName(path);
+  for (const char* ext : {".xz", ".gz", ".g2o", ".clf", ".log", ".tum"}) {
+    if (name.size() > std::strlen(ext) && name.ends_with(ext)) name.resize(name.size() - std::strlen(ext));
+  }
+  return name;
+}
+
 struct PoseGraphCliOptions {
   std::string file;
   std::string out;
+  std::string result;
+  std::string name;
   std::string guess = "auto";
   std::string truth;
   int max_iterations = 100;
@@ -49,6 +82,10 @@ void addPoseGraphCommand(CLI::App& app) {
   cmd->add_option("--loop-huber", o->loop_huber, "Huber scale on loop-closure edges (0: plain least squares)")
       ->capture_default_str();
   cmd->add_option("--ground-truth", o->truth, "true poses `x y theta` per vertex: also print the ATE (m)");
+  cmd->add_option("--result", o->result,
+                  "also write DIR/result.json: posegraph_chi2 (g2o's), posegraph_converged, posegraph_iterations as a run's "
+                  "metrics, for carbench gate");
+  cmd->add_option("--name", o->name, "the case name in --result (default: the file name without .g2o)");
   cmd->footer(
       "Edges are read and scored as g2o defines them: the error t2v(Z^-1 (X_i^-1 X_j)), its translation in the\n"
       "measurement's frame, weighted there by the edge's information. Every cost is printed twice, labelled:\n"
@@ -89,6 +126,15 @@ void addPoseGraphCommand(CLI::App& app) {
     if (!o->out.empty()) {
       slam::writeG2o(g, o->out);
       fmt::print("written: {}\n", o->out);
+    }
+    if (!o->result.empty()) {
+      const core::Json config{{"command", "posegraph"}, {"file", fileName(o->file)}, {"initial_guess", o->guess},
+                              {"max_iterations", o->max_iterations}, {"loop_huber", o->loop_huber}};
+      writeDataResult(o->result, o->name.empty() ? fileStem(o->file) : o->name, config,
+                      {{"posegraph_chi2", 2.0 * s.final_cost},
+                       {"posegraph_converged", s.converged ? 1.0 : 0.0},
+                       {"posegraph_iterations", static_cast<double>(s.iterations)}});
+      fmt::print("written: {}/result.json\n", o->result);
     }
     return s.converged ? 0 : 1;
   }});
@@ -329,6 +375,8 @@ struct RelationsCliOptions {
   std::string loops;
   std::string write_relations;
   std::string json;
+  std::string result;
+  std::string name;
   double max_gap_s = 1.0;
   double stamp_tolerance_ms = 5.0;
   int global_pairs = 2000;
@@ -448,6 +496,22 @@ std::string relationsFileText(const ReferenceEvaluation& r) {
          "# global relations: seeded pairs across the trajectory\n" + slam::formatRelations(r.global);
 }
 
+// --result: the reference evaluation as a run's result for carbench gate.
+void writeReferenceResult(const RelationsCliOptions& o, const ReferenceEvaluation& r) {
+  const core::Json config{{"command", "eval-relations"}, {"reference", fileName(o.reference)}, {"log", fileName(o.log)},
+                          {"global_pairs", o.global_pairs}, {"seed", o.seed}, {"max_gap_s", o.max_gap_s},
+                          {"stamp_tolerance_ms", o.stamp_tolerance_ms}, {"loops", !o.loops.empty()},
+                          {"loop_max_trans_m", o.loop_max_trans_m}, {"loop_max_rot_deg", o.loop_max_rot_deg},
+                          {"loop_max_ref_gap_s", o.loop_max_ref_gap_s}};
+  std::map<std::string, double> m{{"rel_local_trans_m", r.local_error.trans_mean_m},
+                                  {"rel_local_rot_rad", r.local_error.rot_mean_rad},
+                                  {"rel_global_trans_m", r.global_error.trans_mean_m},
+                                  {"rel_global_rot_rad", r.global_error.rot_mean_rad}};
+  if (r.loops && r.loops->evaluated() > 0) m["loop_precision"] = r.loops->precision();
+  writeDataResult(o.result, o.name.empty() ? fileStem(o.log) : o.name, config, m);
+  fmt::print("written: {}/result.json\n", o.result);
+}
+
 int runReference(const RelationsCliOptions& o, const std::vector<slam::StampedPose>& traj) {
   const auto loops = o.loops.empty() ? std::vector<slam::LoopRecord>{} : slam::readLoops(o.loops);
   ReferenceEvaluation r;
@@ -463,6 +527,7 @@ int runReference(const RelationsCliOptions& o, const std::vector<slam::StampedPo
   printReferenceEvaluation(o, r);
   if (!o.write_relations.empty()) core::writeFileAtomic(o.write_relations, relationsFileText(r));
   if (!o.json.empty()) core::writeFileAtomic(o.json, referenceJson(o, r).dump(2) + "\n");
+  if (!o.result.empty()) writeReferenceResult(o, r);
   return 0;
 }
 
@@ -474,6 +539,10 @@ void addEvalRelationsOptions(CLI::App* cmd, RelationsCliOptions* o) {
   cmd->add_option("--loops", o->loops, "second form: carbench slam's loops.tsv: also print the loop-closure precision");
   cmd->add_option("--write-relations", o->write_relations, "second form: write the relations built here (readable by the first form)");
   cmd->add_option("--json", o->json, "write the figures as JSON (angles in rad)");
+  cmd->add_option("--result", o->result,
+                  "second form: also write DIR/result.json with rel_local_trans_m, rel_local_rot_rad, rel_global_trans_m, "
+                  "rel_global_rot_rad (means) and loop_precision as a run's metrics, for carbench gate");
+  cmd->add_option("--name", o->name, "the case name in --result (default: the log's file name without extensions)");
   cmd->add_option("--max-gap", o->max_gap_s, "a relation time farther than this from trajectory poses is skipped (s)")
       ->check(CLI::PositiveNumber)->capture_default_str();
   cmd->add_option("--stamp-tolerance", o->stamp_tolerance_ms, "logger-stamp matching of reference to raw scans (ms)")

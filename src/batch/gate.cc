@@ -71,6 +71,16 @@ constexpr DefaultTolerance kDefaults[] = {
     {"amcl_position_rms_m", Direction::kLowerIsBetter, 0.002, 0.15},
     {"amcl_yaw_rms_rad", Direction::kLowerIsBetter, 0.002, 0.15},
     {"amcl_converged_s", Direction::kLowerIsBetter, 0.5, 0.20},
+    // Real data (carbench posegraph / eval-relations --result): the optimum of a fixed graph, and
+    // relation errors (Kuemmerle et al. 2009) of a SLAM run on a public log against its reference.
+    {"posegraph_chi2", Direction::kLowerIsBetter, 1e-3, 0.001},
+    {"posegraph_converged", Direction::kHigherIsBetter, 0.0, 0.0},
+    {"posegraph_iterations", Direction::kInformational, 0.0, 0.0},
+    {"rel_local_trans_m", Direction::kLowerIsBetter, 0.0005, 0.05},
+    {"rel_local_rot_rad", Direction::kLowerIsBetter, 0.0002, 0.05},
+    {"rel_global_trans_m", Direction::kLowerIsBetter, 0.01, 0.15},
+    {"rel_global_rot_rad", Direction::kLowerIsBetter, 0.002, 0.15},
+    {"loop_precision", Direction::kHigherIsBetter, 0.01, 0.0},
 };
 
 // In a sweep these 0/1 outcomes are gated as rates over the cases (with "criteria", the pass
@@ -457,19 +467,18 @@ GateRow criteriaRow(const CaseRecord& c, bool base_pass, bool cur_pass) {
 // The known metrics, then the extra ones either result has that the gate file names; the
 // extra ones it does not name go to `unknown`.
 std::vector<std::string> metricsToCompare(const Json& bm, const Json& cm, const GateConfig& config, std::set<std::string>& unknown) {
-  // Every run has the tracking metrics; the navigation and localization ones only the runs that
-  // navigate or localize: compared when either side has them.
-  std::vector<std::string> names = scenario::metricNames();
-  const std::vector<std::string> known = scenario::criterionMetrics();
+  // The metrics either side has (a tracking run, a navigation or localization run and the
+  // real-data results of posegraph / eval-relations --result have different sets), known ones
+  // in the scorer's order first; one side without a metric the other has is "missing".
   std::set<std::string> present;
   for (const Json* m : {&bm, &cm}) {
     for (const auto& [k, v] : m->items()) present.insert(k);
   }
-  for (const auto& k : known) {
-    if (present.count(k) != 0 && std::find(names.begin(), names.end(), k) == names.end()) names.push_back(k);
+  std::vector<std::string> names;
+  for (const auto& k : scenario::metricNames()) {
+    if (present.erase(k) != 0) names.push_back(k);
   }
   for (const auto& k : present) {
-    if (std::find(known.begin(), known.end(), k) != known.end()) continue;
     if (config.metrics.count(k) == 0) {
       unknown.insert(k);
     } else {
