@@ -83,8 +83,9 @@ MetricMap computeMetrics(const core::Path& path, const std::vector<Sample>& samp
     est_pos.push_back(std::hypot(s.estimate.x - s.truth.x, s.estimate.y - s.truth.y));
     est_yaw.push_back(core::angleDiff(s.estimate.yaw, s.truth.yaw));
     saturated += s.saturated ? 1 : 0;
-    // A collision is the start of a period of contact with an obstacle.
-    if (s.obstacle_contacts > 0 && !in_contact) ++collisions;
+    // A collision is the start of a period of contact with an obstacle: counted at the physics
+    // rate when the simulator says (contact_starts), else from the samples.
+    collisions += std::max(s.contact_starts, s.obstacle_contacts > 0 && !in_contact ? 1 : 0);
     in_contact = s.obstacle_contacts > 0;
     progress = std::max(progress, e.s);
     if (!path.empty() && std::hypot(s.truth.x - path.points.back().x, s.truth.y - path.points.back().y) <=

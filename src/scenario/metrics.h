@@ -24,7 +24,11 @@ struct Sample {
   double cmd_v = 0.0;                                          // m/s, last published command
   double cmd_omega = 0.0;                                      // rad/s
   bool saturated = false;                                      // a motor at its torque limit
-  int obstacle_contacts = 0;                                   // chassis/wheel contacts with non-floor geoms
+  // Chassis/wheel contacts with non-floor geoms: the most at any physics step since the previous
+  // sample (so a contact shorter than a sample period is seen), and how many contacts began in
+  // that time (checked at every physics step; 0 where unknown, e.g. a recorded bag).
+  int obstacle_contacts = 0;
+  int contact_starts = 0;
 };
 
 // One published command, at the control rate (for the command-rate metric).

@@ -189,7 +189,9 @@ class ScorerTask : public Task {
     s.cmd_v = ctx.command.linear_x;
     s.cmd_omega = ctx.command.angular_z;
     s.saturated = ctx.sim->motorSaturated();
-    s.obstacle_contacts = ctx.sim->obstacleContacts();
+    const sim::Simulator::ContactSummary contacts = ctx.sim->takeContacts();
+    s.obstacle_contacts = contacts.peak;
+    s.contact_starts = contacts.starts;
     return s;
   }
 };

@@ -157,6 +157,7 @@ void Simulator::step() {
   mjData* d = data_.get();
   const double t = time();
   mj_step1(m, d);  // positions, velocities and their sensors at `now_`
+  contacts_.record(obstacleContacts());  // mj_step1 ran the collision detection: checked at the physics rate
 
   if (auto targets = driver_.update(now_)) setWheelTargets(*targets);
   if (params_.encoders.timing.enabled && encoder_schedule_.due(now_)) {

@@ -14,6 +14,7 @@
 #include "core/params.h"
 #include "core/time.h"
 #include "sim/car_params.h"
+#include "sim/contact_counter.h"
 #include "sim/driver.h"
 #include "sim/encoders.h"
 #include "sim/imu.h"
@@ -109,6 +110,10 @@ class Simulator {
   std::array<double, 2> wheelAngles() const;
   // Contacts of the car with anything but the floor (walls, obstacles) right now.
   int obstacleContacts() const;
+  // The contacts checked at every physics step since the previous call: the most at any step,
+  // and how many periods of contact began (a contact shorter than the caller's period is seen).
+  using ContactSummary = ContactCounter::Summary;
+  ContactSummary takeContacts() { return contacts_.take(); }
   // True when either motor's torque command is at its limit (within 0.1 %) right now.
   bool motorSaturated() const;
   std::array<double, 2> wheelSpeeds() const;
@@ -139,6 +144,7 @@ class Simulator {
   int base_body_, base_qpos_, base_dof_;
   std::array<int, 2> wheel_qpos_{}, wheel_dof_{}, motor_{};
   std::vector<bool> car_geom_, floor_geom_;
+  ContactCounter contacts_;  // obstacleContacts() at every physics step
   int imu_gyro_adr_, imu_accel_adr_, jp61_gyro_adr_, jp61_accel_adr_;
   std::priority_queue<Pending, std::vector<Pending>, std::greater<>> outbox_;
   std::uint64_t seq_ = 0;

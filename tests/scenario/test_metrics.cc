@@ -6,6 +6,7 @@
 
 #include "core/angles.h"
 #include "scenario/metrics.h"
+#include "sim/contact_counter.h"
 
 namespace carbench::scenario {
 namespace {
@@ -143,6 +144,33 @@ TEST(Metrics, CompletionCollisionsAndSaturation) {
   EXPECT_NEAR(m.at("duration_s"), 2.5, 1e-12);
   std::vector<Sample> short_run(samples.begin(), samples.begin() + 20);
   EXPECT_EQ(computeMetrics(path, short_run, {}, ScoringParams{}).at("completed"), 0.0);
+}
+
+// Contacts checked at the physics rate (sim::ContactCounter, read by the scorer at 50 Hz): a
+// contact of one physics step between two samples is a collision; two in one sample period are two.
+TEST(Metrics, ContactsShorterThanASamplePeriodAreCollisions) {
+  sim::ContactCounter counter;
+  const auto path = straightPath(1.0);
+  std::vector<Sample> samples;
+  for (int i = 0; i <= 50; ++i) {
+    for (int step = 0; step < 40; ++step) {  // 40 physics steps of 0.5 ms per 20 ms sample
+      const bool brief = i == 10 && step == 7;                       // 0.5 ms, between two samples
+      const bool twice = i == 20 && (step == 3 || step == 30);       // two within one period
+      const bool lasting = i >= 30 && i < 35;                        // 100 ms across samples
+      counter.record(brief || twice || lasting ? 1 : 0);
+    }
+    Sample s = at(i * 0.02, i * 0.02, 0.0, 0.0);
+    const auto c = counter.take();
+    s.obstacle_contacts = c.peak;
+    s.contact_starts = c.starts;
+    samples.push_back(s);
+  }
+  EXPECT_EQ(samples[10].obstacle_contacts, 1) << "the brief contact is seen by the sample after it";
+  EXPECT_EQ(samples[11].obstacle_contacts, 0);
+  EXPECT_EQ(samples[20].contact_starts, 2);
+  EXPECT_EQ(samples[31].contact_starts, 0) << "an ongoing contact does not start again";
+  EXPECT_EQ(samples[31].obstacle_contacts, 1);
+  EXPECT_EQ(computeMetrics(path, samples, {}, ScoringParams{}).at("collisions"), 4.0);
 }
 
 TEST(Metrics, EveryNamedMetricIsProduced) {
