@@ -48,8 +48,7 @@ NavigationStage::NavigationStage(const Scenario& sc, const planning::NavigatorPa
   map_params.resolution_m = nav.costmap.resolution_m;
   const core::OccupancyGrid truth = sim::worldOccupancyGrid(sim.model(), map_params);
   const core::Pose2 start{world.start_x_m, world.start_y_m, world.start_yaw_rad};
-  const auto& mount = sc.sim.lidar.mount;
-  const core::Pose2 laser{mount.x_m, mount.y_m, mount.yaw_rad};
+  const core::Pose2 laser = sim.lidarMount();
   if (nav.map_file.empty()) {
     navigator_ = std::make_unique<planning::Navigator>(nav, truth, start, goal_, laser);
   } else {

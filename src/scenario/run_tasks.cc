@@ -238,9 +238,8 @@ class ProgressTask : public Task {
 void buildLocalization(RunContext& ctx) {
   const Scenario& sc = ctx.scenario;
   ctx.truth_map = std::make_unique<core::OccupancyGrid>(sim::worldOccupancyGrid(ctx.sim->model()));
-  const auto& mount = sc.sim.lidar.mount;
   const slam::LocalizationInputs inputs{ctx.truth_map.get(), static_cast<std::uint64_t>(ctx.seed), ctx.start,
-                                        core::Pose2{mount.x_m, mount.y_m, mount.yaw_rad}};
+                                        ctx.sim->lidarMount()};
   ctx.localization = std::make_unique<slam::LocalizationStage>(sc.localization, sc.source, inputs);
 }
 

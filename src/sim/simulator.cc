@@ -45,6 +45,14 @@ SimParams readSimParams(const core::Json* object, const std::string& source) {
   return core::readParams<SimParams>(&expanded, source);
 }
 
+// The planar pose of site `site` in body `body`'s frame, from the positions mj_forward computed.
+static core::Pose2 siteInBody(const mjData* d, int site, int body) {
+  const Eigen::Map<const Eigen::Matrix<mjtNum, 3, 3, Eigen::RowMajor>> rb(d->xmat + 9 * body), rs(d->site_xmat + 9 * site);
+  const Eigen::Vector3d p = rb.transpose() * (Eigen::Vector3d(d->site_xpos + 3 * site) - Eigen::Vector3d(d->xpos + 3 * body));
+  const Eigen::Matrix3d r = rb.transpose() * rs;
+  return {p.x(), p.y(), std::atan2(r(1, 0), r(0, 0))};
+}
+
 Simulator::Simulator(const SimParams& params, std::uint64_t seed, const std::string& source)
     : params_((validateSimParams(params, source), params)),
       model_(composeModel(params.physics, params.world, params.car, params.mounts(), source)),
@@ -97,6 +105,15 @@ Simulator::Simulator(const SimParams& params, std::uint64_t seed, const std::str
   d->qpos[base_qpos_ + 5] = 0.0;
   d->qpos[base_qpos_ + 6] = std::sin(params.world.start_yaw_rad / 2);
   mj_forward(m, d);
+  model_lidar_mount_ = siteInBody(d, requireId(m, mjOBJ_SITE, "lidar", source), base_body_);
+}
+
+core::Pose2 Simulator::lidarMount() const {
+  if (params_.car.urdf.empty()) {
+    const auto& mount = params_.lidar.mount;
+    return {mount.x_m, mount.y_m, mount.yaw_rad};
+  }
+  return model_lidar_mount_;
 }
 
 void Simulator::publish(const core::Twist& cmd) {

@@ -108,6 +108,10 @@ class Simulator {
   // Sets the motors' wheel-speed targets directly, bypassing the driver (motor tests).
   void setWheelTargets(const WheelTargets& t);
   std::array<double, 2> wheelAngles() const;
+  // The lidar's planar pose on the car that the stack is told (x, y, yaw in base_link): the
+  // configured sensors.lidar.mount for carbench's car (whose model is built from it), the model's
+  // lidar site — the URDF's lidar link — for a URDF car, so model and stack agree.
+  core::Pose2 lidarMount() const;
   // Contacts of the car with anything but the floor (walls, obstacles) right now.
   int obstacleContacts() const;
   // The contacts checked at every physics step since the previous call: the most at any step,
@@ -145,6 +149,7 @@ class Simulator {
   std::array<int, 2> wheel_qpos_{}, wheel_dof_{}, motor_{};
   std::vector<bool> car_geom_, floor_geom_;
   ContactCounter contacts_;  // obstacleContacts() at every physics step
+  core::Pose2 model_lidar_mount_;  // the lidar site in base_link, at the start
   int imu_gyro_adr_, imu_accel_adr_, jp61_gyro_adr_, jp61_accel_adr_;
   std::priority_queue<Pending, std::vector<Pending>, std::greater<>> outbox_;
   std::uint64_t seq_ = 0;

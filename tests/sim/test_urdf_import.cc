@@ -88,6 +88,43 @@ TEST_F(UrdfTest, DrivesStraight) {
   expectNoDataWarnings(s);
 }
 
+// The lidar pose the stack is told is the model's lidar site, in base_link: for a URDF car the
+// URDF's base_scan (x = -0.032 m, not the configured sensors.lidar.mount of +0.03 m), for
+// carbench's own car the configured mount its model is built from. One truth for both.
+void expectStackLidarIsModelLidar(const Simulator& s) {
+  const mjModel* m = s.model();
+  const mjData* d = s.data();
+  const int site = mj_name2id(m, mjOBJ_SITE, "lidar"), body = mj_name2id(m, mjOBJ_BODY, "base_link");
+  ASSERT_GE(site, 0);
+  ASSERT_GE(body, 0);
+  // The site's position and x axis in base_link, from the world frames MuJoCo computed.
+  const mjtNum* rb = d->xmat + 9 * body;
+  const mjtNum* rs = d->site_xmat + 9 * site;
+  double p[3] = {0, 0, 0}, ax[3] = {0, 0, 0};
+  for (int i = 0; i < 3; ++i) {
+    for (int k = 0; k < 3; ++k) {
+      p[i] += rb[3 * k + i] * (d->site_xpos[3 * site + k] - d->xpos[3 * body + k]);
+      ax[i] += rb[3 * k + i] * rs[3 * k];
+    }
+  }
+  const core::Pose2 told = s.lidarMount();
+  EXPECT_NEAR(told.x, p[0], 1e-6);
+  EXPECT_NEAR(told.y, p[1], 1e-6);
+  EXPECT_NEAR(told.yaw, std::atan2(ax[1], ax[0]), 1e-6);
+}
+
+TEST_F(UrdfTest, StackIsToldTheModelsLidarMount) {
+  const Simulator urdf(burgerParams(), 1);
+  expectStackLidarIsModelLidar(urdf);
+  EXPECT_NEAR(urdf.lidarMount().x, -0.032, 1e-9) << "the URDF's base_scan, not sensors.lidar.mount";
+  SimParams own = testing::quietParams();
+  own.lidar.mount.x_m = 0.05;
+  own.lidar.mount.yaw_rad = 0.1;
+  const Simulator generated(own, 1);
+  expectStackLidarIsModelLidar(generated);
+  EXPECT_EQ(generated.lidarMount().x, 0.05);
+}
+
 TEST_F(UrdfTest, DrivesACircleAsTheKinematicsSays) {
   Simulator s(burgerParams(), 1);
   const double v = 0.2, omega = 0.5;
