@@ -14,8 +14,10 @@
 namespace carbench::planning {
 namespace {
 
-// A path with more samples than this is a typo (a length in mm), not a scenario.
-constexpr double kMaxSamples = 1e7;
+// A path with more samples than this is a typo (a length in mm), not a scenario: 50 km at the
+// default 5 cm spacing. (At 1e7, a fuzzed figure eight of radius 65536 m, 8.2 million samples,
+// took 10 s of CPU to validate.)
+constexpr double kMaxSamples = 1e6;
 
 std::string describe(const core::Json& j) {
   std::string s = j.dump();

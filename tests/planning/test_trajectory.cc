@@ -646,6 +646,8 @@ TEST(PathSpecParsing, ErrorsNameTheFileAndTheFullKey) {
        "path.start is only used with segments"},
       {R"({"waypoints": "a,b"})", "path.waypoints must be an array"},
       {R"({"segments": [{"type": "line", "length_m": 1e6}]})", "samples"},
+      // Found by carbench-fuzz: a 411 km figure eight took 10 s to validate (fuzz/regressions/config).
+      {R"({"segments": [{"type": "arc", "radius_m": 65536, "angle_rad": 6.283185307179586}]})", "samples"},
       {R"([1, 2])", "scenario.json: path must be an object"},
   };
   for (const auto& c : cases) {
