@@ -52,6 +52,13 @@ int runTuneCommand(const TuneCliOptions& o) {
   t.failure_penalty = o.failure_penalty;
   const std::string first = fs::path(o.scenarios.front()).stem().string();
   t.out = o.out.empty() ? fmt::format("results/tune/{}", first) : o.out;
+  if (!o.quiet) {
+    // One line per evaluation on stderr: a search of minutes is never silent.
+    t.progress = [](const batch::TuneEvaluation& e, int budget) {
+      fmt::print(stderr, "tune: evaluation {} / {}: objective {:.6g}  lateral_rms_m {:.5f}\n", e.index + 1, budget, e.objective,
+                 e.lateral_rms_m);
+    };
+  }
   const batch::TuneReport r = batch::runTune(t);
   report::ReportOptions ro;
   report::Report page;
@@ -68,7 +75,7 @@ int runTuneCommand(const TuneCliOptions& o) {
     std::string sets;
     for (const auto& p : r.params) sets += fmt::format(" --set {}={:.6g}", p.key, b.params[p.key].get<double>());
     fmt::print("  best parameters:{}\n", sets);
-    fmt::print("results in {}/: tune.json, evaluations.csv, best.json (carbench run {}/best.json), {}, {}\n", r.out, r.out,
+    fmt::print("results in {}/: tune.json, evaluations.csv, best.json ({}), {}, {}\n", r.out, batch::bestRerunCommand(t),
                fs::path(files.html).filename().string(), fs::path(files.markdown).filename().string());
   }
   return 0;
@@ -99,11 +106,13 @@ void addTuneCommands(CLI::App& app) {
       "The search runs in the unit box of the bounds; each evaluation runs its cases on the workers and\n"
       "waits for all (batch-synchronous), so -j changes the speed, never the result.\n"
       "Writes DIR/tune.json, DIR/evaluations.csv, DIR/best.json (a suite: the scenarios with the best\n"
-      "parameters as \"set\" overrides) and DIR/report.html + report.md.\n"
+      "parameters as \"set\" overrides, and the --seeds when given) and DIR/report.html + report.md.\n"
+      "Rerun best.json with `carbench run DIR/best.json`, or `carbench sweep DIR/best.json` when it\n"
+      "has seeds (the end of the output prints the command). Progress: one line per evaluation (stderr).\n"
       "Examples:\n"
       "  carbench tune scenarios/standard_track.json --params controller.lookahead_gain,controller.delay_s --set controller.lookahead.mode=gain\n"
       "  carbench tune scenarios/standard_track.json --set controller.type=mpc --params controller.lateral_weight=1000:100000 --seeds 1,2,3 -j 2\n"
-      "  carbench run results/tune/standard_track/best.json");
+      "  carbench sweep results/tune/standard_track/best.json   (the second example: it tuned seeds 1,2,3)");
   commands().push_back({cmd, [o] { return runTuneCommand(*o); }});
 }
 

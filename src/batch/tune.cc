@@ -8,6 +8,7 @@
 #include <exception>
 #include <filesystem>
 #include <limits>
+#include <utility>
 
 #include <fmt/format.h>
 
@@ -47,32 +48,56 @@ struct Search {
   double best_f = std::numeric_limits<double>::infinity();
   int evaluations = 0;
   int budget = 0;
+  // Every point evaluated (in the unit box, as NLopt asks for it) and its value: an algorithm that
+  // asks for a point again (Nelder-Mead and Subplex ask for the start again) gets the value back
+  // without spending an evaluation. Repeats are bounded so a search that only repeats ends.
+  std::vector<std::pair<std::vector<double>, double>> seen;
+  int repeats = 0;
   std::exception_ptr error;
   nlopt_opt opt = nullptr;
 };
+
+const double* known(const Search& s, const std::vector<double>& t) {
+  for (const auto& [u, f] : s.seen) {
+    if (u == t) return &f;
+  }
+  return nullptr;
+}
+
+// fn at s->x (the unit-box point t), once per distinct point; false when fn threw.
+bool evaluate(Search* s, const std::vector<double>& t, double* f) {
+  try {
+    *f = (*s->fn)(s->x);
+  } catch (...) {
+    s->error = std::current_exception();
+    return false;
+  }
+  ++s->evaluations;
+  if (!std::isfinite(*f)) *f = std::numeric_limits<double>::max();
+  s->seen.emplace_back(t, *f);
+  if (*f < s->best_f) {
+    s->best_f = *f;
+    s->best_x = s->x;
+  }
+  return true;
+}
 
 // NLopt works in the unit box; the objective sees parameter units. Exceptions must not cross C.
 double objectiveThunk(unsigned n, const double* t, double* grad, void* data) {
   (void)grad;  // derivative-free algorithms only
   auto* s = static_cast<Search*>(data);
-  if (s->error || s->evaluations >= s->budget) {
+  std::vector<double> tc(n);
+  for (unsigned i = 0; i < n; ++i) tc[i] = std::clamp(t[i], 0.0, 1.0);
+  if (const double* f = known(*s, tc); f != nullptr && !s->error && s->repeats++ <= 10 * s->budget) return *f;
+  if (s->error || s->evaluations >= s->budget || s->repeats > 10 * s->budget) {
     nlopt_force_stop(s->opt);
     return s->best_f;
   }
-  for (unsigned i = 0; i < n; ++i) s->x[i] = (*s->lo)[i] + std::clamp(t[i], 0.0, 1.0) * ((*s->hi)[i] - (*s->lo)[i]);
+  for (unsigned i = 0; i < n; ++i) s->x[i] = (*s->lo)[i] + tc[i] * ((*s->hi)[i] - (*s->lo)[i]);
   double f = 0.0;
-  try {
-    f = (*s->fn)(s->x);
-  } catch (...) {
-    s->error = std::current_exception();
+  if (!evaluate(s, tc, &f)) {
     nlopt_force_stop(s->opt);
     return 0.0;
-  }
-  ++s->evaluations;
-  if (!std::isfinite(f)) f = std::numeric_limits<double>::max();
-  if (f < s->best_f) {
-    s->best_f = f;
-    s->best_x = s->x;
   }
   return f;
 }
@@ -119,10 +144,14 @@ MinimizeResult minimizeBounded(const std::vector<double>& lo, const std::vector<
   nlopt_set_upper_bounds(s.opt, ones.data());
   nlopt_set_initial_step(s.opt, step.data());
   nlopt_set_min_objective(s.opt, objectiveThunk, &s);
-  nlopt_set_maxeval(s.opt, options.budget);
+  // The budget counts distinct points (Search::seen); NLopt's own count includes repeats.
+  nlopt_set_maxeval(s.opt, 11 * options.budget + 1);
   nlopt_set_xtol_rel(s.opt, options.xtol_rel);
   double f = 0.0;
-  const nlopt_result r = nlopt_optimize(s.opt, t.data(), &f);
+  // The start point is always the first evaluation, whatever the algorithm asks for first.
+  for (unsigned i = 0; i < n; ++i) s.x[i] = std::clamp(x0[i], lo[i], hi[i]);
+  nlopt_result r = evaluate(&s, t, &f) ? NLOPT_SUCCESS : NLOPT_FORCED_STOP;
+  if (r == NLOPT_SUCCESS) r = nlopt_optimize(s.opt, t.data(), &f);
   nlopt_destroy(s.opt);
   if (s.error) std::rethrow_exception(s.error);
   MinimizeResult out;
@@ -373,7 +402,8 @@ Json overrideObject(const std::vector<std::string>& overrides) {
 }
 
 // best.json: a suite of the tuned scenarios with the best parameters as overrides.
-Json bestSuite(const TuneReport& rep, const std::vector<CaseSpec>& cases, const std::string& out) {
+Json bestSuite(const TuneReport& rep, const std::vector<CaseSpec>& cases, const TuneOptions& o) {
+  const std::string& out = o.out;
   Json suite;
   suite["name"] = fs::path(out).filename().string() + "_best";
   suite["description"] = fmt::format("Best parameters of `carbench tune` (objective {:.6g}, start {:.6g}, {} evaluations).",
@@ -389,15 +419,17 @@ Json bestSuite(const TuneReport& rep, const std::vector<CaseSpec>& cases, const 
     const std::string rel = fs::relative(fs::absolute(c.file), fs::absolute(out)).string();
     suite["scenarios"].push_back({{"file", rel}, {"set", set}});
   }
+  if (!o.seeds.empty()) suite["seeds"] = o.seeds;  // a league: every entry with every tuned seed
   return suite;
 }
 
 // tune.json, evaluations.csv and best.json under `out`.
-void writeTuneFolder(const TuneReport& rep, const std::vector<CaseSpec>& cases, const std::string& out) {
+void writeTuneFolder(const TuneReport& rep, const std::vector<CaseSpec>& cases, const TuneOptions& o) {
+  const std::string& out = o.out;
   core::createFolder(out);
   core::writeFileAtomic((fs::path(out) / "tune.json").string(), rep.json().dump(2) + "\n");
   core::writeFileAtomic((fs::path(out) / "evaluations.csv").string(), evaluationsCsv(rep));
-  core::writeFileAtomic((fs::path(out) / "best.json").string(), bestSuite(rep, cases, out).dump(2) + "\n");
+  core::writeFileAtomic((fs::path(out) / "best.json").string(), bestSuite(rep, cases, o).dump(2) + "\n");
 }
 
 }  // namespace
@@ -422,18 +454,19 @@ TuneReport runTune(const TuneOptions& o) {
     TuneEvaluation e = evaluation(runCases(cases, rep.params, x, rep.jobs), rep.params, x, o);
     e.index = static_cast<int>(rep.evaluations.size());
     rep.evaluations.push_back(e);
+    if (o.progress) o.progress(e, o.search.budget);
     return e.objective;
   };
-  // The start point first, so the report can say how much the search gained.
-  objective(x0);
-  MinimizeOptions search = o.search;
-  search.budget = std::max(0, o.search.budget - 1);
-  if (search.budget > 0) rep.stop_reason = minimizeBounded(lo, hi, x0, objective, search).stop_reason;
-  else rep.stop_reason = "budget used";
+  // minimizeBounded evaluates the start point first, so the report can say what the search gained.
+  rep.stop_reason = minimizeBounded(lo, hi, x0, objective, o.search).stop_reason;
   rep.best = bestEvaluation(rep.evaluations);
   rep.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (!o.out.empty()) writeTuneFolder(rep, cases, o.out);
+  if (!o.out.empty()) writeTuneFolder(rep, cases, o);
   return rep;
+}
+
+std::string bestRerunCommand(const TuneOptions& o) {
+  return fmt::format("carbench {} {}", o.seeds.empty() ? "run" : "sweep", (fs::path(o.out) / "best.json").string());
 }
 
 }  // namespace carbench::batch

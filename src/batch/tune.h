@@ -40,8 +40,10 @@ struct MinimizeResult {
 // The algorithms of MinimizeOptions::algorithm.
 const std::vector<std::string>& tuneAlgorithms();
 
-// Minimises fn over the box [lo, hi] from x0 (clamped into it). fn may throw: the search stops
-// and the exception is rethrown. Deterministic.
+// Minimises fn over the box [lo, hi] from x0 (clamped into it). fn is called once per distinct
+// point, the start first, and at most options.budget times (a point the algorithm asks for again
+// is answered from the points already evaluated). fn may throw: the search stops and the
+// exception is rethrown. Deterministic.
 MinimizeResult minimizeBounded(const std::vector<double>& lo, const std::vector<double>& hi, const std::vector<double>& x0,
                                const std::function<double(const std::vector<double>&)>& fn, const MinimizeOptions& options);
 
@@ -56,6 +58,16 @@ struct TuneParam {
   std::string bounds_from;  // "documented" | "given"
 };
 
+struct TuneEvaluation {
+  int index = 0;
+  core::Json params = core::Json::object();  // key -> value
+  double objective = 0.0;
+  double lateral_rms_m = 0.0;      // mean over the cases
+  double cmd_jitter_std_rad_s = 0.0;
+  int failed_criteria = 0;          // summed over the cases
+  int failed_runs = 0;
+};
+
 struct TuneOptions {
   std::vector<std::string> scenarios;  // scenario or suite files (a suite adds each entry)
   std::vector<std::string> sets;       // fixed --set overrides for every case
@@ -66,16 +78,8 @@ struct TuneOptions {
   double jitter_weight = 0.02;   // m per rad/s
   double failure_penalty = 0.05; // m per failed criterion per case
   std::string out;               // the tuning folder
-};
-
-struct TuneEvaluation {
-  int index = 0;
-  core::Json params = core::Json::object();  // key -> value
-  double objective = 0.0;
-  double lateral_rms_m = 0.0;      // mean over the cases
-  double cmd_jitter_std_rad_s = 0.0;
-  int failed_criteria = 0;          // summed over the cases
-  int failed_runs = 0;
+  // Called after each evaluation (in evaluation order), e.g. for a progress line.
+  std::function<void(const TuneEvaluation&, int budget)> progress;
 };
 
 struct TuneReport {
@@ -97,8 +101,13 @@ std::vector<TuneParam> resolveTuneParams(const TuneOptions& options);
 
 // Runs the search and writes OUT/tune.json (options, parameters, every evaluation, the best),
 // OUT/evaluations.csv and OUT/best.json: a suite of the tuned scenarios with the best
-// parameters as its "set" overrides, runnable with `carbench run OUT/best.json`. Throws
+// parameters as its "set" overrides and the tuned seeds (options.seeds) as its "seeds", so it
+// reruns exactly what was tuned: `carbench run OUT/best.json`, or with seeds (a league)
+// `carbench sweep OUT/best.json`; bestRerunCommand says which. Throws
 // core::ConfigError on bad input before anything runs (or is written).
 TuneReport runTune(const TuneOptions& options);
+
+// The command that reruns OUT/best.json: carbench run, or carbench sweep when seeds were tuned.
+std::string bestRerunCommand(const TuneOptions& options);
 
 }  // namespace carbench::batch

@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 
 #include <fmt/format.h>
 
+#include "batch/sweep.h"
 #include "batch/tune.h"
 #include "core/error.h"
 #include "scenario/scenario.h"
@@ -60,6 +62,28 @@ TEST(Minimize, RespectsBoundsAndBudget) {
   EXPECT_LE(calls, 5);
   EXPECT_THROW(minimizeBounded({0.0}, {1.0}, {0.5}, [](const std::vector<double>&) { return 0.0; }, {.algorithm = "magic"}),
                core::ConfigError);
+}
+
+// No point is evaluated twice: NLopt's Nelder-Mead asks for its start point again as the first
+// vertex of its simplex, which wasted one of 8 evaluations of a tuning.
+TEST(Minimize, NeverEvaluatesAPointTwice) {
+  for (const char* algo : {"neldermead", "sbplx", "bobyqa", "cobyla"}) {
+    for (const std::vector<double>& x0 : {std::vector<double>{0.5}, std::vector<double>{0.2, 0.7}}) {
+      std::vector<std::vector<double>> seen;
+      const auto f = [&](const std::vector<double>& x) {
+        EXPECT_EQ(std::count(seen.begin(), seen.end(), x), 0) << algo << " asked for a point twice at evaluation " << seen.size();
+        seen.push_back(x);
+        double s = 1.0;
+        for (double v : x) s += (v - 0.31) * (v - 0.31);
+        return s;
+      };
+      const std::vector<double> lo(x0.size(), 0.0), hi(x0.size(), 1.0);
+      const auto r = minimizeBounded(lo, hi, x0, f, {.algorithm = algo, .budget = 8});
+      EXPECT_EQ(r.evaluations, static_cast<int>(seen.size())) << algo;
+      EXPECT_EQ(seen.front(), x0) << algo;  // the start is the first evaluation
+      EXPECT_EQ(r.evaluations, 8) << algo << ": the whole budget goes to distinct points";
+    }
+  }
 }
 
 TEST(Minimize, PassesExceptionsThrough) {
@@ -127,6 +151,18 @@ TEST(Tune, SameResultOnOneAndTwoWorkersAndARunnableBestFile) {
   EXPECT_DOUBLE_EQ(sc.resolved["controller"]["lookahead_gain"].get<double>(),
                    ra.evaluations[ra.best].params["controller.lookahead_gain"].get<double>());
   EXPECT_DOUBLE_EQ(sc.duration_s, 3.0);
+  // No point is run twice (the start was evaluated twice before), and best.json reruns the tuned
+  // seeds: it is a league of one entry and seeds 1, 2.
+  for (std::size_t i = 0; i < ra.evaluations.size(); ++i) {
+    for (std::size_t k = 0; k < i; ++k) EXPECT_NE(ra.evaluations[i].params, ra.evaluations[k].params) << i << " repeats " << k;
+  }
+  EXPECT_EQ(ra.evaluations.size(), 4u);
+  EXPECT_TRUE(suite.isLeague());
+  const Sweep rerun = loadSweep((root / "j1" / "best.json").string());
+  ASSERT_EQ(rerun.cases.size(), 2u);
+  EXPECT_EQ(std::min(rerun.cases[0].seed, rerun.cases[1].seed), 1);
+  EXPECT_EQ(std::max(rerun.cases[0].seed, rerun.cases[1].seed), 2);
+  EXPECT_EQ(bestRerunCommand(a), "carbench sweep " + (root / "j1" / "best.json").string());
   // A folder that holds a tuning is never overwritten.
   EXPECT_THROW(runTune(a), core::ConfigError);
   fs::remove_all(root);
