@@ -91,6 +91,34 @@ int runOne(const RunOptions& o) {
   return result.pass ? 0 : 1;
 }
 
+
+// What failed in a run, for the table's note: the run's reason, or its failed criteria.
+std::string failureNote(const scenario::RunResult& r) {
+  if (!r.ok()) return r.reason;
+  std::vector<std::string> failed;
+  for (const auto& c : r.criteria) {
+    if (!c.pass) failed.push_back(fmt::format("{} {} {} (actual {:.4g})", c.criterion.metric, c.criterion.op == "max" ? "<=" : ">=", c.criterion.expected, c.actual));
+  }
+  return fmt::format("{}", fmt::join(failed, "; "));
+}
+
+// The suite's table: one row per scenario, the jitter the controller adds (the shipped criteria's
+// metric) beside the raw command std.
+void printSuiteTable(const std::vector<scenario::RunResult>& results, const std::string& root) {
+  int failed = 0;
+  std::size_t w = 8;  // the scenario column fits the longest name
+  for (const auto& r : results) w = std::max(w, r.scenario.size());
+  fmt::print("\n{:<{}} {:>13} {:>11} {:>14} {:>17} {:>6}  {}\n", "scenario", w, "lateral_rms_m", "yaw_rms_rad", "jitter_std",
+             "jitter_excess", "pass", "note");
+  for (const auto& r : results) {
+    failed += r.pass ? 0 : 1;
+    fmt::print("{:<{}} {:>13} {:>11} {:>14} {:>17} {:>6}  {}\n", r.scenario, w, metricText(r, "lateral_rms_m", 4),
+               metricText(r, "yaw_rms_rad", 4), metricText(r, "cmd_jitter_std_rad_s", 4), metricText(r, "cmd_jitter_excess_rad_s", 4),
+               r.pass ? "yes" : "NO", r.pass ? "" : failureNote(r));
+  }
+  fmt::print("{} of {} passed; results in {}\n", results.size() - failed, results.size(), root);
+}
+
 int runSuite(const RunOptions& o) {
   if (wantsVideo(*o.video)) throw core::ConfigError("--video: renders one scenario; use it with a scenario file, not a suite");
   if (!o.bag.empty()) throw core::ConfigError(fmt::format("{}: --bag records one scenario, not a suite", o.file));
@@ -119,17 +147,8 @@ int runSuite(const RunOptions& o) {
   for (const auto& sc : scenarios) names.push_back(sc.name);
   scenario::writeSuiteFile(root, suite.name, names);
   int failed = 0;
-  std::size_t w = 8;  // the scenario column fits the longest name
-  for (const auto& r : results) w = std::max(w, r.scenario.size());
-  fmt::print("\n{:<{}} {:>13} {:>11} {:>14} {:>6}  {}\n", "scenario", w, "lateral_rms_m", "yaw_rms_rad", "jitter_rad_s",
-             "pass", "note");
-  for (const auto& r : results) {
-    failed += r.pass ? 0 : 1;
-    fmt::print("{:<{}} {:>13} {:>11} {:>14} {:>6}  {}\n", r.scenario, w, metricText(r, "lateral_rms_m", 4),
-               metricText(r, "yaw_rms_rad", 4), metricText(r, "cmd_jitter_std_rad_s", 4), r.pass ? "yes" : "NO",
-               r.ok() ? "" : r.reason);
-  }
-  fmt::print("{} of {} passed; results in {}\n", results.size() - failed, results.size(), root);
+  for (const auto& r : results) failed += r.pass ? 0 : 1;
+  if (!o.quiet) printSuiteTable(results, root);
   return failed == 0 ? 0 : 1;
 }
 

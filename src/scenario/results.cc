@@ -68,7 +68,8 @@ Json resultJson(const Scenario& s, const RunResult& r) {
                         {"op", c.criterion.op == "max" ? "<=" : ">="},
                         {"expected", c.criterion.expected},
                         {"actual", c.actual},
-                        {"pass", c.pass}});
+                        {"pass", c.pass},
+                        {"source", c.criterion.implicit ? "default" : "scenario"}});
   }
   j["criteria"] = criteria;
   j["pass"] = r.pass;

@@ -59,7 +59,7 @@ struct Targets {
   template <class V>
   void visit(V& v) {
     v.oneOf("goal", goal, "goal mode instead of path: \"world\" for the goal the world defines (its \"goal\" site), or a pose; planner.type navigation drives");
-    v.map("criteria", criteria, {.item = "metric", .doc = "pass/fail bounds on the result's metrics"});
+    v.map("criteria", criteria, {.item = "metric", .doc = "pass/fail bounds on the result's metrics; a path-following run also fails on a collision unless they bound collisions"});
   }
 
   void validate(const core::ParamCheck& check) const {
@@ -75,12 +75,15 @@ struct Targets {
   }
 };
 
-std::vector<Criterion> criteriaOf(const Targets& t) {
+// The criteria as written; a path-following run (no goal) also fails on any collision unless
+// the scenario bounds "collisions" itself. Goal mode has its own outcome (nav_collision).
+std::vector<Criterion> criteriaOf(const Targets& t, bool path_following) {
   std::vector<Criterion> out;
   for (const auto& [metric, bounds] : t.criteria) {
     if (bounds.max) out.push_back({metric, "max", *bounds.max});
     if (bounds.min) out.push_back({metric, "min", *bounds.min});
   }
+  if (path_following && !t.criteria.contains("collisions")) out.push_back({"collisions", "max", 0.0, true});
   return out;
 }
 
@@ -173,7 +176,7 @@ Scenario parseScenario(const Json& j_in, const std::string& source) {
     }
     s.path = planning::readPathSpec(path_json, source, "path.");
   }
-  s.criteria = criteriaOf(targets);
+  s.criteria = criteriaOf(targets, !s.goal.has_value());
   s.localization = splitComponent(member(j, "localization"), source, "localization.", &s.localization_use);
   s.localization = slam::localizationTable().effective(&s.localization, source, "localization.");
 

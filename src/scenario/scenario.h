@@ -53,6 +53,9 @@ struct Criterion {
   std::string metric;
   std::string op;  // "max": actual <= expected; "min": actual >= expected
   double expected = 0.0;
+  // Not written in the scenario: a path-following run fails on a collision (collisions <= 0)
+  // unless its criteria name "collisions" themselves (e.g. {"collisions": {"max": 3}}).
+  bool implicit = false;
 };
 
 // One entry of "criteria" as written: {"lateral_rms_m": {"max": 0.03}}; at least one bound.

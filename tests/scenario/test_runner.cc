@@ -150,6 +150,38 @@ TEST_F(RunTest, DivergingSimulationIsAFailedRunWithAReason) {
   sim::takeMujocoWarnings();
 }
 
+// A path-following run that drives into a wall fails, even when its criteria say nothing about
+// collisions (it used to be "pass" with collisions 1); a scenario that bounds collisions itself
+// decides. Goal mode keeps its own outcome.
+TEST_F(RunTest, CollisionsFailAPathFollowingRunUnlessAllowed) {
+  core::Json j = standardTrack();
+  j["world"]["file"] = "box_room";  // its east wall's face is 3 m ahead of the start
+  j["path"] = {{"segments", core::Json::array({{{"type", "line"}, {"length_m", 6.0}}})}};
+  j["duration_s"] = 14;
+  j["criteria"] = {{"lateral_rms_m", {{"max", 1.0}}}};
+  const RunResult hit = runScenario(parseScenario(j, "wall.json"), 1);
+  ASSERT_TRUE(hit.ok()) << hit.reason;
+  EXPECT_GE(hit.metrics.at("collisions"), 1.0);
+  EXPECT_FALSE(hit.pass);
+  ASSERT_EQ(hit.criteria.size(), 2u);
+  const auto& implicit = hit.criteria.back();
+  EXPECT_EQ(implicit.criterion.metric, "collisions");
+  EXPECT_TRUE(implicit.criterion.implicit);
+  EXPECT_FALSE(implicit.pass);
+  EXPECT_EQ(resultJson(parseScenario(j, "wall.json"), hit)["criteria"][1]["source"], "default");
+
+  j["criteria"]["collisions"] = {{"max", 5}};
+  const Scenario allowed = parseScenario(j, "wall.json");
+  ASSERT_EQ(allowed.criteria.size(), 2u);
+  for (const auto& c : allowed.criteria) EXPECT_FALSE(c.implicit);
+  EXPECT_TRUE(runScenario(allowed, 1).pass);
+
+  // Navigation scores collisions through nav_success; no default criterion is added.
+  for (const char* f : {"scenarios/nav_office.json", "scenarios/barn.json"}) {
+    for (const auto& c : loadScenario(dataPath(f)).criteria) EXPECT_NE(c.metric, "collisions") << f;
+  }
+}
+
 TEST_F(RunTest, WritesTheThreeFiles) {
   const Suite suite = loadSuite(dataPath("scenarios/suites/smoke.json"));
   const Scenario s = loadScenario(suite.entries[1].file, suite.entries[1].overrides);
