@@ -35,7 +35,6 @@ PACKAGES=(
   libbenchmark-dev
   libnanoflann-dev
   libnlopt-cxx-dev
-  libtbb-dev
   libssl-dev
   libyaml-cpp-dev libpng-dev
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev
