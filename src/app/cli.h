@@ -25,8 +25,10 @@ std::vector<Command>& commands();
 // and says what it holds ("4 bodies, 61 geoms"). Throws core::ConfigError.
 std::string loadModelArgument(const std::string& file);
 
-// Fails early (before a long run) when `path` cannot be written as a file.
-void checkWritable(const std::string& path);
+// Before a long run: makes `path` writable as a file, creating its missing parent folders (as
+// every --out folder is created); throws core::ConfigError when it names a folder or a parent
+// is a file.
+void prepareOutputFile(const std::string& path);
 // Before a command writes into the --out folder `dir`: a folder that holds files is refused
 // unless it holds one of `markers` (the command's own output from an earlier run, rewritten; a
 // marker "*.tum" matches by extension) or `force` (--force) says to write beside them, so a

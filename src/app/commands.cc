@@ -3,6 +3,7 @@
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
+#include <cstdio>
 #include <filesystem>
 #include <sstream>
 
@@ -23,12 +24,19 @@ std::vector<Command>& commands() {
   return c;
 }
 
-void checkWritable(const std::string& path) {
+void prepareOutputFile(const std::string& path) {
   const fs::path target(path);
-  if (target.has_parent_path() && !core::isFolder(target.parent_path())) {
-    throw core::ConfigError(fmt::format("{}: folder {} does not exist", path, target.parent_path().string()));
-  }
   if (core::isFolder(target)) throw core::ConfigError(fmt::format("{}: is a folder, expected a file name", path));
+  if (!target.has_parent_path()) return;
+  // The nearest ancestor that exists must be a folder; the missing ones are created, as every
+  // --out folder is.
+  for (fs::path p = target.parent_path(); !p.empty(); p = p.parent_path()) {
+    if (core::pathExists(p) && !core::isFolder(p)) {
+      throw core::ConfigError(fmt::format("{}: {} is a file, not a folder", path, p.string()));
+    }
+    if (core::pathExists(p) || p == p.parent_path()) break;
+  }
+  core::createFolder(target.parent_path().string(), path + ": folder");
 }
 
 void checkOutFolderFree(const std::string& dir, const std::vector<std::string>& markers, bool force) {
@@ -118,6 +126,25 @@ void checkNumericOptions(CLI::App& app) {
 
 }  // namespace
 
+namespace {
+
+bool& quietStdout() {
+  static bool quiet = false;
+  return quiet;
+}
+
+// Every command has --quiet: those with their own (run, sweep, slam, ...) decide what it keeps;
+// for the others it sends the standard output to /dev/null, so errors and warnings (stderr)
+// and the exit code remain.
+void addQuietEverywhere() {
+  for (auto& c : commands()) {
+    if (c.app->get_option_no_throw("--quiet") != nullptr) continue;
+    c.app->add_flag("--quiet", quietStdout(), "print nothing on stdout (errors and warnings still go to stderr; the exit code tells)");
+  }
+}
+
+}  // namespace
+
 void registerCommands(CLI::App& app) {
   addScenarioCommands(app);
   addSweepCommands(app);
@@ -129,12 +156,17 @@ void registerCommands(CLI::App& app) {
   addSlamCommands(app);
   addRosCommands(app);
   addWorldCommands(app);
+  addQuietEverywhere();
   checkNumericOptions(app);
 }
 
 int runSelected(CLI::App& app) {
   for (const auto& c : commands()) {
-    if (c.app->parsed()) return c.run();
+    if (!c.app->parsed()) continue;
+    if (quietStdout() && std::freopen("/dev/null", "w", stdout) == nullptr) {
+      throw core::ConfigError("--quiet: cannot redirect the output to /dev/null");
+    }
+    return c.run();
   }
   (void)app;
   return 2;

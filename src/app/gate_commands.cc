@@ -42,8 +42,8 @@ int runGate(const GateOptions& o) {
     if (junit.empty()) junit = (fs::path(o.out) / "junit.xml").string();
     if (markdown.empty()) markdown = (fs::path(o.out) / "gate.md").string();
   }
-  if (!junit.empty()) checkWritable(junit);
-  if (!markdown.empty()) checkWritable(markdown);
+  if (!junit.empty()) prepareOutputFile(junit);
+  if (!markdown.empty()) prepareOutputFile(markdown);
   batch::GateConfig config = o.gate_file.empty() ? batch::defaultGateConfig() : batch::loadGateConfig(o.gate_file);
   config.strict_config = o.strict_config;
   const batch::GateReport report = batch::gateFolders(o.current, o.baseline, config);

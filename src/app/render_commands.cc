@@ -58,11 +58,16 @@ void addLookOptions(CLI::App* cmd, VideoRequest& r, const std::string& prefix) {
   cmd->add_option(prefix + "preset", r.options.preset, "x264 preset ultrafast .. veryslow (slower: smaller file, more CPU); default superfast");
 }
 
+// A flag that turns a default-on setting off. (CLI11's "!--flag" form shows "{false}" in --help.)
+void addOffSwitch(CLI::App* cmd, const std::string& name, bool* setting, const std::string& what) {
+  cmd->add_flag_callback(name, [setting] { *setting = false; }, what);
+}
+
 void addDetailOptions(CLI::App* cmd, VideoRequest& r) {
   auto& o = r.options;
   cmd->add_option("--codec", o.codec, "H.264 encoder of libavcodec; default libx264");
   cmd->add_option("--encoder-threads", o.encoder_threads, "x264 threads, 0..64 (0: automatic); default 0");
-  cmd->add_flag("!--sync-encode", o.async_encode, "encode on the rendering thread (default: a second thread overlaps encoding and rendering)");
+  addOffSwitch(cmd, "--sync-encode", &o.async_encode, "encode on the rendering thread (default: a second thread overlaps encoding and rendering)");
   cmd->add_flag("--shadows", o.shadows, "draw shadows (slow in a software renderer); default off");
   cmd->add_option("--shadow-size", o.shadow_size, "shadow map size in pixels, 128..8192; default 1024");
   cmd->add_flag("--reflections", o.reflections, "reflective floor (draws the scene twice); default off");
@@ -72,12 +77,12 @@ void addDetailOptions(CLI::App* cmd, VideoRequest& r) {
   cmd->add_option("--follow-elevation", o.follow_elevation_deg, "follow camera pitch, degrees, -89..-1; default -35");
   cmd->add_option("--follow-smoothing", o.follow_smoothing_s, "follow camera smoothing time constant, s, 0..10; default 0.5");
   auto& ov = o.overlays;
-  cmd->add_flag("!--no-path", ov.path, "do not draw the reference path (green)");
-  cmd->add_flag("!--no-truth", ov.truth, "do not draw the true trajectory (blue)");
-  cmd->add_flag("!--no-estimate", ov.estimate, "do not draw the estimated trajectory (orange)");
-  cmd->add_flag("!--no-lidar", ov.lidar, "do not draw the lidar beams and hits (red)");
-  cmd->add_flag("!--no-lookahead", ov.lookahead, "do not draw the controller's lookahead point (magenta)");
-  cmd->add_flag("!--no-text", ov.text, "do not write time, speed, lateral error and scenario name");
+  addOffSwitch(cmd, "--no-path", &ov.path, "do not draw the reference path (green)");
+  addOffSwitch(cmd, "--no-truth", &ov.truth, "do not draw the true trajectory (blue)");
+  addOffSwitch(cmd, "--no-estimate", &ov.estimate, "do not draw the estimated trajectory (orange)");
+  addOffSwitch(cmd, "--no-lidar", &ov.lidar, "do not draw the lidar beams and hits (red)");
+  addOffSwitch(cmd, "--no-lookahead", &ov.lookahead, "do not draw the controller's lookahead point (magenta)");
+  addOffSwitch(cmd, "--no-text", &ov.text, "do not write time, speed, lateral error and scenario name");
 }
 
 bool onTerminal() { return isatty(fileno(stderr)) != 0; }
@@ -150,7 +155,7 @@ int runRender(const RenderCommand& c) {
     createOutFolder(dir.string());
     out = (dir / (o.format == render::OutputFormat::kPngFrame ? fmt::format("frame_{:g}s.png", c.frame) : "video.mp4")).string();
   }
-  if (o.format != render::OutputFormat::kPngSequence) checkWritable(out);
+  if (o.format != render::OutputFormat::kPngSequence) prepareOutputFile(out);
   const auto r = render::renderScenario(sc, seed, out, o, {}, frameProgress(sc.name, c.quiet));
   clearLine(c.quiet);
   if (!c.quiet) printSummary(r, out, o);
@@ -214,7 +219,7 @@ void checkVideoRequest(const VideoRequest& r) {
 scenario::RunResult runWithVideo(const VideoRequest& r, const scenario::Scenario& sc, std::int64_t seed,
                                  const scenario::RunOptions& run) {
   const render::RenderOptions o = r.resolved();
-  checkWritable(r.target);
+  prepareOutputFile(r.target);
   auto rendered = render::renderScenario(sc, seed, r.target, o, run);
   return std::move(rendered.result);
 }

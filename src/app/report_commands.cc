@@ -58,7 +58,7 @@ void addReportCommands(CLI::App& app) {
     if (!o->axes.empty()) ro.axes = splitAxes(o->axes);
     ro.sort_metric = o->sort;
     ro.title = o->title;
-    if (!ro.out.empty()) checkWritable(ro.out);
+    if (!ro.out.empty()) prepareOutputFile(ro.out);
     report::Report rep;
     const auto files = report::writeReport(o->dir, ro, &rep);
     for (const auto& w : rep.warnings) fmt::print(stderr, "carbench report: note: {}\n", w);

@@ -183,7 +183,7 @@ void addCalibrate(CLI::App& app) {
       opts.nominal_radius_m = sc.sim.car.geometry.wheel_radius_m;
       opts.nominal_track_m = sc.sim.car.geometry.track_m;
     }
-    if (!out->empty()) checkWritable(*out);
+    if (!out->empty()) prepareOutputFile(*out);
     const auto r = io::calibrateFromBag(opts);
     fmt::print("{}: {} windows, residual rms {:.2f} mm / {:.3f} deg, {}\n", opts.bag, r.windows, r.rms_xy_m * 1e3,
                core::radToDeg(r.rms_yaw_rad), r.converged ? "converged" : "NOT converged");
@@ -277,7 +277,7 @@ void addMap(CLI::App& app) {
   commands().push_back({exp, [o] {
     sim::WorldParams world;
     world.file = o->world;
-    checkWritable(o->out + ".yaml");
+    prepareOutputFile(o->out + ".yaml");
     const auto model = sim::composeModel(sim::PhysicsParams{}, world, sim::CarParams{}, sim::SensorMounts{}, o->world);
     const core::OccupancyGrid grid = sim::worldOccupancyGrid(model.get(), o->params);
     core::writeMapYaml(grid, o->out);
@@ -292,7 +292,7 @@ void addMap(CLI::App& app) {
   mjcf->add_option("map", m->world, "the map .yaml")->required()->check(CLI::ExistingFile);
   mjcf->add_option("--out", m->out, "the MJCF file")->required();
   commands().push_back({mjcf, [m] {
-    checkWritable(m->out);
+    prepareOutputFile(m->out);
     const core::OccupancyGrid grid = core::readMapYaml(m->world);
     core::writeFileAtomic(m->out, sim::mapWorldMjcf(grid, fs::path(m->world).stem().string()));
     fmt::print("{}: {} wall boxes -> {}\n", m->world, sim::mergeOccupiedCells(grid).size(), m->out);
@@ -322,7 +322,7 @@ void addImportUrdf(CLI::App& app) {
       return sim::importUrdf(*file, sim::CarParams{}, probe);
     }();
     const std::string target = out->empty() ? fmt::format("models/{}.xml", probe_names.name) : *out;
-    checkWritable(target);
+    prepareOutputFile(target);
     const fs::path base = fs::path(target).replace_extension();
     opts.mesh_dir = base.string() + "_meshes";
     opts.model_dir = fs::path(target).has_parent_path() ? fs::path(target).parent_path().string() : ".";

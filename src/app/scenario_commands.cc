@@ -79,7 +79,7 @@ int runOne(const RunOptions& o) {
   scenario::RunOptions run_options{progressLine(sc.name, o.quiet), {}};
   std::unique_ptr<io::BagRecorder> recorder;
   if (!o.bag.empty()) {
-    checkWritable(o.bag);
+    prepareOutputFile(o.bag);
     recorder = std::make_unique<io::BagRecorder>(o.bag);
     run_options.observers.push_back(recorder.get());
   }
@@ -245,7 +245,8 @@ void addList(CLI::App& app) {
     printTable("estimators (estimator.type)", estimation::estimatorTable());
     printTable("planners (planner.type)", scenario::plannerTable());
     printTable("localization (localization.type)", slam::localizationTable());
-    const fs::path data(sim::dataDir());
+    // Absolute, so the printed command runs from any folder.
+    const fs::path data = fs::absolute(sim::dataDir()).lexically_normal();
     auto listDir = [](const fs::path& dir, bool describe) {
       std::vector<fs::path> files;
       if (core::isFolder(dir)) {
@@ -270,9 +271,10 @@ void addList(CLI::App& app) {
     };
     fmt::print("worlds (world.file):\n");
     listDir(data / "worlds", false);
-    fmt::print("scenarios (carbench run scenarios/NAME):\n");
+    fmt::print("scenarios (carbench run {}/NAME):\n", (data / "scenarios").string());
     listDir(data / "scenarios", true);
-    fmt::print("suites:\n");
+    fmt::print("suites (carbench run {0}/NAME; one with a grid or seeds: carbench sweep {0}/NAME):\n",
+               (data / "scenarios" / "suites").string());
     listDir(data / "scenarios" / "suites", true);
     return 0;
   }});

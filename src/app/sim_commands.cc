@@ -229,7 +229,7 @@ void driveOpenLoop(const DriveOptions& o, sim::Simulator& simulator, DriveLog& l
 }
 
 int runDrive(const DriveOptions& o) {
-  if (!o.out.empty()) checkWritable(o.out);
+  if (!o.out.empty()) prepareOutputFile(o.out);
   const auto params = o.config.simParams();
   sim::Simulator simulator(params, o.seed, o.config.config_file.empty() ? "--set" : o.config.config_file);
   const auto start_truth = simulator.truth();

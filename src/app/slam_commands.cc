@@ -96,7 +96,7 @@ void addPoseGraphCommand(CLI::App& app) {
       "  carbench posegraph manhattanOlson3500_g2o.g2o --ground-truth manhattanOlson3500_nodes_groundTruth.dat\n"
       "Exit codes: 0 converged, 1 the solver stopped without converging, 2 bad input.");
   commands().push_back({cmd, [o] {
-    if (!o->out.empty()) checkWritable(o->out);
+    if (!o->out.empty()) prepareOutputFile(o->out);
     int skipped = 0;
     slam::PoseGraph g = slam::readG2o(o->file, &skipped);
     int loops = 0;
@@ -399,8 +399,8 @@ void checkEvalRelationsForm(const RelationsCliOptions& o) {
   if (file_form && (!o.loops.empty() || !o.write_relations.empty())) {
     throw core::ConfigError("eval-relations: --loops and --write-relations need --reference and --log");
   }
-  if (!o.write_relations.empty()) checkWritable(o.write_relations);
-  if (!o.json.empty()) checkWritable(o.json);
+  if (!o.write_relations.empty()) prepareOutputFile(o.write_relations);
+  if (!o.json.empty()) prepareOutputFile(o.json);
 }
 
 core::Json relationErrorJson(const slam::RelationError& e, std::size_t relations) {

@@ -33,7 +33,7 @@ void addWorldCommands(CLI::App& app) {
     if (o->out.empty()) {
       std::fwrite(w.mjcf.data(), 1, w.mjcf.size(), stdout);
     } else {
-      checkWritable(o->out);
+      prepareOutputFile(o->out);
       core::writeFileAtomic(o->out, w.mjcf);
       fmt::print("{}: {}:{} start ({:.2f}, {:.2f}, {:.2f}) goal ({:.2f}, {:.2f}, {:.2f})\n", o->out, o->kind, o->seed, w.start.x,
                  w.start.y, w.start.yaw, w.goal.x, w.goal.y, w.goal.yaw);
