@@ -43,6 +43,28 @@ int addPolyline(mjvScene& scene, const std::vector<Point3>& points, float width_
   return n;
 }
 
+int addRibbon(mjvScene& scene, const std::vector<Point3>& points, double half_width_m, Rgba colour) {
+  int n = 0;
+  for (std::size_t i = 1; i < points.size(); ++i) {
+    const Point3& a = points[i - 1];
+    const Point3& b = points[i];
+    const double len = std::hypot(b.x - a.x, b.y - a.y);
+    if (len < 1e-9) continue;
+    mjvGeom* g = nextGeom(scene);
+    if (g == nullptr) break;
+    // Half a width longer at each end, so that the boxes of a bend overlap.
+    const mjtNum size[3] = {0.5 * len + half_width_m, half_width_m, 0.0005};
+    const mjtNum pos[3] = {0.5 * (a.x + b.x), 0.5 * (a.y + b.y), 0.5 * (a.z + b.z)};
+    const double c = (b.x - a.x) / len, s = (b.y - a.y) / len;
+    const double mat[9] = {c, -s, 0, s, c, 0, 0, 0, 1};
+    initDecor(g, mjGEOM_BOX, size, pos, colour);
+    for (int k = 0; k < 9; ++k) g->mat[k] = static_cast<float>(mat[k]);
+    ++scene.ngeom;
+    ++n;
+  }
+  return n;
+}
+
 int addRays(mjvScene& scene, const Point3& origin, const std::vector<Point3>& ends, float width_px, Rgba colour) {
   int n = 0;
   for (const auto& e : ends) n += addLine(scene, origin, e, width_px, colour) ? 1 : 0;

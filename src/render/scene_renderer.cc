@@ -44,6 +44,30 @@ void installErrorHandler() {
   });
 }
 
+using Rgb = std::array<float, 3>;
+constexpr Rgb kLabelInk{0.78f, 0.86f, 1.0f};
+constexpr Rgb kValueInk{1.0f, 1.0f, 1.0f};
+constexpr float kPanelAlpha = 0.88f;
+
+std::vector<std::string> splitLines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t end = text.find('\n', start);
+    lines.push_back(text.substr(start, end == std::string::npos ? std::string::npos : end - start));
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return lines;
+}
+
+// One text line drawn left-aligned from (x, bottom): mjr_label centres its text in the box, so
+// the box is exactly as wide as the text; its own background is transparent.
+void drawLine(const mjrContext& con, int x, int bottom, int w, int h, const std::string& text, const Rgb& ink) {
+  if (text.empty()) return;
+  mjr_label(mjrRect{x, bottom, w, h}, mjFONT_NORMAL, text.c_str(), 0, 0, 0, 0, ink[0], ink[1], ink[2], &con);
+}
+
 }  // namespace
 
 WorldBounds worldBounds(const mjModel* m) {
@@ -206,11 +230,56 @@ mjvScene& SceneRenderer::updateScene(const FreeCamera& c, bool use_fixed) {
   return gl_->scene;
 }
 
-void SceneRenderer::render(const std::string& labels, const std::string& values) {
+void SceneRenderer::render(const std::string& labels, const std::string& values, const std::vector<LegendEntry>& legend) {
   gl_->context.makeCurrent();  // several renderers may share a thread
   const mjrRect viewport{0, 0, width_, height_};
   mjr_render(viewport, &gl_->scene, &gl_->con);
-  if (!labels.empty()) mjr_overlay(mjFONT_NORMAL, mjGRID_TOPLEFT, viewport, labels.c_str(), values.c_str(), &gl_->con);
+  if (!labels.empty()) drawTextBlock(labels, values);
+  if (!legend.empty()) drawLegend(legend);
+}
+
+int SceneRenderer::textWidth(const std::string& text) const {
+  int w = 0;
+  for (unsigned char c : text) w += c < 127 ? gl_->con.charWidth[c] : gl_->con.charWidth[static_cast<int>('?')];
+  return w;
+}
+
+
+// MuJoCo's overlay writes grey labels on a dark grey panel; this one writes near-white text
+// (labels light blue-grey) on a near-black panel.
+void SceneRenderer::drawTextBlock(const std::string& labels, const std::string& values) {
+  const auto left = splitLines(labels), right = splitLines(values);
+  const int line_h = gl_->con.charHeight + 2, pad = std::max(4, gl_->con.charHeight / 3);
+  int wl = 0, wr = 0;
+  for (const auto& l : left) wl = std::max(wl, textWidth(l));
+  for (const auto& r : right) wr = std::max(wr, textWidth(r));
+  const int n = static_cast<int>(std::max(left.size(), right.size()));
+  const int gap = 2 * pad, w = wl + gap + wr + 2 * pad, h = n * line_h + 2 * pad;
+  const int top = height_ - pad;
+  mjr_rectangle(mjrRect{pad, top - h, w, h}, 0.02f, 0.02f, 0.03f, kPanelAlpha);
+  for (int i = 0; i < n; ++i) {
+    const int bottom = top - pad - (i + 1) * line_h;
+    const std::size_t k = static_cast<std::size_t>(i);
+    if (k < left.size()) drawLine(gl_->con, 2 * pad, bottom, textWidth(left[k]), line_h, left[k], kLabelInk);
+    if (k < right.size()) drawLine(gl_->con, 2 * pad + wl + gap, bottom, textWidth(right[k]), line_h, right[k], kValueInk);
+  }
+}
+
+// A swatch and a name per entry, bottom left.
+void SceneRenderer::drawLegend(const std::vector<LegendEntry>& legend) {
+  const int line_h = gl_->con.charHeight + 2, pad = std::max(4, gl_->con.charHeight / 3);
+  const int swatch = std::max(6, line_h - 2 * std::max(2, line_h / 5));
+  int wt = 0;
+  for (const auto& e : legend) wt = std::max(wt, textWidth(e.label));
+  const int n = static_cast<int>(legend.size());
+  const int w = 3 * pad + swatch + wt + pad, h = n * line_h + 2 * pad;
+  mjr_rectangle(mjrRect{pad, pad, w, h}, 0.02f, 0.02f, 0.03f, kPanelAlpha);
+  for (int i = 0; i < n; ++i) {
+    const auto& e = legend[static_cast<std::size_t>(i)];
+    const int bottom = pad + h - pad - (i + 1) * line_h;
+    mjr_rectangle(mjrRect{2 * pad, bottom + (line_h - swatch) / 2, swatch, swatch}, e.rgb[0], e.rgb[1], e.rgb[2], 1.0f);
+    drawLine(gl_->con, 3 * pad + swatch, bottom, textWidth(e.label), line_h, e.label, kValueInk);
+  }
 }
 
 void SceneRenderer::readRgba(unsigned char* out) {

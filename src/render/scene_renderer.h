@@ -36,6 +36,12 @@ struct FreeCamera {
 // of view so that the picture is nearly orthographic and shows all of `b` at `aspect` (w/h).
 FreeCamera topCamera(const WorldBounds& b, double aspect);
 
+// One line of the frame's legend: a colour swatch and its meaning.
+struct LegendEntry {
+  std::string label;
+  std::array<float, 3> rgb{1, 1, 1};
+};
+
 class SceneRenderer {
  public:
   // Creates the OSMesa context, copies `sim_model` and builds MuJoCo's render context. Throws
@@ -59,8 +65,9 @@ class SceneRenderer {
   // the fixed camera chosen in the options when `use_fixed` is true. Overlays are appended to
   // the returned scene's geoms afterwards (see overlays.h).
   mjvScene& updateScene(const FreeCamera& camera, bool use_fixed);
-  // Renders the scene and a text block (left column: labels, right: values) at the top left.
-  void render(const std::string& labels, const std::string& values);
+  // Renders the scene, a text block (left column: labels, right: values; one line each) at the
+  // top left and the legend at the bottom left, both in light text on a near-black panel.
+  void render(const std::string& labels, const std::string& values, const std::vector<LegendEntry>& legend = {});
   // Reads the rendered picture: RGBA, 4 bytes per pixel, bottom row first.
   void readRgba(unsigned char* out);
 
@@ -73,6 +80,10 @@ class SceneRenderer {
   sim::DataPtr data_;
   int width_, height_, samples_;
   int fixed_camera_ = -1;
+
+  int textWidth(const std::string& text) const;
+  void drawTextBlock(const std::string& labels, const std::string& values);
+  void drawLegend(const std::vector<LegendEntry>& legend);
 };
 
 }  // namespace carbench::render

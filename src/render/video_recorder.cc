@@ -3,9 +3,11 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <variant>
 
 #include <fmt/format.h>
 
+#include "core/angles.h"
 #include "core/error.h"
 #include "core/files.h"
 #include "scenario/runner.h"
@@ -24,6 +26,7 @@ constexpr Rgba kEstimateColour{1.0f, 0.55f, 0.0f, 1.0f};
 constexpr Rgba kBeamColour{0.95f, 0.2f, 0.2f, 0.2f};
 constexpr Rgba kHitColour{0.95f, 0.1f, 0.1f, 1.0f};
 constexpr Rgba kLookaheadColour{0.9f, 0.1f, 0.9f, 1.0f};
+constexpr double kTruthHalfWidthPx = 2.5;  // the truth band: 5 px wide where the camera looks
 constexpr double kLineZ = 0.004;  // m above the floor: no z-fighting with the floor plane
 constexpr int kOverlayGeoms = 6000;
 constexpr std::size_t kBeamStride = 10;
@@ -36,23 +39,6 @@ std::unique_ptr<FrameWriter> makeWriter(const std::string& out, const RenderOpti
     case OutputFormat::kPngFrame: return makePngFrameWriter(out, o);
   }
   return nullptr;
-}
-
-// The scan's finite ranges as world points, from the lidar site's pose in `d`.
-std::vector<Point3> lidarHits(const mjData* d, int site, const core::LaserScan& scan, Point3* origin) {
-  const mjtNum* p = d->site_xpos + 3 * site;
-  const mjtNum* R = d->site_xmat + 9 * site;
-  *origin = Point3{p[0], p[1], p[2]};
-  std::vector<Point3> hits;
-  hits.reserve(scan.ranges.size());
-  for (std::size_t i = 0; i < scan.ranges.size(); ++i) {
-    const double r = scan.ranges[i];
-    if (!std::isfinite(r)) continue;
-    const double a = scan.angle_min + static_cast<double>(i) * scan.angle_increment;
-    const double lx = r * std::cos(a), ly = r * std::sin(a);
-    hits.push_back({p[0] + R[0] * lx + R[1] * ly, p[1] + R[3] * lx + R[4] * ly, p[2] + R[6] * lx + R[7] * ly});
-  }
-  return hits;
 }
 
 // Every beam as a line would cover the picture: draw one in kBeamStride. The hits are drawn
@@ -103,6 +89,16 @@ void VideoRecorder::onStart(const scenario::Scenario& sc, const sim::Simulator& 
   path_line_ = simplifyPolyline(line, 0.02);
   bounds_ = worldBounds(renderer_->model());
   lidar_site_ = mj_name2id(renderer_->model(), mjOBJ_SITE, "lidar");
+  if (lidar_site_ >= 0) {
+    // The lidar site on the car, measured once at the start (it is rigid).
+    renderer_->setState(sim.data());
+    const mjData* d = renderer_->data();
+    Pose3 site;
+    site.p = {d->site_xpos[3 * lidar_site_], d->site_xpos[3 * lidar_site_ + 1], d->site_xpos[3 * lidar_site_ + 2]};
+    for (std::size_t k = 0; k < 9; ++k) site.R[k] = d->site_xmat[9 * static_cast<std::size_t>(lidar_site_) + k];
+    lidar_track_.setMount(relativePose(carPose(sim.truth()), site));
+    lidar_track_.add(sim.now(), sim.truth());
+  }
   end_ = core::toNanos(sc.duration_s);
   total_frames_ = static_cast<std::size_t>((end_ * o_.fps + core::kNanosPerSecond - 1) /
                                            core::kNanosPerSecond);
@@ -118,6 +114,7 @@ void VideoRecorder::onStep(const sim::Simulator& sim, const scenario::StackView&
   const core::Nanos now = sim.now();
   // Trails follow every step (cheap); pictures only at video time.
   const core::GroundTruth gt = sim.truth();
+  if (lidar_site_ >= 0) lidar_track_.add(now, gt);
   truth_trail_.add(gt.pose.x, gt.pose.y, kLineZ * 2);
   if (stack.estimate != nullptr) {
     const core::Pose2 e = stack.map_to_odom.compose(stack.estimate->pose);
@@ -145,16 +142,40 @@ void VideoRecorder::onStep(const sim::Simulator& sim, const scenario::StackView&
   }
 }
 
+void VideoRecorder::onMessage(double /*t_delivered*/, const core::SensorMessage& message) {
+  if (lidar_site_ < 0 || !o_.overlays.lidar) return;
+  if (const auto* scan = std::get_if<core::LaserScan>(&message)) {
+    if (auto placed = placeScan(*scan, lidar_track_)) scan_ = std::move(placed);
+  }
+}
+
 void VideoRecorder::renderFrame(const sim::Simulator& sim, const scenario::StackView& stack, double t) {
   const auto t0 = Clock::now();
   renderer_->setState(sim.data());
   const core::GroundTruth gt = sim.truth();
-  mjvScene& scene = renderer_->updateScene(camera(gt.pose), o_.camera.mode == CameraMode::kFixed);
-  drawOverlays(scene, stack);
+  const FreeCamera cam = camera(gt.pose);
+  mjvScene& scene = renderer_->updateScene(cam, o_.camera.mode == CameraMode::kFixed);
+  // Metres per pixel where the camera looks (a fixed camera: as the follow camera's).
+  const double m_per_px = 2.0 * cam.distance * std::tan(0.5 * cam.fovy_deg * core::kPi / 180.0) / o_.height;
+  drawOverlays(scene, stack, m_per_px);
   std::string labels, values;
   if (o_.overlays.text) textOverlay(gt, t, &labels, &values);
   stats_.scene_s += since(t0);
   captureFrame(labels, values);
+}
+
+std::vector<LegendEntry> VideoRecorder::legend() const {
+  const auto& ov = o_.overlays;
+  std::vector<LegendEntry> out;
+  auto add = [&](bool on, const char* label, Rgba c) {
+    if (on) out.push_back({label, {c.r, c.g, c.b}});
+  };
+  add(ov.path, "reference path", kPathColour);
+  add(ov.truth, "true trajectory", kTruthColour);
+  add(ov.estimate, "estimated trajectory", kEstimateColour);
+  add(ov.lidar, "lidar hits (true pose at each beam)", kHitColour);
+  add(ov.lookahead, "lookahead point", kLookaheadColour);
+  return out;
 }
 
 FreeCamera VideoRecorder::camera(const core::Pose2& car) {
@@ -163,17 +184,14 @@ FreeCamera VideoRecorder::camera(const core::Pose2& car) {
   return followCamera(follow_, car, 1.0 / o_.fps, o_);
 }
 
-void VideoRecorder::drawOverlays(mjvScene& scene, const scenario::StackView& stack) {
+void VideoRecorder::drawOverlays(mjvScene& scene, const scenario::StackView& stack, double m_per_px) {
   const float line_px = o_.height >= 600 ? 3.0f : 2.0f;
   const auto& ov = o_.overlays;
   if (ov.path) addPolyline(scene, path_line_, line_px, kPathColour);
-  if (ov.truth) addPolyline(scene, truth_trail_.forDrawing(), line_px, kTruthColour);
+  // The truth as a band under the estimate's line, so it shows on both sides where they overlap.
+  if (ov.truth) addRibbon(scene, truth_trail_.forDrawing(), kTruthHalfWidthPx * m_per_px, kTruthColour);
   if (ov.estimate) addPolyline(scene, estimate_trail_.forDrawing(), line_px, kEstimateColour);
-  if (ov.lidar && stack.last_scan != nullptr && lidar_site_ >= 0) {
-    Point3 origin;
-    const std::vector<Point3> hits = lidarHits(renderer_->data(), lidar_site_, *stack.last_scan, &origin);
-    drawScan(scene, origin, hits, line_px);
-  }
+  if (ov.lidar && scan_) drawScan(scene, scan_->origin, scan_->hits, line_px);
   if (ov.lookahead && stack.lookahead) {
     const core::Pose2 la = stack.map_to_odom.compose(*stack.lookahead);
     addSphere(scene, Point3{la.x, la.y, 0.03}, 0.03, kLookaheadColour);
@@ -194,7 +212,7 @@ void VideoRecorder::textOverlay(const core::GroundTruth& gt, double t, std::stri
 
 void VideoRecorder::captureFrame(const std::string& labels, const std::string& values) {
   auto t0 = Clock::now();
-  renderer_->render(labels, values);
+  renderer_->render(labels, values, o_.overlays.text ? legend() : std::vector<LegendEntry>{});
   stats_.render_s += since(t0);
   t0 = Clock::now();
   unsigned char* buffer = pipe_->buffer();
@@ -223,6 +241,9 @@ void VideoRecorder::onFinish(const scenario::RunResult& /*result*/) {
   pipe_->finish();
   stats_.finish_s = since(t0);
   stats_.frames = pipe_->frames();
+  // A run that ends early (path done, goal reached) renders fewer frames than its duration
+  // promised: the last report says how many there are.
+  if (progress_ && stats_.frames > 0 && last_progress_ != stats_.frames) progress_(stats_.frames, stats_.frames);
   renderer_.reset();
 }
 

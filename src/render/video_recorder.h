@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "core/path.h"
@@ -17,6 +18,7 @@
 #include "render/frame_sink.h"
 #include "render/overlays.h"
 #include "render/render_options.h"
+#include "render/scan_pose.h"
 #include "render/scene_renderer.h"
 #include "scenario/run_observer.h"
 
@@ -45,18 +47,25 @@ class VideoRecorder : public scenario::RunObserver {
 
   void onStart(const scenario::Scenario& scenario, const sim::Simulator& sim, const core::Path& path) override;
   void onStep(const sim::Simulator& sim, const scenario::StackView& stack) override;
+  // A delivered scan is placed at once, with the lidar poses of its beams' times (scan_pose.h).
+  void onMessage(double t_delivered, const core::SensorMessage& message) override;
   // Finishes the file and renames it into place; throws core::ConfigError on a writer error.
   void onFinish(const scenario::RunResult& result) override;
 
   const RecorderStats& stats() const { return stats_; }
   const std::string& out() const { return out_; }
+  // The last scan as it is drawn (world points); nullopt before the first scan.
+  const std::optional<PlacedScan>& lastScan() const { return scan_; }
 
  private:
   void renderFrame(const sim::Simulator& sim, const scenario::StackView& stack, double t);
   // The frame's camera: the top view, else the follow camera behind `car` (which it smooths).
   FreeCamera camera(const core::Pose2& car);
-  // Path, trails, lidar and lookahead, as the options select them.
-  void drawOverlays(mjvScene& scene, const scenario::StackView& stack);
+  // Path, trails, lidar and lookahead, as the options select them; `m_per_px` is the picture's
+  // scale where the camera looks (for the truth band's width).
+  void drawOverlays(mjvScene& scene, const scenario::StackView& stack, double m_per_px);
+  // The colours of the overlays that are drawn, with their meaning.
+  std::vector<LegendEntry> legend() const;
   // The text block: scenario, time, speed and lateral error at the true pose.
   void textOverlay(const core::GroundTruth& truth, double t, std::string* labels, std::string* values);
   // Renders, reads the pixels back and hands them to the writer; reports progress.
@@ -74,6 +83,8 @@ class VideoRecorder : public scenario::RunObserver {
   WorldBounds bounds_;
   FollowState follow_;
   int lidar_site_ = -1;
+  LidarTrack lidar_track_;
+  std::optional<PlacedScan> scan_;
   std::size_t path_hint_ = 0;
   std::int64_t next_frame_ = 0;  // index of the next frame to render
   core::Nanos end_ = 0;

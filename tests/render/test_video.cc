@@ -6,9 +6,11 @@
 
 #include <cmath>
 #include <filesystem>
+#include <variant>
 
 #include "core/error.h"
 #include "render/render_run.h"
+#include "render/scan_pose.h"
 #include "render/video_recorder.h"
 #include "scenario/runner.h"
 #include "scenario/scenario.h"
@@ -238,6 +240,164 @@ TEST(Video, AnAbandonedRecordingRemovesItsTemporaryFile) {
     EXPECT_GE(rec.stats().frames, 3u);
   }  // destroyed without onFinish, as when the run throws
   expectNothingWritten(dir);
+}
+
+// A run that ends before its duration (the path is done) renders fewer frames than the duration
+// promised; the last progress report must still reach the real total.
+TEST(Video, ProgressReachesTheRealTotalWhenTheRunEndsEarly) {
+  const auto dir = tempDir("progress");
+  const auto sc = shortRun({"duration_s=20"});  // the 1 m line is done after about 4 s
+  std::vector<std::pair<std::size_t, std::size_t>> calls;
+  const auto r = renderScenario(sc, 1, (dir / "v.mp4").string(), small(), {},
+                                [&](std::size_t f, std::size_t total) { calls.emplace_back(f, total); });
+  ASSERT_TRUE(r.result.ok()) << r.result.reason;
+  ASSERT_LT(r.stats.frames, 150u) << "the run did not end early; the test proves nothing";
+  ASSERT_FALSE(calls.empty());
+  EXPECT_EQ(calls.back().first, r.stats.frames);
+  EXPECT_EQ(calls.back().second, r.stats.frames) << "the last report says " << calls.back().first << " / "
+                                                 << calls.back().second;
+}
+
+// Distance from a point to the nearest inner wall face of worlds/box_room.xml (x in [-2, 3],
+// y in [-1.5, 2.5]).
+double boxRoomWallDistance(const Point3& p) {
+  return std::min({std::abs(p.x + 2.0), std::abs(p.x - 3.0), std::abs(p.y + 1.5), std::abs(p.y - 2.5)});
+}
+
+// Checks every scan the recorder places, as it is placed (the recorder is the observer before).
+struct ScanChecker : scenario::RunObserver {
+  const VideoRecorder& rec;
+  double worst_m = 0.0;
+  std::size_t scans = 0, hits = 0;
+  explicit ScanChecker(const VideoRecorder& r) : rec(r) {}
+  void onMessage(double /*t*/, const core::SensorMessage& m) override {
+    if (!std::holds_alternative<core::LaserScan>(m) || !rec.lastScan()) return;
+    ++scans;
+    for (const auto& h : rec.lastScan()->hits) {
+      worst_m = std::max(worst_m, boxRoomWallDistance(h));
+      ++hits;
+    }
+  }
+};
+
+// In a tight turn at 0.8 m/s (1.6 rad/s) the car turns 0.3 rad between a scan's first beam and
+// its delivery: drawn from the pose at render or delivery time, hits land decimetres off the
+// walls. Drawn from the true lidar pose at each beam's time they lie on the walls.
+TEST(Video, LidarHitsAreDrawnOnTheWallsInATurn) {
+  const auto dir = tempDir("scan");
+  const auto sc = shortRun({"world.file=box_room", "duration_s=5", "sensors.lidar.noise_std_m=0",
+                            "path.target_speed_mps=0.8",
+                            R"(path.segments=[{"type": "line", "length_m": 0.3}, {"type": "arc", "radius_m": 0.5, "angle_rad": 4.0}])"});
+  RenderOptions o = small(64, 48, 2);
+  VideoRecorder rec((dir / "v.mp4").string(), o);
+  ScanChecker check(rec);
+  scenario::RunOptions run;
+  run.observers = {&rec, &check};
+  const auto r = scenario::runScenario(sc, 1, run);
+  ASSERT_TRUE(r.ok()) << r.reason;
+  ASSERT_GT(check.scans, 30u);
+  ASSERT_GT(check.hits, 30u * 300u);
+  EXPECT_LT(check.worst_m, 0.01) << "a lidar hit drawn " << check.worst_m << " m off the walls";
+}
+
+// The pose lookup itself: the last step at or before a time, nothing before the track.
+TEST(Video, LidarTrackGivesThePoseOfTheLastStepAtOrBefore) {
+  LidarTrack track(core::kNanosPerSecond);
+  Pose3 mount;
+  mount.p = {0.1, 0.0, 0.2};
+  track.setMount(mount);
+  for (int k = 0; k <= 2000; ++k) {
+    core::GroundTruth gt;
+    gt.position = {0.001 * k, 0.0, 0.0};
+    track.add(core::Nanos{k} * 1'000'000, gt);  // 1 ms steps, 1 mm per step
+  }
+  EXPECT_FALSE(track.at(500'000'000).has_value());  // older than the last second
+  const auto p = track.at(1'500'400'000);           // between the steps at 1.500 s and 1.501 s
+  ASSERT_TRUE(p.has_value());
+  EXPECT_NEAR(p->p.x, 1.5 + 0.1, 1e-12);
+  EXPECT_NEAR(p->p.z, 0.2, 1e-12);
+}
+
+// Pixels within `tol` of a colour in an RGB frame (top row first), in a region.
+int countColour(const std::vector<unsigned char>& rgb, int w, int x0, int y0, int x1, int y1, const Rgba& c, int tol) {
+  const int want[3] = {static_cast<int>(std::lround(c.r * 255)), static_cast<int>(std::lround(c.g * 255)),
+                       static_cast<int>(std::lround(c.b * 255))};
+  int n = 0;
+  for (int y = y0; y < y1; ++y) {
+    for (int x = x0; x < x1; ++x) {
+      const unsigned char* p = &rgb[(static_cast<std::size_t>(y) * w + x) * 3];
+      bool near = true;
+      for (int k = 0; k < 3; ++k) near = near && std::abs(p[k] - want[k]) <= tol;
+      n += near ? 1 : 0;
+    }
+  }
+  return n;
+}
+
+std::vector<unsigned char> snapshot(const scenario::Scenario& sc, const fs::path& png, RenderOptions o) {
+  o.format = OutputFormat::kPngFrame;
+  renderScenario(sc, 1, png.string(), o);
+  auto frames = decodeVideoRgb(png.string());
+  return frames.empty() ? std::vector<unsigned char>{} : frames.front();
+}
+
+// Where truth and estimate overlap (a straight drive), the truth still shows beside the estimate.
+TEST(Video, TheTruthTrailShowsWhereTheEstimateOverlapsIt) {
+  const auto dir = tempDir("truth");
+  const auto sc = shortRun({"world.file=box_room", "duration_s=4", R"(path.segments=[{"type": "line", "length_m": 1.2}])"});
+  RenderOptions o = small(320, 240, 5);
+  o.camera = parseCamera("top");
+  o.frame_time_s = 3.8;
+  o.overlays = OverlayOptions{false, true, true, false, false, false};  // truth and estimate only
+  const auto both = snapshot(sc, dir / "both.png", o);
+  o.overlays.estimate = false;
+  const auto alone = snapshot(sc, dir / "alone.png", o);
+  ASSERT_EQ(both.size(), 320u * 240u * 3u);
+  ASSERT_EQ(alone.size(), both.size());
+  // The first 0.6 m of the trail (the top camera's scale: 54 px/m, world (0.5, 0.5) at the
+  // centre), away from the car (blue too) at the end of it.
+  auto blue = [](const std::vector<unsigned char>& rgb) {
+    int n = 0;
+    for (int y = 137; y < 157; ++y) {
+      for (int x = 136; x < 165; ++x) {
+        const unsigned char* p = &rgb[(static_cast<std::size_t>(y) * 320 + x) * 3];
+        n += p[2] > p[0] + 80 && p[2] > p[1] + 40 ? 1 : 0;
+      }
+    }
+    return n;
+  };
+  const int n_alone = blue(alone), n_both = blue(both);
+  ASSERT_GT(n_alone, 40) << "the truth trail was not found at all";
+  EXPECT_GT(n_both, n_alone / 3) << n_both << " truth pixels with the estimate drawn, " << n_alone << " without";
+}
+
+// A legend of the overlay colours at the bottom left, and light text on a dark panel.
+TEST(Video, FramesHaveALegendAndReadableText) {
+  const auto dir = tempDir("legend");
+  const auto sc = shortRun();
+  RenderOptions o = small(640, 480, 5);
+  o.frame_time_s = 2.0;
+  const auto px = snapshot(sc, dir / "f.png", o);
+  ASSERT_EQ(px.size(), 640u * 480u * 3u);
+  const int x1 = 640 / 3, y0 = 480 * 3 / 4;  // the bottom-left corner
+  for (const Rgba& c : {Rgba{0.1f, 0.75f, 0.2f, 1}, Rgba{0.1f, 0.3f, 0.95f, 1}, Rgba{1.0f, 0.55f, 0.0f, 1},
+                        Rgba{0.95f, 0.1f, 0.1f, 1}, Rgba{0.9f, 0.1f, 0.9f, 1}}) {
+    EXPECT_GE(countColour(px, 640, 0, y0, x1, 480, c, 3), 16)
+        << "no legend swatch of colour " << c.r << " " << c.g << " " << c.b << " at the bottom left";
+  }
+  // The text block at the top left: a near-black panel with near-white letters.
+  int dark = 0, light = 0, total = 0;
+  for (int y = 4; y < 60; ++y) {
+    for (int x = 4; x < 140; ++x) {
+      const unsigned char* p = &px[(static_cast<std::size_t>(y) * 640 + x) * 3];
+      const int lum = (p[0] * 3 + p[1] * 6 + p[2]) / 10;
+      dark += lum < 40 ? 1 : 0;
+      light += lum > 225 ? 1 : 0;
+      ++total;
+    }
+  }
+  EXPECT_GT(dark, total / 2) << "the text panel is not dark";
+  EXPECT_GT(light, 100) << "no near-white text on the panel";
 }
 
 }  // namespace
