@@ -166,6 +166,18 @@ Json loadConfig(const RunView& v, ReportContext& ctx, Section& s) {
   return Json();
 }
 
+// A goal (navigation) run: the planner section says so, or the result has navigation outcomes.
+bool isNavigation(const RunView& v) {
+  const bool planner = v.config.is_object() && v.config.contains("planner") &&
+                       stringOr(v.config["planner"], "type", "") == "navigation";
+  return planner || v.metrics.contains("nav_success");
+}
+
+// Metrics of path tracking that say nothing about a navigation run: "completed" is whether the
+// path tracker finished a path, and in a navigation run no path tracker runs (nav_success is
+// the outcome).
+bool shownFor(const RunView& v, const std::string& metric) { return !(metric == "completed" && isNavigation(v)); }
+
 // The scenario's description and one line of its world and components.
 void addComponents(const RunView& v, Section& s) {
   const Json& config = v.config;
@@ -173,7 +185,16 @@ void addComponents(const RunView& v, Section& s) {
   const std::string description = stringOr(config, "description", "");
   if (!description.empty()) s.html += fmt::format("<p>{}</p>", escapeXml(description));
   std::string comps = fmt::format("world <b>{}</b>", escapeXml(v.world.empty() ? "?" : v.world));
-  if (config.contains("controller")) comps += fmt::format(" · controller <b>{}</b>", escapeXml(stringOr(config["controller"], "type", "?")));
+  if (isNavigation(v)) {
+    // The navigator drives: A* (replanned) to the goal and the DWA on the plan; the
+    // controller section's path tracker is not used.
+    const Json& planner = config["planner"];
+    comps += fmt::format(" · driven by the <b>navigator</b>: A* global planner{}, <b>DWA</b> local planner ({} sampling) to the goal",
+                         planner.contains("replan_period_s") ? fmt::format(" replanned every {} s", formatMetric(planner["replan_period_s"])) : "",
+                         escapeXml(planner.contains("dwa") ? stringOr(planner["dwa"], "sampling", "?") : "?"));
+  } else if (config.contains("controller")) {
+    comps += fmt::format(" · controller <b>{}</b>", escapeXml(stringOr(config["controller"], "type", "?")));
+  }
   if (config.contains("estimator")) comps += fmt::format(" · estimator <b>{}</b>", escapeXml(stringOr(config["estimator"], "type", "?")));
   if (config.contains("path")) {
     const Json& p = config["path"];
@@ -334,6 +355,65 @@ void addPlanViews(const RunView& v, const RunPlots& d, ReportContext& ctx, Secti
   s.html += figure(renderPlot(close), "Zoomed so the gap between the reference path and the trajectories is visible.");
 }
 
+// The largest distance of the true and estimated positions from their reference points.
+double largestGap(const RunPlots& d) {
+  double gap = 0;
+  for (std::size_t i = 0; i < d.traj.rows; ++i) {
+    const double t = std::hypot(d.tx[i] - d.rx[i], d.ty[i] - d.ry[i]), e = std::hypot(d.ex[i] - d.rx[i], d.ey[i] - d.ry[i]);
+    if (std::isfinite(t)) gap = std::max(gap, t);
+    if (std::isfinite(e)) gap = std::max(gap, e);
+  }
+  return gap;
+}
+
+// A gain of 1, 2 or 5 times a power of ten, at most `want`.
+double niceGain(double want) {
+  const double mag = std::pow(10.0, std::floor(std::log10(want)));
+  const double f = want / mag;
+  return (f >= 5 ? 5.0 : f >= 2 ? 2.0 : 1.0) * mag;
+}
+
+// `gain` times the offset of (x, y) from the reference points, added to them.
+std::pair<std::vector<double>, std::vector<double>> magnified(const RunPlots& d, const std::vector<double>& x,
+                                                              const std::vector<double>& y, double gain) {
+  std::vector<double> mx(d.traj.rows), my(d.traj.rows);
+  for (std::size_t i = 0; i < d.traj.rows; ++i) {
+    mx[i] = d.rx[i] + gain * (x[i] - d.rx[i]);
+    my[i] = d.ry[i] + gain * (y[i] - d.ry[i]);
+  }
+  return {mx, my};
+}
+
+// The reference points with the true and estimated positions drawn `gain` times as far from
+// them as they were, so that a gap of millimetres shows at the scale of the run (the plain plan
+// views draw a 3 mm gap as a fraction of a pixel). Left out when the gap is visible anyway.
+void addMagnifiedErrorView(const RunView& v, const RunPlots& d, ReportContext& ctx, Section& s) {
+  const double gap = largestGap(d);
+  const double extent = std::max({d.data.w(), d.data.h(), 0.5});
+  if (!(gap > 0) || d.traj.rows < 2) return;
+  const double gain = niceGain(0.08 * extent / gap);  // the largest gap about 8% of the run's extent
+  if (gain < 2) return;
+  PlotSpec p;
+  p.id = ctx.nextId(v.name + "-error-magnified");
+  p.title = fmt::format("Tracking error magnified ×{}", formatSignificant(gain, 3));
+  p.subtitle = fmt::format("Each true (and estimated) position is drawn {0} times as far from its reference point as it was: "
+                           "the largest gap, {1} mm, shows as {2} m. Equal axes; walls left out (the magnified curves are not "
+                           "where the car was).",
+                           formatSignificant(gain, 3), formatSignificant(1e3 * gap, 3), formatSignificant(gain * gap, 3));
+  p.x.label = "x [m] (world frame; offsets magnified)";
+  p.y.label = "y [m]";
+  p.equal_aspect = true;
+  p.max_plot_height = 560;
+  const auto [tx, ty] = magnified(d, d.tx, d.ty, gain);
+  const auto [ex, ey] = magnified(d, d.ex, d.ey, gain);
+  p.series.push_back({"reference point of each sample", d.rx, d.ry, kReferenceColour, 2.0, "7 4", 0.8, false});
+  p.series.push_back({fmt::format("true trajectory (error ×{})", formatSignificant(gain, 3)), tx, ty, kTruthColour, 1.8, "", 1.0, false});
+  p.series.push_back({fmt::format("estimated trajectory (error ×{})", formatSignificant(gain, 3)), ex, ey, kEstimateColour, 1.4,
+                      "3 2", 0.95, false});
+  s.html += figure(renderPlot(p), fmt::format("Error-magnified plan view: offsets from the path ×{}, positions along it true to scale.",
+                                              formatSignificant(gain, 3)));
+}
+
 // A plot over the run's simulated time, y axis including zero, with a zero line.
 PlotSpec timeSpec(const RunView& v, const RunPlots& d, ReportContext& ctx, const std::string& what,
                   const std::string& title, const std::string& subtitle, const std::string& ylabel) {
@@ -415,6 +495,8 @@ void addMetricTable(const RunView& v, int level, Section& s) {
   for (auto it = v.metrics.begin(); it != v.metrics.end(); ++it) {
     if (std::find(names.begin(), names.end(), it.key()) == names.end()) names.push_back(it.key());
   }
+  names.erase(std::remove_if(names.begin(), names.end(), [&](const std::string& k) { return !shownFor(v, k) && v.criteria.count(k) == 0; }),
+              names.end());
   for (const auto& k : names) {
     const MetricInfo info = metricInfo(k);
     const std::string value = metricText(v.metrics, k.c_str());
@@ -437,6 +519,10 @@ void addMetricTable(const RunView& v, int level, Section& s) {
     md_rows.push_back({k, value, info.unit, crit, any ? (all_pass ? "pass" : "**FAIL**") : ""});
   }
   s.html += fmt::format("<{0}>Metrics and criteria</{0}>\n", level == 1 ? "h2" : "h3");
+  if (isNavigation(v) && v.metrics.contains("completed")) {
+    s.html += R"(<p class="note">A navigation run: the outcome is nav_success (and nav_collision, nav_timeout, nav_stuck, )"
+              R"(nav_no_path). The path tracker's <code>completed</code> is left out: no path tracker drives here.</p>)";
+  }
   s.html += renderHtmlTable(table);
   s.markdown += markdownTable({"metric", "value", "unit", "criterion", "verdict"}, md_rows, {false, true, false, false, false});
   s.markdown += "\n";
@@ -489,8 +575,9 @@ void addSuiteSummary(const batch::ResultsFolder& suite, Section& s) {
     row.push_back({pass ? "pass" : "FAIL", "", pass ? "pass" : "fail", pass ? "1" : "0", ""});
     std::vector<std::string> mdrow = {name, pass ? "pass" : "**FAIL**"};
     const Json metrics = metricsOf(c.result);
+    const bool nav = metrics.contains("nav_success");  // no path tracker: "completed" says nothing
     for (const auto& m : cols) {
-      const bool has = metrics.contains(m) && metrics[m].is_number();
+      const bool has = metrics.contains(m) && metrics[m].is_number() && !(nav && m == "completed");
       row.push_back({has ? formatMetric(metrics[m]) : "-", "", "", has ? formatSignificant(metrics[m].get<double>(), 10) : "", ""});
       mdrow.push_back(has ? formatMetric(metrics[m]) : "-");
     }
@@ -559,6 +646,7 @@ Section runSection(const batch::CaseRecord& run, ReportContext& ctx, int level) 
   if (loadTrajectory(v, ctx, &traj, s)) {
     const RunPlots plots = runPlots(v, traj, ctx);
     addPlanViews(v, plots, ctx, s);
+    addMagnifiedErrorView(v, plots, ctx, s);
     addLateralPlot(v, plots, ctx, s);
     addYawPlot(v, plots, ctx, s);
     addOmegaPlot(v, plots, ctx, s);

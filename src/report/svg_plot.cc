@@ -131,7 +131,7 @@ std::pair<std::string, double> header(const std::string& title, const std::strin
     y += 18;
   }
   if (!subtitle.empty()) {
-    const auto lines = wrapText(subtitle, width - left - 10, 12, 3);
+    const auto lines = wrapText(subtitle, width - left - 10, 12, 4);
     for (const auto& line : lines) {
       out += fmt::format(R"(<text class="subtitle" x="{}" y="{}" font-size="12" fill="#555">{}</text>)", px(left), px(y),
                          escapeXml(line));
@@ -319,14 +319,20 @@ void fitEqualAspect(const PlotSpec& spec, PlotLayout& l) {
   l.height = f.top + f.height + kPlotMarginBottom;
 }
 
+// About `target` intervals over the range; an integer axis never gets a step below 1.
+Ticks axisTicks(const Range& r, const Axis& axis, int target) {
+  const double step = niceStep(r.span(), target);
+  return ticksWithStep(r.lo, r.hi, axis.integer ? std::max(1.0, step) : step);
+}
+
 // Free axes: the plot area fills the figure's height, each axis scaled on its own.
 void fitFreeAxes(const PlotSpec& spec, PlotLayout& l) {
   Frame& f = l.f;
   f.height = std::max(60.0, l.height - f.top - kPlotMarginBottom);
-  l.yt = niceTicks(f.y.lo, f.y.hi, std::max(4, static_cast<int>(f.height / 40)));
+  l.yt = axisTicks(f.y, spec.y, std::max(4, static_cast<int>(f.height / 40)));
   f.left = std::max(56.0, maxTickLabelWidth(l.yt, spec.y) + 34);
   f.width = l.width - f.left - kPlotMarginRight;
-  l.xt = niceTicks(f.x.lo, f.x.hi, std::max(2, static_cast<int>(f.width / 90)));
+  l.xt = axisTicks(f.x, spec.x, std::max(2, static_cast<int>(f.width / 90)));
   f.sx = f.width / f.x.span();
   f.sy = f.height / f.y.span();
 }
@@ -467,10 +473,40 @@ std::string markersSvg(const PlotSpec& spec, const Frame& f) {
   return out + "</g>";
 }
 
+// One colour scale of a heat map: the values it spans, which end is best, and the band around
+// the best within which differences are noise and do not show.
+struct ColourScale {
+  Range vr;
+  bool higher_is_better = false;
+  double band = 0.0;
+
+  double best() const { return higher_is_better ? vr.hi : vr.lo; }
+  // Nothing differs by more than the band: one neutral colour, no best.
+  bool flat() const { return vr.empty() || !(vr.span() > band); }
+  bool tied(double v) const { return std::isfinite(v) && !flat() && std::abs(v - best()) <= band; }
+  // 0 for the best (and everything within the band) .. 1 for the worst.
+  double level(double v) const {
+    if (flat()) return 0.5;
+    return std::clamp((std::abs(v - best()) - band) / (vr.span() - band), 0.0, 1.0);
+  }
+  // The place on viridis: low values dark, high values bright.
+  double colourT(double v) const {
+    if (flat()) return 0.5;
+    return higher_is_better ? 1.0 - level(v) : level(v);
+  }
+};
+
+ColourScale makeScale(const HeatMapSpec& spec, const Range& vr) {
+  ColourScale s{vr, spec.higher_is_better, 0.0};
+  if (!vr.empty()) s.band = std::max(spec.resolution_abs, spec.resolution_rel * std::abs(s.best()));
+  return s;
+}
+
 // Where a heat map's parts go: the value range, the colour bar's ticks, the margins, the cells.
 struct HeatLayout {
   std::size_t rows = 0, cols = 0;
   Range vr;         // the values' range
+  std::vector<ColourScale> scales;  // one, or one per row
   Ticks bar_ticks;  // on the colour bar
   double tick_w = 0;      // the widest colour bar tick label
   double ml = 0;          // left margin (the rows' labels)
@@ -478,12 +514,15 @@ struct HeatLayout {
   double total_w = 0, height = 0;
   double top = 0;  // the grid's top edge
   double grid_h = 0, bar_h = 0;
+  bool slant = false;     // column labels at kSlantDeg (they do not fit across their cells)
+  double xlab_h = 0;      // the height the column labels take
   std::string head_svg;
 
   // A cell's top-left corner.
   double cellX(std::size_t c) const { return ml + cw * static_cast<double>(c); }
   double cellY(std::size_t r) const { return top + grid_h - ch * static_cast<double>(r + 1); }
-  // Where a value sits on the colour scale, 0 (low) to 1 (high).
+  const ColourScale& scaleOf(std::size_t r) const { return scales[scales.size() == 1 ? 0 : r]; }
+  // Where a value sits on the colour bar, 0 (low) to 1 (high).
   double scaled(double v) const { return vr.span() > 0 ? (v - vr.lo) / vr.span() : 0.5; }
   std::string barLabel(double v) const {
     return vr.span() > 0 ? formatFixed(v, bar_ticks.decimals) : formatSignificant(v, 4);
@@ -492,18 +531,50 @@ struct HeatLayout {
 
 constexpr double kBarGap = 24;    // between the grid and the colour bar
 constexpr double kBarWidth = 16;
+constexpr double kSlantDeg = 40;  // column labels that do not fit across
+
+double heatValue(const HeatMapSpec& spec, std::size_t r, std::size_t c) {
+  return r < spec.values.size() && c < spec.values[r].size() ? spec.values[r][c] : std::numeric_limits<double>::quiet_NaN();
+}
+
+// The value range of the whole map and its colour scales (one per row with per_row_scale).
+void setScales(const HeatMapSpec& spec, HeatLayout& l) {
+  for (std::size_t r = 0; r < l.rows; ++r) {
+    Range row;
+    for (std::size_t c = 0; c < l.cols; ++c) {
+      l.vr.add(heatValue(spec, r, c));
+      row.add(heatValue(spec, r, c));
+    }
+    if (spec.per_row_scale) l.scales.push_back(makeScale(spec, row));
+  }
+  if (!spec.per_row_scale || l.scales.empty()) l.scales.assign(1, makeScale(spec, l.vr));
+}
+
+// Column labels across the cells when they fit, else slanted, whole, with the room they need
+// below the grid (and left of it, for the first one).
+void setColumnLabels(const HeatMapSpec& spec, HeatLayout& l) {
+  double widest = 0;
+  for (const auto& c : spec.x_categories) widest = std::max(widest, textWidth(c, 11));
+  l.slant = widest > l.cw - 4;
+  if (!l.slant) {
+    l.xlab_h = 16;
+    return;
+  }
+  const double a = kSlantDeg * 3.14159265358979 / 180.0;
+  l.xlab_h = 10 + widest * std::sin(a) + 11 * std::cos(a);
+  const double reach_left = widest * std::cos(a) - l.cw / 2 + 6;
+  if (reach_left > l.ml) l.ml = reach_left;
+}
 
 HeatLayout layoutHeatMap(const HeatMapSpec& spec) {
   HeatLayout l;
   l.rows = spec.y_categories.size();
   l.cols = spec.x_categories.size();
-  for (std::size_t r = 0; r < l.rows && r < spec.values.size(); ++r) {
-    for (std::size_t c = 0; c < l.cols && c < spec.values[r].size(); ++c) l.vr.add(spec.values[r][c]);
-  }
+  setScales(spec, l);
   double ylab_w = 0;
   for (const auto& c : spec.y_categories) ylab_w = std::max(ylab_w, textWidth(c, 11));
   // Colour bar ticks first: their labels decide the right margin.
-  if (!l.vr.empty()) {
+  if (!l.vr.empty() && !spec.per_row_scale) {
     if (l.vr.span() > 0) {
       l.bar_ticks = niceTicks(l.vr.lo, l.vr.hi, 5);
     } else {
@@ -511,29 +582,37 @@ HeatLayout layoutHeatMap(const HeatMapSpec& spec) {
     }
   }
   for (double v : l.bar_ticks.values) l.tick_w = std::max(l.tick_w, textWidth(l.barLabel(v), 11));
+  if (spec.per_row_scale) l.tick_w = textWidth("worst of its row", 11);
   l.ml = std::max(48.0, ylab_w + 18);
   const double mr = kBarGap + kBarWidth + 7 + l.tick_w + 34;  // colour bar, its ticks and its rotated label
   const double avail = std::max(120.0, spec.width - l.ml - mr);
   l.cw = std::clamp(avail / static_cast<double>(std::max<std::size_t>(1, l.cols)), 38.0, 120.0);
   l.ch = std::clamp(l.cw * 0.55, 26.0, 44.0);
+  setColumnLabels(spec, l);
   l.total_w = std::max(l.ml + l.cw * static_cast<double>(l.cols) + mr, static_cast<double>(spec.width));
   double head_h = 0;
   std::tie(l.head_svg, head_h) = header(spec.title, spec.subtitle, {}, l.total_w, 12);
   l.top = head_h + 22;  // room for the rows' name above the grid
   l.grid_h = l.ch * static_cast<double>(l.rows);
   l.bar_h = std::max(l.grid_h, 140.0);
-  const double mb = 52;
-  l.height = l.top + std::max(l.grid_h, l.bar_h) + mb;
+  l.height = l.top + std::max(l.grid_h + l.xlab_h + 36, l.bar_h + 24);
   return l;
+}
+
+double widestBand(const HeatLayout& l) {
+  double b = 0;
+  for (const auto& sc : l.scales) b = std::max(b, sc.band);
+  return b;
 }
 
 // The <svg> element's opening with the data attributes, a white background and the hatch pattern.
 std::string heatMapOpening(const HeatMapSpec& spec, const HeatLayout& l, const std::string& hatch) {
   std::string out = fmt::format(
-      R"(<svg xmlns="http://www.w3.org/2000/svg" class="heatmap"{} width="{}" height="{}" viewBox="0 0 {} {}" font-family="{}" data-rows="{}" data-cols="{}" data-v-min="{}" data-v-max="{}" role="img">)",
+      R"(<svg xmlns="http://www.w3.org/2000/svg" class="heatmap"{} width="{}" height="{}" viewBox="0 0 {} {}" font-family="{}" data-rows="{}" data-cols="{}" data-v-min="{}" data-v-max="{}" data-resolution="{}"{} role="img">)",
       spec.id.empty() ? "" : fmt::format(R"( id="{}")", escapeXml(spec.id)), px(l.total_w), px(l.height), px(l.total_w),
       px(l.height), kFont, l.rows, l.cols, l.vr.empty() ? "nan" : formatSignificant(l.vr.lo, 8),
-      l.vr.empty() ? "nan" : formatSignificant(l.vr.hi, 8));
+      l.vr.empty() ? "nan" : formatSignificant(l.vr.hi, 8), formatSignificant(widestBand(l), 6),
+      spec.per_row_scale ? R"( data-per-row="1")" : "");
   out += fmt::format("<title>{}</title>", escapeXml(spec.title));
   out += fmt::format(R"(<rect x="0" y="0" width="{}" height="{}" fill="#ffffff"/>)", px(l.total_w), px(l.height));
   out += fmt::format(
@@ -544,8 +623,8 @@ std::string heatMapOpening(const HeatMapSpec& spec, const HeatLayout& l, const s
 
 // One cell: its coloured rectangle with the tooltip, and its value printed when it fits.
 std::string heatCell(const HeatMapSpec& spec, const HeatLayout& l, const std::string& hatch, std::size_t r, std::size_t c) {
-  const double v = r < spec.values.size() && c < spec.values[r].size() ? spec.values[r][c]
-                                                                       : std::numeric_limits<double>::quiet_NaN();
+  const double v = heatValue(spec, r, c);
+  const ColourScale& sc = l.scaleOf(r);
   const double x = l.cellX(c), y = l.cellY(r), cw = l.cw, ch = l.ch;
   const bool has = std::isfinite(v);
   std::string tip = r < spec.tooltips.size() && c < spec.tooltips[r].size() ? spec.tooltips[r][c] : "";
@@ -553,12 +632,13 @@ std::string heatCell(const HeatMapSpec& spec, const HeatLayout& l, const std::st
     tip = fmt::format("{} = {}, {} = {}: {}", spec.x_label, spec.x_categories[c], spec.y_label, spec.y_categories[r],
                       has ? formatSignificant(v, 5) : "no data");
   }
-  const std::string fill = !has ? fmt::format("url(#{})", escapeXml(hatch)) : l.vr.empty() ? viridis(0.5) : viridis(l.scaled(v));
+  const std::string fill = !has ? fmt::format("url(#{})", escapeXml(hatch)) : viridis(sc.colourT(v));
   std::string out = fmt::format(
-      R"(<rect class="cell" data-row="{}" data-col="{}" data-value="{}" x="{}" y="{}" width="{}" height="{}" fill="{}" stroke="#ffffff" stroke-width="1"><title>{}</title></rect>)",
-      r, c, has ? formatSignificant(v, 8) : "nan", px(x), px(y), px(cw), px(ch), fill, escapeXml(tip));
+      R"(<rect class="cell" data-row="{}" data-col="{}" data-value="{}" data-level="{}"{} x="{}" y="{}" width="{}" height="{}" fill="{}" stroke="#ffffff" stroke-width="1"><title>{}</title></rect>)",
+      r, c, has ? formatSignificant(v, 8) : "nan", has ? formatFixed(sc.level(v), 3) : "nan",
+      sc.tied(v) ? R"( data-tied="1")" : "", px(x), px(y), px(cw), px(ch), fill, escapeXml(tip));
   if (cw < 34) return out;
-  const std::string ink = !has ? "#777777" : l.scaled(v) > 0.62 ? "#111111" : "#ffffff";
+  const std::string ink = !has ? "#777777" : sc.colourT(v) > 0.62 ? "#111111" : "#ffffff";
   // Narrow cells get shorter text.
   const bool wide = cw >= 56;
   std::string label = r < spec.labels.size() && c < spec.labels[r].size() ? spec.labels[r][c] : "";
@@ -568,14 +648,14 @@ std::string heatCell(const HeatMapSpec& spec, const HeatLayout& l, const std::st
   return out;
 }
 
-// A thick outline around every cell holding the best value.
+// A thick outline around every cell within the resolution of its scale's best (none when the
+// whole scale is within it: then nothing is better).
 std::string bestOutline(const HeatMapSpec& spec, const HeatLayout& l) {
-  if (!spec.outline_best || l.vr.empty() || !(l.vr.span() > 0)) return "";
+  if (!spec.outline_best) return "";
   std::string out;
-  const double best = spec.higher_is_better ? l.vr.hi : l.vr.lo;
-  for (std::size_t r = 0; r < l.rows && r < spec.values.size(); ++r) {
-    for (std::size_t c = 0; c < l.cols && c < spec.values[r].size(); ++c) {
-      if (spec.values[r][c] != best) continue;
+  for (std::size_t r = 0; r < l.rows; ++r) {
+    for (std::size_t c = 0; c < l.cols; ++c) {
+      if (!l.scaleOf(r).tied(heatValue(spec, r, c))) continue;
       out += fmt::format(
           R"(<rect class="best" data-row="{}" data-col="{}" x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#e8283a" stroke-width="3"/>)",
           r, c, px(l.cellX(c) + 1.5), px(l.cellY(r) + 1.5), px(l.cw - 3), px(l.ch - 3));
@@ -589,11 +669,18 @@ std::string heatMapAxes(const HeatMapSpec& spec, const HeatLayout& l) {
   const double grid_w = l.cw * static_cast<double>(l.cols);
   std::string out = R"(<g class="axis x" font-size="11" fill="#333" text-anchor="middle">)";
   for (std::size_t c = 0; c < l.cols; ++c) {
-    out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(l.ml + l.cw * (static_cast<double>(c) + 0.5)),
-                       px(l.top + l.grid_h + 16), escapeXml(truncateText(spec.x_categories[c], l.cw - 2, 11)));
+    const double x = l.ml + l.cw * (static_cast<double>(c) + 0.5);
+    if (l.slant) {
+      const double y = l.top + l.grid_h + 12;
+      out += fmt::format(R"~(<text class="tick" x="{0}" y="{1}" text-anchor="end" transform="rotate(-{2} {0} {1})">{3}</text>)~",
+                         px(x), px(y), formatFixed(kSlantDeg, 0), escapeXml(spec.x_categories[c]));
+    } else {
+      out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(x), px(l.top + l.grid_h + 16),
+                         escapeXml(spec.x_categories[c]));
+    }
   }
   out += fmt::format(R"(<text class="label" x="{}" y="{}" font-size="12">{}</text></g>)", px(l.ml + grid_w / 2),
-                     px(l.top + l.grid_h + 36), escapeXml(spec.x_label));
+                     px(l.top + l.grid_h + l.xlab_h + 20), escapeXml(spec.x_label));
   out += R"(<g class="axis y" font-size="11" fill="#333" text-anchor="end">)";
   for (std::size_t r = 0; r < l.rows; ++r) {
     out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(l.ml - 6),
@@ -605,25 +692,45 @@ std::string heatMapAxes(const HeatMapSpec& spec, const HeatLayout& l) {
   return out;
 }
 
+// The colour bar's strips, bottom (low values) to top: the colours the cells get. One scale: in
+// value space, so the band around the best shows as one colour; per-row scales: the plain ramp.
+std::string colourStrips(const HeatLayout& l, double bx, double bw) {
+  constexpr int kSteps = 48;
+  std::string out;
+  for (int i = 0; i < kSteps; ++i) {
+    const double t0 = static_cast<double>(i) / kSteps, mid = t0 + 0.5 / kSteps;
+    const double t = l.scales.size() > 1 || !(l.vr.span() > 0) ? (l.scales.size() > 1 ? mid : 0.5)
+                                                               : l.scales[0].colourT(l.vr.lo + mid * l.vr.span());
+    out += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="{}"/>)", px(bx),
+                       px(l.top + l.bar_h * (1.0 - t0 - 1.0 / kSteps)), px(bw), px(l.bar_h / kSteps + 0.6), viridis(t));
+  }
+  return out;
+}
+
+// The ticks beside the bar: values on one scale; per-row scales: which end is each row's best.
+std::string colourTicks(const HeatMapSpec& spec, const HeatLayout& l, double bx, double bw) {
+  std::string out;
+  auto tick = [&](double y, const std::string& text) {
+    out += fmt::format(R"(<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="#333"/>)", px(bx + bw), px(y), px(bx + bw + 4), px(y));
+    out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(bx + bw + 7), px(y + 4), escapeXml(text));
+  };
+  if (spec.per_row_scale) {
+    tick(l.top + (spec.higher_is_better ? 0.0 : l.bar_h), "best of its row");
+    tick(l.top + (spec.higher_is_better ? l.bar_h : 0.0), "worst of its row");
+    return out;
+  }
+  for (double v : l.bar_ticks.values) tick(l.top + l.bar_h * (1.0 - l.scaled(v)), l.barLabel(v));
+  return out;
+}
+
 // The colour bar beside the grid: the scale, its ticks, which end is better, the value's name.
 std::string colourBar(const HeatMapSpec& spec, const HeatLayout& l) {
   const double bx = l.ml + l.cw * static_cast<double>(l.cols) + kBarGap, bw = kBarWidth, top = l.top, bar_h = l.bar_h;
   std::string out = R"(<g class="colorbar" font-size="11" fill="#333">)";
-  constexpr int kSteps = 48;
-  for (int i = 0; i < kSteps; ++i) {
-    const double t0 = static_cast<double>(i) / kSteps;
-    out += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="{}"/>)", px(bx),
-                       px(top + bar_h * (1.0 - t0 - 1.0 / kSteps)), px(bw), px(bar_h / kSteps + 0.6),
-                       viridis(t0 + 0.5 / kSteps));
-  }
+  out += colourStrips(l, bx, bw);
   out += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#444"/>)", px(bx), px(top), px(bw),
                      px(bar_h));
-  for (double v : l.bar_ticks.values) {
-    const double y = top + bar_h * (1.0 - l.scaled(v));
-    out += fmt::format(R"(<line x1="{}" y1="{}" x2="{}" y2="{}" stroke="#333"/>)", px(bx + bw), px(y), px(bx + bw + 4),
-                       px(y));
-    out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(bx + bw + 7), px(y + 4), l.barLabel(v));
-  }
+  out += colourTicks(spec, l, bx, bw);
   const std::string good = spec.higher_is_better ? "better" : "worse";
   const std::string bad = spec.higher_is_better ? "worse" : "better";
   out += fmt::format(R"(<text x="{}" y="{}" font-size="10" fill="#555" text-anchor="middle">high ({})</text>)",

@@ -95,6 +95,7 @@ struct Axis {
   double min = 0.0, max = 0.0;           // fixed ends (else from the data, padded)
   bool include_zero = false;             // extend the range to contain 0
   std::vector<std::string> categories;   // if set: ticks at 0..n-1 with these labels
+  bool integer = false;                  // counts (evaluations, indices): ticks only at whole numbers
 };
 
 struct PlotSpec {
@@ -131,12 +132,25 @@ struct HeatMapSpec {
   std::vector<std::vector<std::string>> tooltips;  // optional, [row][col]
   std::vector<std::vector<std::string>> labels;    // optional, [row][col]: printed instead of the value
   bool higher_is_better = false;  // the colour bar says which end is good
-  bool outline_best = true;       // a thick outline around the best cell (lowest, or highest)
+  bool outline_best = true;       // a thick outline around the best cells (lowest, or highest)
+  // Differences from the best smaller than max(resolution_abs, resolution_rel * |best|) are
+  // noise (the seeds' spread, the gate's tolerance): cells that close to the best share its
+  // colour and are all outlined as best; the colour scale starts beyond that band. When every
+  // cell is that close, all cells get one neutral colour and none is outlined.
+  double resolution_abs = 0.0;
+  double resolution_rel = 0.0;
+  // Each row gets its own colour scale and its own best (rows of different scenarios, whose
+  // values differ by more than the columns do); the colour bar then runs from best to worst.
+  bool per_row_scale = false;
   int width = 520;                // px; more when the cells need it
 };
 
 // A heat map: one coloured cell per (row, col) with its value printed in it, and a colour bar
-// with ticks (perceptually uniform "viridis" scale; grey hatched cells have no data).
+// with ticks (perceptually uniform "viridis" scale; grey hatched cells have no data). Column
+// labels that do not fit their cells are written at a slant, whole, with room made for them.
+// Each cell's <rect> carries data-level (its place on the colour scale, 0 best .. 1 worst) and,
+// when it is within the resolution of the best, data-tied="1"; the <svg> carries
+// data-resolution (the band, or the widest band of the rows).
 std::string renderHeatMap(const HeatMapSpec& spec);
 
 // The viridis colour map at t in [0, 1] as "#rrggbb".

@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 
+#include "batch/gate.h"
 #include "core/error.h"
 #include "report/html.h"
 #include "report/sections.h"
@@ -398,7 +399,7 @@ Plane planeOf(const SweepView& v) {
 // One metric over the plane, [row][col]: the cases' sum, smallest and largest value, count,
 // failed runs and mean; vmin > vmax when no cell has a value.
 struct MetricGrid {
-  std::vector<std::vector<double>> sum, lo, hi, mean;
+  std::vector<std::vector<double>> sum, lo, hi, mean, sumsq;
   std::vector<std::vector<int>> n, nfail;
   double vmin = std::numeric_limits<double>::infinity(), vmax = -std::numeric_limits<double>::infinity();
 };
@@ -409,6 +410,7 @@ MetricGrid metricGrid(const SweepView& v, const Plane& pl, const std::string& me
                std::vector<std::vector<double>>(ny, std::vector<double>(nx, kNaN)),
                std::vector<std::vector<double>>(ny, std::vector<double>(nx, kNaN)),
                std::vector<std::vector<double>>(ny, std::vector<double>(nx, kNaN)),
+               std::vector<std::vector<double>>(ny, std::vector<double>(nx, 0.0)),
                std::vector<std::vector<int>>(ny, std::vector<int>(nx, 0)),
                std::vector<std::vector<int>>(ny, std::vector<int>(nx, 0))};
   for (std::size_t i = 0; i < v.cases.size(); ++i) {
@@ -422,6 +424,7 @@ MetricGrid metricGrid(const SweepView& v, const Plane& pl, const std::string& me
     const double x = caseMetric(v.cases[i], metric);
     if (!std::isfinite(x)) continue;
     g.sum[yi][xi] += x;
+    g.sumsq[yi][xi] += x * x;
     ++g.n[yi][xi];
     g.lo[yi][xi] = std::isnan(g.lo[yi][xi]) ? x : std::min(g.lo[yi][xi], x);
     g.hi[yi][xi] = std::isnan(g.hi[yi][xi]) ? x : std::max(g.hi[yi][xi], x);
@@ -436,6 +439,41 @@ MetricGrid metricGrid(const SweepView& v, const Plane& pl, const std::string& me
     }
   }
   return g;
+}
+
+// The spread of the cases within a cell (the seeds, and any axis averaged over): the RMS over
+// the cells with two or more cases of their sample standard deviation; 0 when there is none.
+double cellSpread(const MetricGrid& g) {
+  double sum = 0;
+  int cells = 0;
+  for (std::size_t r = 0; r < g.n.size(); ++r) {
+    for (std::size_t c = 0; c < g.n[r].size(); ++c) {
+      const int n = g.n[r][c];
+      if (n < 2) continue;
+      const double var = std::max(0.0, (g.sumsq[r][c] - g.sum[r][c] * g.sum[r][c] / n) / (n - 1));
+      sum += var;
+      ++cells;
+    }
+  }
+  return cells > 0 ? std::sqrt(sum / cells) : 0.0;
+}
+
+// The smallest difference a map shows: the larger of the cells' spread and the gate's default
+// tolerance for the metric (batch::defaultGateConfig, max(abs, rel * |best|)).
+struct Resolution {
+  double spread = 0.0;
+  batch::Tolerance tolerance;
+  double absFloor() const { return std::max(spread, tolerance.abs); }
+  double at(double best) const { return std::max(absFloor(), tolerance.rel * std::abs(best)); }
+};
+
+Resolution resolutionOf(const MetricGrid& g, const std::string& metric) {
+  static const batch::GateConfig gate = batch::defaultGateConfig();
+  Resolution r;
+  r.spread = cellSpread(g);
+  const auto it = gate.metrics.find(metric);
+  if (it != gate.metrics.end() && it->second.direction != batch::Direction::kInformational) r.tolerance = it->second;
+  return r;
 }
 
 std::string heatMapFigure(const SweepView& v, const Plane& pl, const MetricGrid& g, const std::string& metric,
@@ -453,6 +491,11 @@ std::string heatMapFigure(const SweepView& v, const Plane& pl, const MetricGrid&
   h.y_categories = Y.labels;
   h.values = g.mean;
   h.higher_is_better = metricInfo(metric).higher_is_better;
+  const Resolution res = resolutionOf(g, metric);
+  h.resolution_abs = res.absFloor();
+  h.resolution_rel = res.tolerance.rel;
+  // Scenarios differ by more than the columns do: each row its own scale.
+  h.per_row_scale = v.axes[1] == "scenario";
   h.tooltips.assign(pl.ny, std::vector<std::string>(pl.nx));
   h.labels.assign(pl.ny, std::vector<std::string>(pl.nx));
   for (std::size_t r = 0; r < pl.ny; ++r) {
@@ -521,6 +564,40 @@ std::string sortGridMarkdown(const SweepView& v, const Plane& pl, const MetricGr
   return fmt::format("## {} (mean over {})\n\n{}\n", v.sort, v.averaged, markdownTable(headers, rows));
 }
 
+// Whether two cells (of one row, with per_row) differ by more than the resolution at their best.
+bool anyDifference(const MetricGrid& g, const Resolution& res, bool higher_is_better, bool per_row) {
+  auto differs = [&](double lo, double hi) { return hi - lo > res.at(higher_is_better ? hi : lo); };
+  if (!per_row) return differs(g.vmin, g.vmax);
+  for (const auto& row : g.mean) {
+    double lo = INFINITY, hi = -INFINITY;
+    for (double x : row) {
+      if (!std::isfinite(x)) continue;
+      lo = std::min(lo, x);
+      hi = std::max(hi, x);
+    }
+    if (lo <= hi && differs(lo, hi)) return true;
+  }
+  return false;
+}
+
+// What the colours of a map can show: differences beyond the seeds' spread or the gate tolerance.
+std::string resolutionNote(const SweepView& v, const MetricGrid& g, const std::string& metric) {
+  const Resolution res = resolutionOf(g, metric);
+  const double best = metricInfo(metric).higher_is_better ? g.vmax : g.vmin;
+  const double band = res.at(best);
+  std::string why = fmt::format("seed spread {}", formatSignificant(res.spread, 2));
+  if (res.tolerance.abs > 0 || res.tolerance.rel > 0) {
+    why += fmt::format(", gate tolerance {}", formatSignificant(std::max(res.tolerance.abs, res.tolerance.rel * std::abs(best)), 2));
+  }
+  const bool per_row = v.axes.size() > 1 && v.axes[1] == "scenario";
+  if (!anyDifference(g, res, metricInfo(metric).higher_is_better, per_row)) {
+    return fmt::format("No two cells{} differ by more than {} ({}): one colour, no best.", per_row ? " of a row" : "",
+                       formatSignificant(band, 2), why);
+  }
+  return fmt::format("Outlined and in one colour: within {} of the{} best ({}){}.", formatSignificant(band, 2),
+                     per_row ? " row's" : "", why, per_row ? "; one colour scale per scenario (row)" : "");
+}
+
 // The metrics whose cells all print alike, which the maps leave out.
 std::string constantNote(const std::vector<std::pair<std::string, double>>& constant) {
   std::string list;
@@ -554,10 +631,10 @@ void addMetricMaps(const SweepView& v, ReportContext& ctx, Section& s) {
       continue;
     }
     const MetricInfo mi = metricInfo(metric);
-    const std::string subtitle = fmt::format("{}{}Mean over {}; {} is better{}.", mi.description,
-                                             mi.description.empty() ? "" : ". ", v.averaged,
-                                             mi.higher_is_better ? "higher" : "lower",
-                                             pl.y != nullptr ? "; best cell outlined" : "");
+    std::string subtitle = fmt::format("{}{}Mean over {}; {} is better.", mi.description,
+                                       mi.description.empty() ? "" : ". ", v.averaged,
+                                       mi.higher_is_better ? "higher" : "lower");
+    if (pl.y != nullptr) subtitle += " " + resolutionNote(v, g, metric);
     maps += pl.y != nullptr ? heatMapFigure(v, pl, g, metric, subtitle, ctx) : linePlotFigure(pl, g, metric, subtitle, ctx);
     if (metric == v.sort) md_grid = sortGridMarkdown(v, pl, g);
   }
@@ -597,6 +674,9 @@ std::vector<Combo> bestCombos(const SweepView& v) {
   return combos;
 }
 
+// A combination is ranked only when every one of its cases passed its criteria.
+bool comboPassed(const Combo& c) { return c.n > 0 && c.pass == static_cast<int>(c.members.size()); }
+
 // The first four case ids of a combination, and how many more there are.
 std::string memberIds(const SweepView& v, const Combo& c) {
   std::string ids;
@@ -613,7 +693,9 @@ std::string memberIds(const SweepView& v, const Combo& c) {
 // The ten best parameter combinations by the mean over seeds of the sort metric.
 void addBestCombos(const SweepView& v, Section& s) {
   constexpr std::size_t kBest = 10;
-  const std::vector<Combo> combos = bestCombos(v);
+  std::vector<Combo> combos = bestCombos(v);
+  const std::size_t all = combos.size();
+  combos.erase(std::remove_if(combos.begin(), combos.end(), [](const Combo& c) { return !comboPassed(c); }), combos.end());
   Table t;
   t.headers = {"rank"};
   t.numeric = {true};
@@ -636,16 +718,22 @@ void addBestCombos(const SweepView& v, Section& s) {
     t.rows.push_back(std::move(row));
     md.push_back(std::move(mdrow));
   }
+  const std::string unranked =
+      all > combos.size() ? fmt::format(" {} of {} combinations had a case that failed its criteria (or a failed run) and are not ranked.",
+                                        all - combos.size(), all)
+                          : "";
   s.html += fmt::format("<h2>Best parameter combinations by {}</h2>\n<p>{} first; each row is the mean over the "
-                        "seeds of one combination of parameter values.</p>\n",
-                        escapeXml(v.sort), v.sort_higher ? "Highest" : "Lowest");
-  s.html += renderHtmlTable(t);
+                        "seeds of one combination of parameter values whose cases all passed.{}</p>\n",
+                        escapeXml(v.sort), v.sort_higher ? "Highest" : "Lowest", escapeXml(unranked));
+  if (combos.empty()) s.html += R"(<p class="note">No combination passed in every case: nothing is ranked.</p>)";
+  if (!combos.empty()) s.html += renderHtmlTable(t);
   std::vector<std::string> mdh = {"rank"};
   mdh.insert(mdh.end(), v.all_axes.begin(), v.all_axes.end());
   mdh.insert(mdh.end(), {"mean " + v.sort, "cases", "pass"});
   std::vector<bool> mdn(mdh.size(), true);
-  s.markdown += fmt::format("## Best parameter combinations by {} ({} first)\n\n{}\n", v.sort,
-                            v.sort_higher ? "highest" : "lowest", markdownTable(mdh, md, mdn));
+  s.markdown += fmt::format("## Best parameter combinations by {} ({} first, combinations whose cases all passed)\n\n{}{}\n",
+                            v.sort, v.sort_higher ? "highest" : "lowest", unranked.empty() ? "" : unranked.substr(1) + "\n\n",
+                            combos.empty() ? "No combination passed in every case.\n" : markdownTable(mdh, md, mdn));
 }
 
 // The metric columns of the all-cases table: the sort metric, then the usual ones the cases have.

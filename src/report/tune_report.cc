@@ -87,6 +87,7 @@ void addSearchPlot(const Json& evals, ReportContext& ctx, Section& s) {
   plot.id = ctx.nextId("tune");
   plot.title = "Objective over the search";
   plot.x.label = "evaluation";
+  plot.x.integer = true;  // evaluations are counted
   plot.y.label = "objective [m]";
   plot.series = {all, so_far};
   s.html += "<h2>Search</h2>\n" + renderPlot(plot);
