@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
+#include <set>
 
 #include <fmt/format.h>
 
@@ -11,6 +14,7 @@
 #include "core/params.h"
 #include "report/report.h"
 #include "report/report_fixture.h"
+#include "report/svg_plot.h"
 
 namespace carbench::report {
 namespace {
@@ -64,7 +68,8 @@ fs::path makeSweep(const std::string& name) {
 std::vector<std::string> heatmapsFor(const std::string& html, const std::string& metric) {
   std::vector<std::string> out;
   for (const auto& svg : elements(html, "svg")) {
-    if (attr(openTags(svg, "svg").at(0), "class") == "heatmap" && svg.find("<title>" + metric + " ") != std::string::npos) {
+    const bool named = svg.find("<title>" + metric + " ") != std::string::npos || svg.find("<title>" + metric + "<") != std::string::npos;
+    if (attr(openTags(svg, "svg").at(0), "class") == "heatmap" && named) {
       out.push_back(svg);
     }
   }
@@ -206,6 +211,136 @@ TEST(SweepReport, SweepOverASuiteTreatsTheScenarioAsAnAxis) {
     // Rows sorted by name: figure_eight, then standard_track.
     EXPECT_NEAR(std::stod(attr(c, "data-value")), (r == 0 ? 0.02 : 0.01) + 0.04 * (col + 1), 1e-9);
   }
+}
+
+// A grid sweep over controller.type (across) and `y_key` (up), two seeds, with the metrics and
+// the verdict of each case from `make(controller, y, seed)`.
+struct CaseSpec {
+  Json metrics;
+  bool pass = true;
+};
+fs::path makeGrid(const std::string& name, const std::vector<std::string>& controllers, const std::vector<double>& ys,
+                  const std::function<CaseSpec(std::size_t, std::size_t, int)>& make) {
+  const fs::path d = testing::freshDir(name);
+  Json meta = {{"sweep", name},
+               {"axes", Json::array({{{"key", "controller.type"}, {"kind", "grid"}, {"values", controllers}},
+                                     {{"key", "driver.transport_latency_s"}, {"kind", "grid"}, {"values", ys}}})}};
+  std::string lines;
+  for (std::size_t c = 0; c < controllers.size(); ++c) {
+    for (std::size_t y = 0; y < ys.size(); ++y) {
+      for (int seed : {1, 2}) {
+        const CaseSpec cs = make(c, y, seed);
+        const Json params = {{"controller.type", controllers[c]}, {"driver.transport_latency_s", ys[y]}};
+        lines += Json{{"id", fmt::format("{}_{}_{}", controllers[c], ys[y], seed)},
+                      {"params", params},
+                      {"seed", seed},
+                      {"result", {{"scenario", "t"}, {"status", "ok"}, {"metrics", cs.metrics}, {"pass", cs.pass}}}}
+                     .dump() +
+                 "\n";
+      }
+    }
+  }
+  testing::writeFile(d / "sweep.json", meta.dump(2));
+  testing::writeFile(d / "cases.jsonl", lines);
+  return d;
+}
+
+std::map<std::string, std::string> fillsByValue(const std::string& svg) {
+  std::map<std::string, std::string> out;
+  for (const auto& c : openTags(svg, "rect", "class=\"cell\"")) out[attr(c, "data-value")] = attr(c, "fill");
+  return out;
+}
+
+// cmd_dropped_fraction 0.398 .. 0.399 between cells (the gate's tolerance for it is 0.02): noise,
+// not a gradient; nothing is "best".
+TEST(SweepReport, DifferencesWithinTheToleranceGetOneColourAndNoBest) {
+  const auto d = makeGrid("sweep_flat", {"a", "b"}, {0.0, 0.1}, [](std::size_t c, std::size_t y, int seed) {
+    return CaseSpec{{{"cmd_dropped_fraction", 0.398 + 0.0004 * c + 0.0003 * y + 0.0001 * seed}, {"lateral_rms_m", 0.01 * (1 + c + y)}}};
+  });
+  const Report rep = buildReport(d.string());
+  const auto maps = heatmapsFor(rep.html, "cmd_dropped_fraction");
+  ASSERT_EQ(maps.size(), 1u);
+  std::set<std::string> fills;
+  for (const auto& [v, f] : fillsByValue(maps[0])) fills.insert(f);
+  EXPECT_EQ(fills.size(), 1u) << "differences of 0.001 against a tolerance of 0.02 are coloured apart";
+  EXPECT_EQ(count(maps[0], "class=\"best\""), 0u) << "a best cell among ties";
+  // lateral_rms_m differs by 0.01 .. 0.03 (tolerance 0.002): a real scale with one best.
+  const auto lat = heatmapsFor(rep.html, "lateral_rms_m");
+  ASSERT_EQ(lat.size(), 1u);
+  EXPECT_EQ(count(lat[0], "class=\"best\""), 1u);
+}
+
+// Cells within the tolerance of the best share its colour and are all outlined.
+TEST(SweepReport, CellsTiedWithTheBestAreAllMarkedBest) {
+  const auto d = makeGrid("sweep_ties", {"a", "b", "c"}, {0.0}, [](std::size_t c, std::size_t, int) {
+    const double lat[3] = {0.0100, 0.0105, 0.0300};  // a and b within 0.002 of each other
+    return CaseSpec{{{"lateral_rms_m", lat[c]}}};
+  });
+  const Report rep = buildReport(d.string());
+  const auto maps = heatmapsFor(rep.html, "lateral_rms_m");
+  ASSERT_EQ(maps.size(), 1u);
+  const auto fills = fillsByValue(maps[0]);
+  EXPECT_EQ(fills.at("0.01"), fills.at("0.0105")) << "a difference within the gate tolerance is coloured";
+  EXPECT_NE(fills.at("0.01"), fills.at("0.03"));
+  EXPECT_EQ(count(maps[0], "class=\"best\""), 2u) << "both tied cells are best";
+}
+
+// A combination that passed 0 of its 2 cases is no "best combination", however low its mean.
+TEST(SweepReport, BestCombinationsRankOnlyCombinationsThatPassed) {
+  const auto d = makeGrid("sweep_rank", {"pure_pursuit", "stanley"}, {0.0, 0.1}, [](std::size_t c, std::size_t y, int) {
+    const bool bad = c == 1 && y == 1;  // stanley at 0.1 s: lowest lateral RMS, but failed its criteria
+    return CaseSpec{{{"lateral_rms_m", bad ? 0.001 : 0.01 + 0.01 * c + 0.005 * y}}, !bad};
+  });
+  const Report rep = buildReport(d.string());
+  const auto start = rep.html.find("Best parameter combinations");
+  ASSERT_NE(start, std::string::npos);
+  const std::string best = rep.html.substr(start, rep.html.find("All cases", start) - start);
+  EXPECT_EQ(best.find("0 of 2"), std::string::npos) << "a combination that passed 0 of 2 is ranked";
+  EXPECT_EQ(count(best, "<tr"), 1u + 3u) << "the header and the three combinations that passed";
+  EXPECT_NE(best.find("1 of 4 combinations"), std::string::npos) << "the page says what was left out";
+}
+
+// Long category names (controller types) are written whole under a heat map.
+TEST(SweepReport, ColumnLabelsAreNotCut) {
+  const std::vector<std::string> ctl = {"pure_pursuit", "regulated_pure_pursuit", "sliding_mode", "stanley", "pid", "mpc"};
+  const auto d = makeGrid("sweep_labels", ctl, {0.0, 0.1}, [](std::size_t c, std::size_t y, int) {
+    return CaseSpec{{{"lateral_rms_m", 0.01 + 0.01 * c + 0.02 * y}}};
+  });
+  const Report rep = buildReport(d.string());
+  const auto maps = heatmapsFor(rep.html, "lateral_rms_m");
+  ASSERT_EQ(maps.size(), 1u);
+  const auto axis = elements(maps[0], "g").at(1);  // the cells, then the x axis
+  ASSERT_NE(axis.find("class=\"axis x\""), std::string::npos);
+  for (const auto& name : ctl) EXPECT_NE(axis.find(">" + name + "<"), std::string::npos) << name << " is cut";
+  EXPECT_EQ(axis.find("…"), std::string::npos);
+}
+
+// A suite sweep: one scenario's values are 100 times the other's. On one scale the small row is
+// uniformly dark; on its own scale its worst cell is at the bright end and its best is marked.
+TEST(SweepReport, EachScenarioRowHasItsOwnColourScale) {
+  const fs::path d = testing::freshDir("sweep_rows");
+  testing::writeFile(d / "sweep.json", R"({"sweep": "rows", "base_kind": "suite",
+      "axes": [{"key": "controller.type", "kind": "grid", "values": ["a", "b", "c"]}]})");
+  std::string lines;
+  for (const char* sc : {"big", "small"}) {
+    for (int c = 0; c < 3; ++c) {
+      const double lat = sc[0] == 'b' ? 1.0 + 0.5 * c : 0.01 + 0.01 * c;
+      lines += Json{{"id", fmt::format("{}_{}", sc, c)},
+                    {"params", {{"controller.type", std::string(1, static_cast<char>('a' + c))}}},
+                    {"seed", 1},
+                    {"result", {{"scenario", sc}, {"status", "ok"}, {"metrics", {{"lateral_rms_m", lat}}}, {"pass", true}}}}
+                   .dump() +
+               "\n";
+    }
+  }
+  testing::writeFile(d / "cases.jsonl", lines);
+  const auto maps = heatmapsFor(buildReport(d.string()).html, "lateral_rms_m");
+  ASSERT_EQ(maps.size(), 1u);
+  const auto fills = fillsByValue(maps[0]);
+  EXPECT_EQ(fills.at("0.03"), viridis(1.0)) << "the small row's worst cell is not at the bright end of a scale";
+  EXPECT_EQ(fills.at("0.01"), viridis(0.0));
+  // Each row's best is outlined: 1 (big) and 0.01 (small).
+  EXPECT_EQ(count(maps[0], "class=\"best\""), 2u);
 }
 
 TEST(GateReport, RegressionsComeFirst) {
