@@ -2,7 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <sstream>
+
+#include <fmt/format.h>
 
 #include "core/error.h"
 #include "core/params.h"
@@ -216,6 +220,97 @@ TEST(RunReport, WritesHtmlAndMarkdownBesideIt) {
   EXPECT_THROW(writeReport(dir.string(), o), core::ConfigError);
   EXPECT_THROW(buildReport(testing::freshDir("empty").string()), core::ConfigError);
   EXPECT_THROW(buildReport((testing::freshDir("empty") / "nope").string()), core::ConfigError);
+}
+
+// Rewrites trajectory.csv so that the true (and estimated) position is `gap_m` left of its
+// reference point in every row (the run drives +x, so left is +y).
+void offsetTrajectory(const fs::path& csv, double gap_m) {
+  std::istringstream in(testing::readFile(csv));
+  std::string line, out;
+  std::getline(in, line);
+  out = line + "\n";
+  std::vector<std::string> names;
+  for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+    b = std::min(line.find(',', a), line.size());
+    names.push_back(line.substr(a, b - a));
+  }
+  auto col = [&](const char* n) { return static_cast<std::size_t>(std::find(names.begin(), names.end(), n) - names.begin()); };
+  while (std::getline(in, line)) {
+    std::vector<std::string> v;
+    for (std::size_t a = 0, b; a <= line.size(); a = b + 1) {
+      b = std::min(line.find(',', a), line.size());
+      v.push_back(line.substr(a, b - a));
+    }
+    for (const char* c : {"truth", "est"}) {
+      v[col((std::string(c) + "_x").c_str())] = v[col("ref_x")];
+      v[col((std::string(c) + "_y").c_str())] = fmt::format("{:.6f}", std::stod(v[col("ref_y")]) + gap_m);
+    }
+    for (std::size_t i = 0; i < v.size(); ++i) out += (i > 0 ? "," : "") + v[i];
+    out += "\n";
+  }
+  testing::writeFile(csv, out);
+}
+
+double largestPixelGap(const std::string& a, const std::string& b) {
+  const auto pa = polylinePoints(a), pb = polylinePoints(b);
+  double gap = 0;
+  for (std::size_t i = 0; i < pa.size() && i < pb.size(); ++i) {
+    gap = std::max(gap, std::hypot(pa[i].first - pb[i].first, pa[i].second - pb[i].second));
+  }
+  return gap;
+}
+
+// A 2.8 mm gap between the path and the trajectory is under two pixels in the plan views; the
+// error-magnified view draws it tens of pixels wide.
+TEST(RunReport, ErrorMagnifiedViewMakesAMillimetreGapVisible) {
+  const fs::path dir = copyRun("run_gap");
+  offsetTrajectory(dir / "trajectory.csv", 0.0028);
+  const Report rep = buildReport(dir.string());
+  const auto plans = svgsWithId(rep.html, "-plan-");
+  ASSERT_EQ(plans.size(), 2u);
+  const double close_px_per_m = numAttr(openTags(plans[1], "svg").at(0), "data-px-per-x");
+  EXPECT_LT(0.0028 * close_px_per_m, 2.5) << "the close-up already shows the gap; the test proves nothing";
+  const auto mag = svgsWithId(rep.html, "-error-magnified-");
+  ASSERT_EQ(mag.size(), 1u) << "no error-magnified plan view";
+  const auto root = openTags(mag[0], "svg").at(0);
+  EXPECT_NEAR(numAttr(root, "data-px-per-x"), numAttr(root, "data-px-per-y"), 1e-6) << "equal axes";
+  const std::string truth = seriesTag(mag[0], "true trajectory");
+  const std::string ref = seriesTag(mag[0], "reference point");
+  ASSERT_FALSE(truth.empty());
+  ASSERT_FALSE(ref.empty());
+  const double gap_px = largestPixelGap(truth, ref);
+  EXPECT_GT(gap_px, 15.0) << "the 2.8 mm gap is drawn " << gap_px << " px wide";
+  EXPECT_NE(mag[0].find("2.8 mm"), std::string::npos) << "the subtitle names the largest gap";
+}
+
+// A navigation run: the navigator (A* and the DWA) drives, not the controller section's path
+// tracker, and the tracker's completed = 0 is not shown beside nav_success = 1.
+TEST(RunReport, NavigationRunSaysTheNavigatorDrivesAndLeavesOutCompleted) {
+  const fs::path dir = copyRun("run_nav");
+  Json config = core::loadJsonFile((dir / "config.json").string());
+  config["planner"] = {{"type", "navigation"}, {"replan_period_s", 1.0}, {"dwa", {{"sampling", "fan"}}}};
+  testing::writeFile(dir / "config.json", config.dump(2));
+  Json result = core::loadJsonFile((dir / "result.json").string());
+  result["metrics"]["completed"] = 0.0;
+  result["metrics"]["nav_success"] = 1.0;
+  Json criteria = Json::array();  // a navigation scenario has no "completed" criterion
+  for (const auto& c : result["criteria"]) {
+    if (c.value("metric", std::string()) != "completed") criteria.push_back(c);
+  }
+  result["criteria"] = criteria;
+  testing::writeFile(dir / "result.json", result.dump(2));
+  const Report rep = buildReport(dir.string());
+  EXPECT_EQ(rep.html.find("controller <b>pure_pursuit</b>"), std::string::npos) << "the path tracker is named as the driver";
+  EXPECT_NE(rep.html.find("<b>DWA</b>"), std::string::npos);
+  EXPECT_NE(rep.html.find("<b>navigator</b>"), std::string::npos);
+  const auto tables = openTags(rep.html, "table", "metrics");
+  ASSERT_EQ(tables.size(), 1u);
+  std::string metrics_table;
+  for (const auto& t : elements(rep.html, "table")) {
+    if (t.find("class=\"metrics") != std::string::npos) metrics_table = t;
+  }
+  EXPECT_NE(metrics_table.find(">nav_success<"), std::string::npos);
+  EXPECT_EQ(metrics_table.find(">completed<"), std::string::npos) << "completed 0 beside nav_success 1";
 }
 
 TEST(SuiteReport, OneSectionPerRunAndASummaryTable) {

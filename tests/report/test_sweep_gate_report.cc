@@ -343,6 +343,41 @@ TEST(SweepReport, EachScenarioRowHasItsOwnColourScale) {
   EXPECT_EQ(count(maps[0], "class=\"best\""), 2u);
 }
 
+// Evaluations are counted: the search plot's evaluation axis has whole-number ticks only.
+TEST(TuneReport, EvaluationAxisHasIntegerTicks) {
+  const fs::path d = testing::freshDir("tune_ticks");
+  Json evals = Json::array();
+  for (int i = 0; i < 7; ++i) {
+    evals.push_back({{"index", i}, {"params", {{"controller.lookahead_gain", 0.3 + 0.05 * i}}}, {"objective", 0.05 - 0.001 * i},
+                     {"lateral_rms_m", 0.04}, {"cmd_jitter_std_rad_s", 0.1}, {"failed_criteria", 0}, {"failed_runs", 0}});
+  }
+  const Json tune = {{"params", Json::array({{{"key", "controller.lookahead_gain"}, {"lo", 0.1}, {"hi", 1.0}, {"start", 0.3}, {"unit", ""}}})},
+                     {"evaluations", evals}, {"best", evals[6]}, {"start", evals[0]}, {"cases", Json::array({"standard_track"})},
+                     {"stop_reason", "budget"}};
+  testing::writeFile(d / "tune.json", tune.dump(2));
+  const Report rep = buildReport(d.string());
+  ASSERT_EQ(rep.kind, "tune");
+  std::string plot;
+  for (const auto& svg : elements(rep.html, "svg")) {
+    if (svg.find("evaluation<") != std::string::npos) plot = svg;
+  }
+  ASSERT_FALSE(plot.empty());
+  const auto axis = elements(plot, "g");
+  std::string xaxis;
+  for (const auto& g : axis) {
+    if (g.find("class=\"axis x\"") != std::string::npos) xaxis = g;
+  }
+  ASSERT_FALSE(xaxis.empty());
+  int ticks = 0;
+  for (const auto& t : elements(xaxis, "text")) {
+    if (t.find("class=\"tick\"") == std::string::npos) continue;
+    const std::string label = t.substr(t.find('>') + 1, t.rfind('<') - t.find('>') - 1);
+    EXPECT_EQ(label.find('.'), std::string::npos) << "a fractional evaluation tick: " << label;
+    ++ticks;
+  }
+  EXPECT_GE(ticks, 4);
+}
+
 TEST(GateReport, RegressionsComeFirst) {
   const fs::path dir = testing::freshDir("gate");
   const Json gate = {
