@@ -9,6 +9,7 @@
 #include <fstream>
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include "report/report.h"
 #include "report/report_fixture.h"
@@ -166,6 +167,104 @@ TEST(Browser, ChromiumRendersTheRunAndSweepReports) {
   o.out = (work / "sweep.html").string();
   writeReport(sweep.string(), o);
   checkRendered(chromium, work / "sweep.html", work, "sweep", fs::file_size(blank), 1);
+}
+
+// Measures the rendered page in the browser (layout is Chromium's, not the report's estimate):
+// every heat-map column label whole (its text is a category, never cut with "…"), inside its
+// <svg> (an <svg> clips what lies outside it), below the cells and above the axis name; every
+// tick of the tune plot's evaluation axis a whole number. Writes one line per finding into
+// <pre id="carbench-check">: "ok heat-labels N", "ok tune-ticks N" or "FAIL ...".
+const char* const kMeasureScript = R"js(
+<pre id="carbench-check"></pre><script>
+(function () {
+  const out = [];
+  let labels = 0, ticks = 0;
+  for (const svg of document.querySelectorAll('svg.heatmap')) {
+    const box = svg.getBoundingClientRect();
+    let cellsBottom = -1e9;
+    for (const c of svg.querySelectorAll('rect.cell')) cellsBottom = Math.max(cellsBottom, c.getBoundingClientRect().bottom);
+    const axis = svg.querySelector('g.axis.x');
+    let lowest = -1e9;
+    for (const t of axis.querySelectorAll('text.tick')) {
+      const r = t.getBoundingClientRect();
+      lowest = Math.max(lowest, r.bottom);
+      const text = t.textContent;
+      if (text.endsWith('…')) out.push('FAIL cut label ' + text);
+      if (r.left < box.left - 0.5 || r.right > box.right + 0.5 || r.bottom > box.bottom + 0.5) out.push('FAIL label outside its svg: ' + text);
+      if (r.top < cellsBottom - 1) out.push('FAIL label over the cells: ' + text);
+      ++labels;
+    }
+    const name = axis.querySelector('text.label').getBoundingClientRect();
+    if (name.top < lowest - 1) out.push('FAIL the axis name overlaps the labels in ' + svg.id);
+  }
+  for (const svg of document.querySelectorAll('svg.plot')) {
+    if (!svg.querySelector('title') || svg.querySelector('title').textContent !== 'Objective over the search') continue;
+    for (const t of svg.querySelectorAll('g.axis.x text.tick')) {
+      if (!/^-?[0-9]+$/.test(t.textContent)) out.push('FAIL evaluation tick ' + t.textContent);
+      ++ticks;
+    }
+  }
+  out.push('ok heat-labels ' + labels, 'ok tune-ticks ' + ticks);
+  document.getElementById('carbench-check').textContent = out.join('\n');
+})();
+</script>)js";
+
+// The lines the measuring script wrote, from a --dump-dom of `html` with the script appended.
+std::string measure(const std::string& chromium, const fs::path& html, const fs::path& work, const std::string& tag) {
+  std::string page = testing::readFile(html);
+  const auto body = page.rfind("</body>");
+  page.insert(body == std::string::npos ? page.size() : body, kMeasureScript);
+  const fs::path probe = work / (tag + "-measured.html");
+  testing::writeFile(probe, page);
+  const fs::path dom = work / (tag + "-measured.dom");
+  EXPECT_EQ(runChromium(chromium, probe, "--dump-dom", dom, work / (tag + "-measured.log"), work / (tag + "-profile")), 0);
+  const std::string text = testing::readFile(dom);
+  const std::string open = "<pre id=\"carbench-check\">";
+  const auto a = text.find(open);
+  if (a == std::string::npos) return "no measurement (the script did not run)";
+  const auto b = text.find("</pre>", a);
+  return text.substr(a + open.size(), b - a - open.size());
+}
+
+// In the browser: the league's long controller names are whole under the heat maps and inside
+// them; the tune report's evaluation axis has whole-number ticks.
+TEST(Browser, LabelsFitAndEvaluationTicksAreWhole) {
+  const std::string chromium = findChromium();
+  if (chromium.empty()) GTEST_SKIP() << "chromium is not installed: the real-browser check of the labels is skipped";
+  const fs::path work = testing::freshDir("browser_labels");
+  const fs::path league = testing::freshDir("browser_league");
+  const std::vector<std::string> ctl = {"pure_pursuit", "regulated_pure_pursuit", "stanley", "pid", "sliding_mode", "mpc"};
+  testing::writeFile(league / "sweep.json", fmt::format(R"({{"sweep": "league", "base_kind": "suite",
+      "axes": [{{"key": "controller.type", "kind": "grid", "values": ["{}"]}}]}})", fmt::join(ctl, "\", \"")));
+  std::string lines;
+  for (const char* sc : {"standard_track", "figure_eight_fast", "delay_stress"}) {
+    for (std::size_t c = 0; c < ctl.size(); ++c) {
+      lines += fmt::format(R"({{"id": "{0}_{1}", "params": {{"controller.type": "{1}"}}, "seed": 1, "result": {{"scenario": "{0}", "status": "ok", "metrics": {{"lateral_rms_m": {2}}}, "pass": true}}}})",
+                           sc, ctl[c], 0.01 + 0.004 * static_cast<double>(c) + (sc[0] == 'f' ? 0.05 : 0.0)) + "\n";
+    }
+  }
+  testing::writeFile(league / "cases.jsonl", lines);
+  ReportOptions o;
+  o.out = (work / "league.html").string();
+  writeReport(league.string(), o);
+  const std::string league_check = measure(chromium, work / "league.html", work, "league");
+  EXPECT_EQ(league_check.find("FAIL"), std::string::npos) << league_check;
+  EXPECT_NE(league_check.find("ok heat-labels 6"), std::string::npos) << league_check;
+
+  const fs::path tune = testing::freshDir("browser_tune");
+  std::string evals;
+  for (int i = 0; i < 7; ++i) {
+    evals += fmt::format(R"({}{{"index": {}, "params": {{"controller.lookahead_gain": {}}}, "objective": {}, "lateral_rms_m": 0.04, "cmd_jitter_std_rad_s": 0.1, "failed_criteria": 0, "failed_runs": 0}})",
+                         i > 0 ? ", " : "", i, 0.3 + 0.05 * i, 0.05 - 0.001 * i);
+  }
+  testing::writeFile(tune / "tune.json", fmt::format(R"({{"params": [{{"key": "controller.lookahead_gain", "lo": 0.1, "hi": 1.0, "start": 0.3, "unit": ""}}],
+      "evaluations": [{0}], "best": {{"index": 6, "objective": 0.044, "params": {{"controller.lookahead_gain": 0.6}}}}, "start": {{"index": 0, "objective": 0.05}},
+      "cases": ["standard_track"], "stop_reason": "budget"}})", evals));
+  o.out = (work / "tune.html").string();
+  writeReport(tune.string(), o);
+  const std::string tune_check = measure(chromium, work / "tune.html", work, "tune");
+  EXPECT_EQ(tune_check.find("FAIL"), std::string::npos) << tune_check;
+  EXPECT_EQ(tune_check.find("ok tune-ticks 0"), std::string::npos) << "no evaluation ticks found: " << tune_check;
 }
 
 }  // namespace
