@@ -169,16 +169,31 @@ std::pair<std::string, double> header(const std::string& title, const std::strin
   return {out, y + 6};
 }
 
-std::string axisTicksX(const Frame& f, const Ticks& ticks, const Axis& axis) {
+constexpr double kSlantDeg = 40;  // category labels that do not fit across their slots
+
+// The extra height category labels need when they are slanted (they do not fit their slots); 0
+// when they fit across.
+double slantedLabelsHeight(const std::vector<std::string>& labels, double slot) {
+  double widest = 0;
+  for (const auto& c : labels) widest = std::max(widest, textWidth(c, 11));
+  if (widest <= slot - 4) return 0.0;
+  const double a = kSlantDeg * 3.14159265358979 / 180.0;
+  return widest * std::sin(a) + 11 * std::cos(a) - 8;
+}
+
+std::string axisTicksX(const Frame& f, const Ticks& ticks, const Axis& axis, double slant_h) {
   std::string out = fmt::format(R"(<g class="axis x" font-size="11" fill="#333" text-anchor="middle">)");
   const double base = f.top + f.height;
   if (!axis.categories.empty()) {
-    const double slot = f.width / static_cast<double>(axis.categories.size());
     for (std::size_t i = 0; i < axis.categories.size(); ++i) {
       const double x = f.mapX(static_cast<double>(i));
       out += fmt::format(R"(<line x1="{0}" y1="{1}" x2="{0}" y2="{2}" stroke="#333"/>)", px(x), px(base), px(base + 5));
-      out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(x), px(base + 18),
-                         escapeXml(truncateText(axis.categories[i], slot - 4, 11)));
+      if (slant_h > 0) {
+        out += fmt::format(R"~(<text class="tick" x="{0}" y="{1}" text-anchor="end" transform="rotate(-{2} {0} {1})">{3}</text>)~",
+                           px(x), px(base + 14), formatFixed(kSlantDeg, 0), escapeXml(axis.categories[i]));
+      } else {
+        out += fmt::format(R"(<text class="tick" x="{}" y="{}">{}</text>)", px(x), px(base + 18), escapeXml(axis.categories[i]));
+      }
     }
   } else {
     for (double v : ticks.values) {
@@ -189,7 +204,7 @@ std::string axisTicksX(const Frame& f, const Ticks& ticks, const Axis& axis) {
     }
   }
   out += fmt::format(R"(<text class="label" x="{}" y="{}" font-size="12">{}</text>)", px(f.left + f.width / 2),
-                     px(base + 38), escapeXml(axis.label));
+                     px(base + 38 + slant_h), escapeXml(axis.label));
   return out + "</g>";
 }
 
@@ -283,6 +298,7 @@ std::pair<Range, Range> dataRanges(const PlotSpec& spec) {
 // Where a plot's parts go: the figure's size, the plot area with its ranges, the ticks.
 struct PlotLayout {
   double width = 0, height = 0;
+  double slant_h = 0;  // the extra height of slanted category labels under the x axis
   Frame f;
   Ticks xt, yt;
 };
@@ -349,6 +365,10 @@ PlotLayout layoutPlot(const PlotSpec& spec, double head_h) {
     fitEqualAspect(spec, l);
   } else {
     fitFreeAxes(spec, l);
+  }
+  if (!spec.x.categories.empty()) {
+    l.slant_h = slantedLabelsHeight(spec.x.categories, l.f.width / static_cast<double>(spec.x.categories.size()));
+    l.height += l.slant_h;
   }
   return l;
 }
@@ -531,7 +551,6 @@ struct HeatLayout {
 
 constexpr double kBarGap = 24;    // between the grid and the colour bar
 constexpr double kBarWidth = 16;
-constexpr double kSlantDeg = 40;  // column labels that do not fit across
 
 double heatValue(const HeatMapSpec& spec, std::size_t r, std::size_t c) {
   return r < spec.values.size() && c < spec.values[r].size() ? spec.values[r][c] : std::numeric_limits<double>::quiet_NaN();
@@ -850,7 +869,7 @@ std::string renderPlot(const PlotSpec& spec) {
   out += markersSvg(spec, f);
   out += fmt::format(R"(<rect x="{}" y="{}" width="{}" height="{}" fill="none" stroke="#444" stroke-width="1"/>)",
                      px(f.left), px(f.top), px(f.width), px(f.height));
-  out += axisTicksX(f, l.xt, spec.x);
+  out += axisTicksX(f, l.xt, spec.x, l.slant_h);
   out += axisTicksY(f, l.yt, spec.y, 16);
   out += "</svg>";
   return out;

@@ -313,6 +313,19 @@ TEST(SweepReport, ColumnLabelsAreNotCut) {
   ASSERT_NE(axis.find("class=\"axis x\""), std::string::npos);
   for (const auto& name : ctl) EXPECT_NE(axis.find(">" + name + "<"), std::string::npos) << name << " is cut";
   EXPECT_EQ(axis.find("…"), std::string::npos);
+  // One plotted axis: a line plot over the controllers, its category ticks whole too.
+  ReportOptions one;
+  one.axes = {"controller.type"};
+  const Report line = buildReport(d.string(), one);
+  std::string xaxis;
+  for (const auto& svg : elements(line.html, "svg")) {
+    if (svg.find("<title>lateral_rms_m ") == std::string::npos) continue;
+    for (const auto& g : elements(svg, "g")) {
+      if (g.find("class=\"axis x\"") != std::string::npos) xaxis = g;
+    }
+  }
+  ASSERT_FALSE(xaxis.empty());
+  for (const auto& name : ctl) EXPECT_NE(xaxis.find(">" + name + "<"), std::string::npos) << name << " is cut in the line plot";
 }
 
 // A suite sweep: one scenario's values are 100 times the other's. On one scale the small row is
