@@ -77,7 +77,7 @@ void addDetailOptions(CLI::App* cmd, VideoRequest& r) {
   cmd->add_flag("!--no-estimate", ov.estimate, "do not draw the estimated trajectory (orange)");
   cmd->add_flag("!--no-lidar", ov.lidar, "do not draw the lidar beams and hits (red)");
   cmd->add_flag("!--no-lookahead", ov.lookahead, "do not draw the controller's lookahead point (magenta)");
-  cmd->add_flag("!--no-text", ov.text, "do not write time, speed, lateral error and scenario name");
+  cmd->add_flag("!--no-text", ov.text, "do not write time, speed, lateral error and scenario name, nor the colour legend");
 }
 
 bool onTerminal() { return isatty(fileno(stderr)) != 0; }
@@ -172,8 +172,9 @@ void addRender(CLI::App& app) {
   cmd->footer(
       "Renders at video time: one frame every 1/fps of simulated time. The run is the same as `carbench run`\n"
       "with the same seed (same metrics). H.264 (yuv420p) in MP4, written to FILE.tmp and renamed at the end.\n"
-      "Overlays: reference path (green), true trajectory (blue), estimate (orange), lidar beams and hits (red),\n"
-      "lookahead point (magenta), text (scenario, time, speed, lateral error); each has a --no-... switch.\n"
+      "Overlays: reference path (green), true trajectory (blue band under the estimate), estimate (orange),\n"
+      "lidar beams and hits (red, each beam from the true lidar pose at its own time), lookahead point (magenta),\n"
+      "text (scenario, time, speed, lateral error) and a colour legend; each has a --no-... switch (--no-text: both).\n"
       "Examples:\n"
       "  carbench render scenarios/standard_track.json --out track.mp4\n"
       "  carbench render scenarios/standard_track.json --camera top --size 640x480 --fps 15\n"

@@ -172,9 +172,9 @@ std::vector<LegendEntry> VideoRecorder::legend() const {
   };
   add(ov.path, "reference path", kPathColour);
   add(ov.truth, "true trajectory", kTruthColour);
-  add(ov.estimate, "estimated trajectory", kEstimateColour);
-  add(ov.lidar, "lidar hits (true pose at each beam)", kHitColour);
-  add(ov.lookahead, "lookahead point", kLookaheadColour);
+  add(ov.estimate, "estimate", kEstimateColour);
+  add(ov.lidar, "lidar hits", kHitColour);
+  add(ov.lookahead, "lookahead", kLookaheadColour);
   return out;
 }
 
