@@ -352,7 +352,8 @@ void addPlanViews(const RunView& v, const RunPlots& d, ReportContext& ctx, Secti
   close.y.min = data.y0 - pad;
   close.y.max = data.y1 + pad;
   close.max_plot_height = 560;
-  s.html += figure(renderPlot(close), "Zoomed so the gap between the reference path and the trajectories is visible.");
+  s.html += figure(renderPlot(close), "Zoomed to where the car drove: centimetre gaps between the reference path and the "
+                                      "trajectories show here; millimetre gaps in the error-magnified view below.");
 }
 
 // The largest distance of the true and estimated positions from their reference points.
