@@ -89,6 +89,7 @@ void VideoRecorder::onStart(const scenario::Scenario& sc, const sim::Simulator& 
   path_line_ = simplifyPolyline(line, 0.02);
   bounds_ = worldBounds(renderer_->model());
   lidar_site_ = mj_name2id(renderer_->model(), mjOBJ_SITE, "lidar");
+  if (!o_.overlays.lidar) lidar_site_ = -1;  // no scans drawn: no pose track kept
   if (lidar_site_ >= 0) {
     // The lidar site on the car, measured once at the start (it is rigid).
     renderer_->setState(sim.data());
@@ -143,7 +144,7 @@ void VideoRecorder::onStep(const sim::Simulator& sim, const scenario::StackView&
 }
 
 void VideoRecorder::onMessage(double /*t_delivered*/, const core::SensorMessage& message) {
-  if (lidar_site_ < 0 || !o_.overlays.lidar) return;
+  if (lidar_site_ < 0) return;
   if (const auto* scan = std::get_if<core::LaserScan>(&message)) {
     if (auto placed = placeScan(*scan, lidar_track_)) scan_ = std::move(placed);
   }

@@ -82,7 +82,7 @@ class VideoRecorder : public scenario::RunObserver {
   Trail truth_trail_{0.01}, estimate_trail_{0.01};
   WorldBounds bounds_;
   FollowState follow_;
-  int lidar_site_ = -1;
+  int lidar_site_ = -1;  // -1: the model has no lidar site, or the lidar is not drawn
   LidarTrack lidar_track_;
   std::optional<PlacedScan> scan_;
   std::size_t path_hint_ = 0;
