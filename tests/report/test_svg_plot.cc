@@ -5,6 +5,8 @@
 #include <cmath>
 #include <limits>
 
+#include <fmt/format.h>
+
 #include "report/report_fixture.h"
 #include "report/svg_plot.h"
 
@@ -13,6 +15,7 @@ namespace {
 
 using testing::attr;
 using testing::count;
+using testing::elements;
 using testing::numAttr;
 using testing::openTags;
 using testing::polylinePoints;
@@ -210,6 +213,51 @@ TEST(SvgPlot, HeatMapHasRowsTimesColsCellsAndAColourBar) {
   EXPECT_NE(svg.find(">0.5<"), std::string::npos);
   EXPECT_NE(svg.find(">car.motor.tau_s<"), std::string::npos);
   EXPECT_NE(svg.find("low (better)"), std::string::npos);
+}
+
+// The resolution band: values within it of the best share the best's colour and are all "best";
+// beyond it the scale runs to the worst; a map whose cells all lie within it has no best.
+TEST(SvgPlot, HeatMapResolutionBandAndPerRowScales) {
+  HeatMapSpec h;
+  h.x_categories = {"a", "b", "c"};
+  h.y_categories = {"r0", "r1"};
+  h.values = {{0.010, 0.011, 0.030}, {0.50, 0.60, 0.90}};
+  h.resolution_abs = 0.002;
+  std::string svg = renderHeatMap(h);
+  auto cell = [&](int r, int c) { return openTags(svg, "rect", fmt::format(R"(data-row="{}" data-col="{}")", r, c)).at(0); };
+  EXPECT_EQ(attr(cell(0, 0), "fill"), attr(cell(0, 1), "fill"));
+  EXPECT_EQ(attr(cell(0, 1), "data-tied"), "1");
+  EXPECT_EQ(attr(cell(1, 2), "fill"), viridis(1.0));
+  EXPECT_EQ(count(svg, "class=\"best\""), 2u);
+  // Per row: each row's own best and worst.
+  h.per_row_scale = true;
+  svg = renderHeatMap(h);
+  EXPECT_EQ(attr(cell(0, 2), "fill"), viridis(1.0));
+  EXPECT_EQ(attr(cell(1, 0), "fill"), viridis(0.0));
+  EXPECT_EQ(count(svg, "class=\"best\""), 3u);  // 0.010 and 0.011; 0.50
+  EXPECT_NE(svg.find("best of its row"), std::string::npos);
+  // Everything within the band: one neutral colour, nothing best.
+  h.per_row_scale = false;
+  h.resolution_abs = 1.0;
+  svg = renderHeatMap(h);
+  for (const auto& c : openTags(svg, "rect", "class=\"cell\"")) EXPECT_EQ(attr(c, "fill"), viridis(0.5));
+  EXPECT_EQ(count(svg, "class=\"best\""), 0u);
+}
+
+// Counts get whole-number ticks however few there are.
+TEST(SvgPlot, IntegerAxisHasNoFractionalTicks) {
+  PlotSpec p;
+  p.x.label = "evaluation";
+  p.x.integer = true;
+  p.series.push_back({"f", {0, 1, 2, 3}, {1, 2, 1, 3}});
+  const std::string svg = renderPlot(p);
+  std::string axis;
+  for (const auto& g : elements(svg, "g")) {
+    if (g.find("class=\"axis x\"") != std::string::npos) axis = g;
+  }
+  ASSERT_FALSE(axis.empty());
+  EXPECT_EQ(axis.find(">0.5<"), std::string::npos);
+  EXPECT_NE(axis.find(">3<"), std::string::npos);
 }
 
 TEST(SvgPlot, ViridisEnds) {
