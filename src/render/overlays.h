@@ -24,8 +24,8 @@ struct Rgba {
 // A polyline as line segments `width_px` wide, `z` above the floor. Returns geoms added.
 int addPolyline(mjvScene& scene, const std::vector<Point3>& points, float width_px, Rgba colour);
 // A polyline as flat boxes `2 * half_width_m` wide and 1 mm thick lying at each point's z: a
-// band with a width in metres (the software renderer draws every line 1-2 px wide whatever
-// width it is given), so a line drawn on top of it leaves it showing on both sides.
+// band with a width in metres (OSMesa's llvmpipe draws a line with the same pixels at width 2 and
+// at width 10), so a line drawn on top of it leaves it showing on both sides.
 int addRibbon(mjvScene& scene, const std::vector<Point3>& points, double half_width_m, Rgba colour);
 // Segments from `origin` to each point. Returns geoms added.
 int addRays(mjvScene& scene, const Point3& origin, const std::vector<Point3>& ends, float width_px, Rgba colour);
