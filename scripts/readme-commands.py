@@ -8,8 +8,9 @@ a `#` after a blank starts a comment). Each one either
     build/; ../shared/data beside it), and must exit 0 (or the code EXIT below names), or
   - is slow or needs what a test cannot have (listed in SLOW with the reason): then the cheap
     check named there runs instead, with the same files and options where it can.
-A command matched by neither list fails the test, so a new README command is never skipped
-silently.
+A command matched by neither list runs, so a new README command is never skipped silently. The
+Layout section is checked too: it names every tracked top-level folder, script, doc and benchmark
+program, and every path it starts a line with exists.
 
 Usage: readme-commands.py --readme README.md --build BUILD --work DIR [--shared-data DIR] [--list]
 Exit 0 when every command did what the README says, 1 otherwise.
@@ -132,6 +133,31 @@ def scratch(work, source, build, shared):
     return repo
 
 
+def layout_problems(readme, source):
+    """What the README's Layout block misses or names wrongly: every tracked top-level entry, every
+    script, doc and benchmark program is named, and every path a line starts with exists."""
+    text = open(readme, encoding="utf-8").read()
+    start = text.index("## Layout")
+    block = text[text.index("```", start) + 3:]
+    block = block[:block.index("```")]
+    tracked = subprocess.run(["git", "ls-files"], cwd=source, capture_output=True, text=True).stdout.split()
+    problems = []
+    heads = {line.split()[0] for line in block.splitlines() if line.strip() and not line.startswith(" ")}
+    for head in sorted(heads):
+        if not os.path.exists(os.path.join(source, head)):
+            problems.append(f"Layout names {head}, which does not exist")
+    for top in sorted({f.split("/")[0] + ("/" if "/" in f else "") for f in tracked}):
+        if top not in (".gitignore", "README.md") and not any(h.startswith(top) for h in heads):
+            problems.append(f"Layout does not name {top}")
+    for f in tracked:
+        name = os.path.basename(f)
+        named = (f.startswith("scripts/") or (f.startswith("docs/") and f.endswith(".md"))
+                 or (f.startswith("bench/") and f.endswith(".cc")))
+        if named and name not in block and os.path.splitext(name)[0] not in block:
+            problems.append(f"Layout does not name {f}")
+    return problems
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--readme", required=True)
@@ -147,6 +173,14 @@ def main():
             reason, run = classify(cmd)
             print(f"README.md:{line}: {'CHECK ' + str(run) + '  (' + reason + ')' if reason else 'RUN ' + cmd}")
         return 0
+    if a.shared_data and not os.path.isdir(a.shared_data):
+        if os.environ.get("CI") == "true":
+            print(f"--shared-data {a.shared_data}: no such folder, and CI=true requires the public data sets")
+            return 1
+        a.shared_data = ""
+    problems = layout_problems(a.readme, source) if os.path.isdir(os.path.join(source, ".git")) else []
+    for p in problems:
+        print(f"README.md Layout: {p}")
     repo = scratch(a.work, source, a.build, a.shared_data)
     env = dict(os.environ, CARBENCH_DATA_DIR=repo)
     failed = 0
@@ -171,8 +205,8 @@ def main():
         if code != want:
             failed += 1
             print("    " + "\n    ".join(output.strip().splitlines()[-15:]), flush=True)
-    print(f"{len(todo)} README commands: {failed} failed")
-    return 1 if failed else 0
+    print(f"{len(todo)} README commands: {failed} failed; Layout: {len(problems)} problems")
+    return 1 if failed or problems else 0
 
 
 if __name__ == "__main__":

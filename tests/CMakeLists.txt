@@ -57,3 +57,14 @@ carbench_add_cli_test(hostile_input app/hostile_input.cmake TIMEOUT 300)
 # No function in src/ is longer than 80 lines (scripts/function-lengths.sh, Universal Ctags).
 add_test(NAME function_length COMMAND bash scripts/function-lengths.sh src 80
          WORKING_DIRECTORY ${CARBENCH_SOURCE_DIR})
+
+# Every command line of the README runs as written (or its named cheap check), from a scratch
+# copy of the repository: the README and the program agree. Not under the sanitizers: it tests
+# the documentation, its code paths have their own tests, and ASan makes its 3 minutes 30.
+if(NOT CARBENCH_SANITIZE)
+  add_test(NAME readme_commands
+           COMMAND python3 ${CARBENCH_SOURCE_DIR}/scripts/readme-commands.py --readme ${CARBENCH_SOURCE_DIR}/README.md
+                   --build ${CMAKE_BINARY_DIR} --work ${CMAKE_CURRENT_BINARY_DIR}/readme_commands
+                   --shared-data ${carbench_shared_data})
+  set_tests_properties(readme_commands PROPERTIES TIMEOUT 900 LABELS docs)
+endif()

@@ -466,8 +466,9 @@ void addYawPlot(const RunView& v, const RunPlots& d, ReportContext& ctx, Section
 
 void addOmegaPlot(const RunView& v, const RunPlots& d, ReportContext& ctx, Section& s) {
   PlotSpec p = timeSpec(v, d, ctx, "omega", "Commanded yaw rate over time",
-                        fmt::format("The controller's omega; std {} rad/s (cmd_jitter_std_rad_s, below 0.15 is healthy), "
-                                    "std of omega - v*kappa {} rad/s",
+                        fmt::format("The controller's omega; std {} rad/s (cmd_jitter_std_rad_s, which counts the yaw rate the path "
+                                    "asks for), std of omega - v*kappa {} rad/s (cmd_jitter_excess_rad_s: what the controller adds; "
+                                    "the shipped criteria bound it at 0.15)",
                                     metricText(v.metrics, "cmd_jitter_std_rad_s"), metricText(v.metrics, "cmd_jitter_excess_rad_s")),
                         "yaw rate [rad/s]");
   if (!d.path.empty() && d.traj.has("cmd_v")) {
