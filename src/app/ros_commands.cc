@@ -38,12 +38,16 @@ void addScore(CLI::App& app) {
   auto* cmd = app.add_subcommand("score", "Score a recorded ROS 1 bag (a real car or a simulated run) with the run metrics");
   cmd->add_option("--bag", o->bag, "the bag")->required()->check(CLI::ExistingFile);
   cmd->add_option("--path", o->path,
-                  "reference path: a topic in the bag (default /path), a CSV (x,y[,yaw]) or a scenario JSON (its path, "
-                  "scoring and criteria)");
+                  "reference path: a CSV (x,y[,yaw]), a scenario JSON (its path, scoring and criteria) or a topic in the bag "
+                  "(default: the scenario a carbench bag recorded, else /path)");
   cmd->add_option("--out", *out, "output folder (default results/score/<bag name>)");
   cmd->add_flag("--force", *force, "write into an --out folder that holds other files (refused otherwise; an earlier result's folder is always rewritten)");
   cmd->add_option("--odom-topic", o->odom_topic, "nav_msgs/Odometry: the estimate")->capture_default_str();
   cmd->add_option("--cmd-topic", o->cmd_topic, "geometry_msgs/Twist: the commands")->capture_default_str();
+  cmd->add_option("--pose-topic", o->pose_topic,
+                  "geometry_msgs/PoseWithCovarianceStamped: the map-frame estimate, used instead of --odom-topic "
+                  "(auto: /amcl_pose or /slam_pose when in the bag; none: never)")
+      ->capture_default_str();
   cmd->add_option("--truth-topic", o->truth_topic, "nav_msgs/Odometry: the truth (when absent: the odometry topic)")->capture_default_str();
   cmd->add_option("--start", o->start_s, "start of the scored window, bag time in s (default: run_info, else the path's first stamp)");
   cmd->add_option("--end", o->end_s, "end of the scored window (default: run_info, else the first stop command)");
@@ -113,10 +117,12 @@ void addTum(CLI::App& app) {
   cmd->add_option("--out", *out, "output folder (created)")->required();
   cmd->add_flag("--force", *force, "write into an --out folder that holds other files (refused otherwise; one with .tum files is rewritten)");
   cmd->add_option("--topic", *topic_list,
-                  "bag: nav_msgs/Odometry topics (default: /ground_truth/odom, /odometry/filtered, /wheel_odom where present)");
+                  "bag: nav_msgs/Odometry or geometry_msgs/PoseWithCovarianceStamped topics (default: /ground_truth/odom, "
+                  "/odometry/filtered, /wheel_odom, /amcl_pose, /slam_pose where present)");
   cmd->footer(
       "A bag gives one TOPIC.tum per topic (slashes become underscores: ground_truth_odom.tum ...);\n"
-      "a run folder gives truth.tum and estimate.tum. Then e.g.: evo_ape tum ground_truth_odom.tum odometry_filtered.tum");
+      "a run folder gives truth.tum and estimate.tum. Every file is planar: z = 0 and a yaw-only quaternion.\n"
+      "Then e.g.: evo_ape tum ground_truth_odom.tum odometry_filtered.tum (amcl_pose.tum: the map-frame estimate)");
   commands().push_back({cmd, [input, out, topic_list, force] {
     checkOutFolderFree(*out, {"*.tum"}, *force);
     OutFolder folder(*out);
@@ -131,7 +137,8 @@ void addTum(CLI::App& app) {
     std::vector<std::string> wanted = *topic_list;
     if (wanted.empty()) {
       const auto info = io::bagTopics(*input);
-      for (const char* t : {io::topics::kGroundTruth, io::topics::kFiltered, io::topics::kWheelOdom}) {
+      for (const char* t : {io::topics::kGroundTruth, io::topics::kFiltered, io::topics::kWheelOdom, io::topics::kAmclPose,
+                            io::topics::kSlamPose}) {
         if (info.count(t) > 0) wanted.push_back(t);
       }
       if (wanted.empty()) throw core::ConfigError(fmt::format("{}: none of the default odometry topics is in the bag; name one with --topic", *input));

@@ -13,6 +13,7 @@
 #include "io/bag_recorder.h"
 #include "io/ros_bag.h"
 #include "planning/trajectory.h"
+#include "slam/localization.h"
 
 namespace carbench::io {
 namespace {
@@ -100,26 +101,38 @@ struct ReferencePath {
   std::string source;  // the bag and topic, or the file
 };
 
-// The path from the bag's path topic, a scenario file (which also gives scoring and criteria)
-// or a CSV file.
+// A scenario's reference (its path shifted by its start delay), scoring and criteria.
+ReferencePath scenarioReference(const scenario::Scenario& ref, const std::string& source, scenario::Scenario& sc) {
+  core::Path path = planning::generatePath(ref.path);
+  for (auto& p : path.points) p.t += ref.controller_timing.start_delay_s;
+  sc.scoring = ref.scoring;
+  sc.criteria = ref.criteria;
+  sc.localization = ref.localization;
+  return {path, source};
+}
+
+ReferencePath pathTopicReference(const BagScoreOptions& o, const std::map<std::string, TopicInfo>& info) {
+  requireTopic(info, o.bag, o.path_topic, "nav_msgs/Path", "--path-topic");
+  const auto msgs = readBag(o.bag, {o.path_topic});
+  const auto& rec = std::get<PathRecord>(msgs.back().payload);
+  std::vector<std::array<double, 4>> pts;
+  for (const auto& p : rec.poses) pts.push_back({p.position.x(), p.position.y(), yawOf(p.orientation), p.stamp});
+  if (pts.size() < 2) throw core::ConfigError(fmt::format("{}: {}: the path has fewer than two poses", o.bag, o.path_topic));
+  return {pathFromPoints(pts), o.bag + ":" + o.path_topic};
+}
+
+// The path from a scenario file or a CSV file; without one the scenario the bag recorded (a
+// path-following run's own dense path), else the bag's path topic (curvature recomputed).
 ReferencePath referencePath(const BagScoreOptions& o, const std::map<std::string, TopicInfo>& info, scenario::Scenario& sc) {
   if (o.path.empty()) {
-    requireTopic(info, o.bag, o.path_topic, "nav_msgs/Path", "--path-topic");
-    const auto msgs = readBag(o.bag, {o.path_topic});
-    const auto& rec = std::get<PathRecord>(msgs.back().payload);
-    std::vector<std::array<double, 4>> pts;
-    for (const auto& p : rec.poses) pts.push_back({p.position.x(), p.position.y(), yawOf(p.orientation), p.stamp});
-    if (pts.size() < 2) throw core::ConfigError(fmt::format("{}: {}: the path has fewer than two poses", o.bag, o.path_topic));
-    return {pathFromPoints(pts), o.bag + ":" + o.path_topic};
+    const core::Json j = runInfo(info, o.bag);
+    const bool path_mode = o.path_topic == topics::kPath && j.is_object() && j.contains("config") &&
+                           j["config"].is_object() && j["config"].contains("path");
+    if (!path_mode) return pathTopicReference(o, info);
+    const std::string source = o.bag + ":" + topics::kRunInfo + " config";
+    return scenarioReference(scenario::parseScenario(j["config"], source), source, sc);
   }
-  if (fs::path(o.path).extension() == ".json") {
-    const scenario::Scenario ref = scenario::loadScenario(o.path);
-    core::Path path = planning::generatePath(ref.path);
-    for (auto& p : path.points) p.t += ref.controller_timing.start_delay_s;
-    sc.scoring = ref.scoring;
-    sc.criteria = ref.criteria;
-    return {path, o.path};
-  }
+  if (fs::path(o.path).extension() == ".json") return scenarioReference(scenario::loadScenario(o.path), o.path, sc);
   return {readPathCsv(o.path), o.path};
 }
 
@@ -150,13 +163,31 @@ Commands readCommands(const BagScoreOptions& o, double latency) {
   return cmds;
 }
 
+// The poses of a nav_msgs/Odometry or geometry_msgs/PoseWithCovarianceStamped topic, at bag time.
 std::vector<Stamped3> readPoses(const std::string& bag, const std::string& topic) {
   std::vector<Stamped3> v;
   for (const auto& m : readBag(bag, {topic})) {
-    const auto& r = std::get<OdometryRecord>(m.payload);
-    v.push_back({bagSeconds(m), planarPose(r), r.orientation});
+    if (const auto* r = std::get_if<OdometryRecord>(&m.payload)) {
+      v.push_back({bagSeconds(m), planarPose(*r), r->orientation});
+    } else if (const auto* p = std::get_if<PoseWithCovarianceRecord>(&m.payload)) {
+      v.push_back({bagSeconds(m), {p->position.x(), p->position.y(), yawOf(p->orientation)}, p->orientation});
+    }
   }
   return v;
+}
+
+// The localization pose topic the options name ("" when the estimate is the odometry topic).
+std::string poseTopic(const BagScoreOptions& o, const std::map<std::string, TopicInfo>& info) {
+  const char* type = "geometry_msgs/PoseWithCovarianceStamped";
+  if (o.pose_topic == "none") return "";
+  if (o.pose_topic != "auto") {
+    requireTopic(info, o.bag, o.pose_topic, type, "--pose-topic");
+    return o.pose_topic;
+  }
+  for (const char* t : {topics::kAmclPose, topics::kSlamPose}) {
+    if (info.count(t) > 0 && info.at(t).type == type) return t;
+  }
+  return "";
 }
 
 // What the options and run_info left open: from the path's first stamp (else the first
@@ -226,12 +257,25 @@ std::vector<scenario::CommandSample> commandsIn(const Window& w, const Commands&
   return commands;
 }
 
+// The amcl_* metrics of the samples (map-frame estimates from /amcl_pose) with the convergence
+// threshold of the AMCL configuration scored against, when it is one.
+void addAmclMetrics(const scenario::Scenario& sc, const std::vector<scenario::Sample>& samples, scenario::MetricMap& m) {
+  if (!sc.localization.is_object() || sc.localization.value("type", "none") != "amcl") return;
+  std::vector<slam::LocalizationSample> loc;
+  for (const auto& s : samples) loc.push_back({s.t, s.truth, s.estimate});
+  const double converged_m = sc.localization.value("converged_position_m", slam::AmclBackendParams{}.converged_position_m);
+  std::map<std::string, double> amcl;
+  slam::addAmclMetrics(loc, converged_m, &amcl);
+  for (const auto& [k, v] : amcl) m[k] = v;
+}
+
 // Metrics (without those a bag cannot show), trajectory and criteria, as a run would have them.
 void scoreSamples(const scenario::Scenario& sc, const std::vector<scenario::Sample>& samples,
-                  const std::vector<scenario::CommandSample>& commands, scenario::RunResult& r) {
+                  const std::vector<scenario::CommandSample>& commands, bool amcl, scenario::RunResult& r) {
   std::vector<scenario::SampleErrors> errors;
   r.metrics = scenario::computeMetrics(r.path, samples, commands, sc.scoring, &errors);
   for (const char* unobservable : {"collisions", "saturation_fraction"}) r.metrics.erase(unobservable);
+  if (amcl) addAmclMetrics(sc, samples, r.metrics);
   for (std::size_t i = 0; i < samples.size(); ++i) {
     const auto& s = samples[i];
     const auto& e = errors[i];
@@ -259,9 +303,11 @@ BagScore scoreBag(const BagScoreOptions& o) {
   const ReferencePath ref = referencePath(o, info, sc);
   Window w = recordedWindow(o, info);
   const Commands cmds = readCommands(o, w.latency);
-  const std::vector<Stamped3> odom = readPoses(o.bag, o.odom_topic);
+  const std::string pose_topic = poseTopic(o, info);
+  const std::string estimate_topic = pose_topic.empty() ? o.odom_topic : pose_topic;
+  const std::vector<Stamped3> odom = readPoses(o.bag, estimate_topic);
   const std::vector<Stamped3> truth = have_truth ? readPoses(o.bag, o.truth_topic) : std::vector<Stamped3>{};
-  if (odom.empty()) throw core::ConfigError(fmt::format("{}: --odom-topic {}: no messages", o.bag, o.odom_topic));
+  if (odom.empty()) throw core::ConfigError(fmt::format("{}: {}: no messages", o.bag, estimate_topic));
   completeWindow(w, o.bag, ref.path, odom, truth, cmds);
 
   const std::vector<double> times = sampleTimes(w, truth, have_truth, sc.scoring.sample_rate_hz);
@@ -271,11 +317,13 @@ BagScore scoreBag(const BagScoreOptions& o) {
   r.seed = w.seed;
   r.path = ref.path;
   r.sim_time_s = std::max(odom.back().t, cmds.empty() ? 0.0 : cmds.back().first);
-  scoreSamples(sc, samples, commandsIn(w, cmds, 1.0 / sc.scoring.sample_rate_hz), r);
+  const bool amcl = pose_topic == topics::kAmclPose && have_truth;
+  scoreSamples(sc, samples, commandsIn(w, cmds, 1.0 / sc.scoring.sample_rate_hz), amcl, r);
 
   sc.resolved = core::Json{{"bag", o.bag},
                            {"path", ref.source},
                            {"odom_topic", o.odom_topic},
+                           {"estimate_topic", estimate_topic},
                            {"cmd_topic", o.cmd_topic},
                            {"truth_topic", have_truth ? o.truth_topic : o.odom_topic},
                            {"window_s", {w.start, w.end}},

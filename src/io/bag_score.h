@@ -1,9 +1,13 @@
 // Scoring a recorded bag with the same metrics as a simulated run (scenario/metrics.h): the
 // "truth" is the ground-truth topic when the bag has one (a simulated run, or a real car with
 // motion capture), otherwise the odometry topic itself (then the est_* metrics are 0); the
-// estimate is the odometry topic; the commands are the command topic. The reference path comes
-// from the bag's nav_msgs/Path topic, a CSV file (x,y[,yaw] per row, a header row allowed) or a
-// scenario file (its path, shifted by its start delay).
+// estimate is the localization pose topic when the bag has one (/amcl_pose, /slam_pose: the
+// map-frame pose a SLAM / AMCL run scores; with /amcl_pose and a recorded AMCL configuration the
+// amcl_* metrics too), else the odometry topic; the commands are the command topic. The
+// reference path comes from a CSV file (x,y[,yaw] per row, a header row allowed) or a scenario
+// file (its path, shifted by its start delay) given as `path`; without one from the scenario the
+// bag recorded (run_info "config", a carbench bag of a path-following run: the run's own dense
+// path, scoring and criteria), else from the bag's nav_msgs/Path topic.
 //
 // The scored window: --start/--end when given; else the window the run recorded in
 // /carbench/run_info (bags written by carbench); else from the path's first stamp to the first
@@ -23,8 +27,11 @@ namespace carbench::io {
 
 struct BagScoreOptions {
   std::string bag;
-  std::string path;                      // "" : the bag's path topic; else a .csv or a scenario .json
+  std::string path;                      // "" : the bag's scenario, else its path topic; else a .csv or a scenario .json
   std::string odom_topic = "/odometry/filtered";
+  // geometry_msgs/PoseWithCovarianceStamped, the estimate when present: "auto" (/amcl_pose, else
+  // /slam_pose, when in the bag), "none" (always the odometry topic) or a topic name.
+  std::string pose_topic = "auto";
   std::string cmd_topic = "/cmd_vel";
   std::string truth_topic = "/ground_truth/odom";
   std::string path_topic = "/path";

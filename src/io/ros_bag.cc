@@ -10,11 +10,14 @@
 #include <vector>
 
 #include <fmt/format.h>
+#include <geometry_msgs/PoseWithCovarianceStamped.h>
 #include <geometry_msgs/Twist.h>
+#include <nav_msgs/OccupancyGrid.h>
 #include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
+#include <rosgraph_msgs/Clock.h>
 #include <sensor_msgs/Imu.h>
 #include <sensor_msgs/JointState.h>
 #include <sensor_msgs/LaserScan.h>
@@ -52,6 +55,7 @@ struct ToRecord {
     frame = h.frame_id;
   }
   void stamp(const std_msgs::Header& h, double& stamp) const { stamp = seconds(h.stamp); }
+  void operator()(const ros::Time& from, double& to) const { to = seconds(from); }
   template <class T>
   void operator()(const T& from, T& to) const {
     to = from;
@@ -83,6 +87,7 @@ struct ToRos {
     h.frame_id = frame;
   }
   void stamp(std_msgs::Header& h, double stamp) const { h.stamp = rosTime(stamp); }
+  void operator()(ros::Time& to, double from) const { to = rosTime(from); }
   template <class T>
   void operator()(T& to, const T& from) const {
     to = from;
@@ -164,6 +169,31 @@ void fields(const C& c, geometry_msgs::PoseStamped& m, R& r) {
   c.header(m.header, r.stamp, r.frame);
   c(m.pose.position, r.position);
   c(m.pose.orientation, r.orientation);
+}
+
+template <class C, class R>
+void fields(const C& c, geometry_msgs::PoseWithCovarianceStamped& m, R& r) {
+  c.header(m.header, r.stamp, r.frame);
+  c(m.pose.pose.position, r.position);
+  c(m.pose.pose.orientation, r.orientation);
+  c(m.pose.covariance, r.covariance);
+}
+
+template <class C, class R>
+void fields(const C& c, nav_msgs::OccupancyGrid& m, R& r) {
+  c.header(m.header, r.stamp, r.frame);
+  c(m.info.map_load_time, r.stamp);
+  c(m.info.resolution, r.resolution);
+  c(m.info.width, r.width);
+  c(m.info.height, r.height);
+  c(m.info.origin.position, r.origin_position);
+  c(m.info.origin.orientation, r.origin_orientation);
+  c(m.data, r.data);
+}
+
+template <class C, class R>
+void fields(const C& c, rosgraph_msgs::Clock& m, R& r) {
+  c(m.clock, r.clock);
 }
 
 template <class C, class R>
@@ -254,7 +284,9 @@ BagPayload decode(const rosbag::MessageInstance& m) {
   (void)(decodeAs<geometry_msgs::Twist, TwistRecord>(m, out) || decodeAs<sensor_msgs::LaserScan, ScanRecord>(m, out) ||
          decodeAs<sensor_msgs::Imu, ImuRecord>(m, out) || decodeAs<sensor_msgs::JointState, JointStateRecord>(m, out) ||
          decodeAs<nav_msgs::Odometry, OdometryRecord>(m, out) || decodeAs<nav_msgs::Path, PathRecord>(m, out) ||
-         decodeAs<tf2_msgs::TFMessage, TfRecord>(m, out) || decodeAs<std_msgs::String, StringRecord>(m, out));
+         decodeAs<tf2_msgs::TFMessage, TfRecord>(m, out) || decodeAs<std_msgs::String, StringRecord>(m, out) ||
+         decodeAs<geometry_msgs::PoseWithCovarianceStamped, PoseWithCovarianceRecord>(m, out) ||
+         decodeAs<nav_msgs::OccupancyGrid, OccupancyGridRecord>(m, out) || decodeAs<rosgraph_msgs::Clock, ClockRecord>(m, out));
   return out;
 }
 
@@ -525,6 +557,18 @@ void BagWriter::write(const std::string& topic, std::int64_t ns, const TfRecord&
 
 void BagWriter::write(const std::string& topic, std::int64_t ns, const StringRecord& m, bool latched) {
   impl_->put(path_, topic, ns, toMessage<std_msgs::String>(m), latched);
+}
+
+void BagWriter::write(const std::string& topic, std::int64_t ns, const PoseWithCovarianceRecord& m) {
+  impl_->put(path_, topic, ns, toMessage<geometry_msgs::PoseWithCovarianceStamped>(m));
+}
+
+void BagWriter::write(const std::string& topic, std::int64_t ns, const OccupancyGridRecord& m, bool latched) {
+  impl_->put(path_, topic, ns, toMessage<nav_msgs::OccupancyGrid>(m), latched);
+}
+
+void BagWriter::write(const std::string& topic, std::int64_t ns, const ClockRecord& m) {
+  impl_->put(path_, topic, ns, toMessage<rosgraph_msgs::Clock>(m));
 }
 
 std::map<std::string, TopicInfo> bagTopics(const std::string& path) {

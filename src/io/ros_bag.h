@@ -1,7 +1,8 @@
 // ROS 1 bag files (format 2.0) through Debian's rosbag_storage, behind plain structs so that no
 // ROS header leaks into the rest of carbench. The records mirror the ROS messages field by field
 // (geometry_msgs/Twist, sensor_msgs/LaserScan, sensor_msgs/Imu, sensor_msgs/JointState,
-// nav_msgs/Odometry, nav_msgs/Path, tf2_msgs/TFMessage, std_msgs/String); stamps are seconds of
+// nav_msgs/Odometry, nav_msgs/Path, tf2_msgs/TFMessage, std_msgs/String,
+// geometry_msgs/PoseWithCovarianceStamped, nav_msgs/OccupancyGrid, rosgraph_msgs/Clock); stamps are seconds of
 // (simulated or recorded) time, bag times integer nanoseconds.
 //
 // This header is also compiled as C++17: the Debian ROS message headers need
@@ -88,6 +89,28 @@ struct PoseStampedRecord {  // geometry_msgs/PoseStamped
   Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
 };
 
+struct PoseWithCovarianceRecord {  // geometry_msgs/PoseWithCovarianceStamped
+  double stamp = 0.0;
+  std::string frame;
+  Eigen::Vector3d position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond orientation = Eigen::Quaterniond::Identity();
+  Covariance6 covariance{};
+};
+
+struct OccupancyGridRecord {  // nav_msgs/OccupancyGrid (info.map_load_time = the header stamp)
+  double stamp = 0.0;
+  std::string frame;
+  float resolution = 0.0f;  // m per cell
+  std::uint32_t width = 0, height = 0;
+  Eigen::Vector3d origin_position = Eigen::Vector3d::Zero();
+  Eigen::Quaterniond origin_orientation = Eigen::Quaterniond::Identity();
+  std::vector<std::int8_t> data;  // row-major, -1 unknown, 0 free .. 100 occupied
+};
+
+struct ClockRecord {  // rosgraph_msgs/Clock
+  double clock = 0.0;
+};
+
 struct PathRecord {  // nav_msgs/Path
   double stamp = 0.0;
   std::string frame;
@@ -113,7 +136,8 @@ struct StringRecord {  // std_msgs/String
 struct UnknownRecord {};
 
 using BagPayload = std::variant<UnknownRecord, TwistRecord, ScanRecord, ImuRecord, JointStateRecord, OdometryRecord,
-                                PathRecord, TfRecord, StringRecord>;
+                                PathRecord, TfRecord, StringRecord, PoseWithCovarianceRecord, OccupancyGridRecord,
+                                ClockRecord>;
 
 struct BagMessage {
   std::string topic;
@@ -145,6 +169,10 @@ class BagWriter {
   void write(const std::string& topic, std::int64_t time_ns, const PathRecord& m);
   void write(const std::string& topic, std::int64_t time_ns, const TfRecord& m, bool latched = false);
   void write(const std::string& topic, std::int64_t time_ns, const StringRecord& m, bool latched = false);
+  void write(const std::string& topic, std::int64_t time_ns, const PoseWithCovarianceRecord& m);
+  // `latched`: a latching=1 connection header, as rosbag record writes for a latched /map.
+  void write(const std::string& topic, std::int64_t time_ns, const OccupancyGridRecord& m, bool latched = false);
+  void write(const std::string& topic, std::int64_t time_ns, const ClockRecord& m);
   // Finishes the bag and renames it into place.
   void close();
   const std::string& path() const { return path_; }

@@ -10,9 +10,12 @@
 namespace carbench::io {
 
 std::string tumText(const std::vector<TumPose>& poses) {
-  std::vector<TumPose> unit = poses;
-  for (auto& p : unit) p.orientation = p.orientation.normalized();
-  return core::formatTum(unit);
+  std::vector<TumPose> planar = poses;
+  for (auto& p : planar) {
+    p.position.z() = 0.0;
+    p.orientation = yawQuaternion(yawOf(p.orientation));
+  }
+  return core::formatTum(planar, {.planar = true});
 }
 
 void writeTum(const std::string& file, const std::vector<TumPose>& poses) { core::writeFileAtomic(file, tumText(poses)); }
@@ -21,13 +24,14 @@ std::vector<TumPose> tumFromBag(const std::string& bag, const std::string& topic
   const auto info = bagTopics(bag);
   auto it = info.find(topic);
   if (it == info.end()) throw core::ConfigError(fmt::format("{}: --topic {}: topic not in the bag", bag, topic));
-  if (it->second.type != "nav_msgs/Odometry") {
-    throw core::ConfigError(fmt::format("{}: --topic {}: has type {}, expected nav_msgs/Odometry", bag, topic, it->second.type));
+  if (it->second.type != "nav_msgs/Odometry" && it->second.type != "geometry_msgs/PoseWithCovarianceStamped") {
+    throw core::ConfigError(fmt::format("{}: --topic {}: has type {}, expected nav_msgs/Odometry or "
+                                        "geometry_msgs/PoseWithCovarianceStamped", bag, topic, it->second.type));
   }
   std::vector<TumPose> out;
   for (const auto& m : readBag(bag, {topic})) {
-    const auto& r = std::get<OdometryRecord>(m.payload);
-    out.push_back({r.stamp, r.position, r.orientation});
+    if (const auto* r = std::get_if<OdometryRecord>(&m.payload)) out.push_back({r->stamp, r->position, r->orientation});
+    if (const auto* p = std::get_if<PoseWithCovarianceRecord>(&m.payload)) out.push_back({p->stamp, p->position, p->orientation});
   }
   return out;
 }

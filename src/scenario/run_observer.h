@@ -13,6 +13,12 @@
 namespace carbench::sim {
 class Simulator;
 }
+namespace carbench::estimation {
+class Estimator;
+}
+namespace carbench::slam {
+class LocalizationStage;
+}
 
 namespace carbench::scenario {
 
@@ -26,6 +32,11 @@ struct StackView {
   const core::LaserScan* last_scan = nullptr;  // last scan delivered to the stack (nullptr before the first)
   // map -> odom as the localization publishes it (identity without SLAM/AMCL).
   core::Pose2 map_to_odom;
+  // The estimator: estimate(now) is the odom -> base_link pose the scorer samples at this instant.
+  const estimation::Estimator* estimator = nullptr;
+  // The localization stage (SLAM / AMCL; nullptr without one): its map-frame pose, covariance and
+  // map. It lives until the observers' onFinish has returned.
+  const slam::LocalizationStage* localization = nullptr;
   // The controller's lookahead / target point in the odom frame, when it has one.
   std::optional<core::Pose2> lookahead;
 };

@@ -215,6 +215,11 @@ class ObserversTask : public Task {
     view.estimate = &ctx.estimate;
     view.command = &ctx.command;
     view.last_scan = last_scan_ ? &*last_scan_ : nullptr;
+    view.estimator = ctx.estimator.get();
+    if (ctx.localization) {
+      view.localization = ctx.localization.get();
+      view.map_to_odom = ctx.localization->mapToOdom();
+    }
     if (ctx.tracker) view.lookahead = ctx.tracker->debug().lookahead;
     for (auto* o : ctx.observers) o->onStep(*ctx.sim, view);
   }

@@ -80,6 +80,8 @@ class Amcl {
   void setLaserMount(const core::Pose2& mount) { mount_ = mount; }
   core::Pose2 estimate() const { return mean_; }
   Eigen::Matrix3d covariance() const { return cov_; }
+  // The known map the filter localizes on.
+  const core::OccupancyGrid& map() const { return map_; }
   int particleCount() const { return static_cast<int>(particles_.size()); }
   // map -> odom from the latest estimate and the odometry it was computed with.
   core::Pose2 mapToOdom() const { return mean_.compose(last_odom_.inverse()); }

@@ -59,6 +59,11 @@ class SlamBackend : public LocalizationBackend {
   void update(const core::LaserScan& scan, const core::Odometry& o) override { slam_.addScan(scan, o.pose, o.linear_x, o.angular_z); }
   void finish() override { slam_.finish(); }
   core::Pose2 mapToOdom() const override { return slam_.mapToOdom(); }
+  Eigen::Matrix3d poseCovariance() const override {
+    const double m2 = params_.slam.odom_sigma_m * params_.slam.odom_sigma_m;
+    return Eigen::Vector3d(m2, m2, params_.slam.odom_sigma_rad * params_.slam.odom_sigma_rad).asDiagonal();
+  }
+  core::OccupancyGrid map() const override { return slam_.initialized() ? slam_.buildMap() : core::OccupancyGrid{}; }
 
   // The SLAM trajectory as optimized at the end (per scan) against the truth at those times;
   // loop closures; the map against the truth.
@@ -118,33 +123,10 @@ class AmclBackend : public LocalizationBackend {
   // ATE / RPE of the map-frame estimate, when it converged, and the errors from then on.
   void addMetrics(const std::vector<LocalizationSample>& samples, const core::OccupancyGrid*,
                   std::map<std::string, double>* m) const override {
-    std::vector<core::Pose2> est, truth;
-    for (const auto& s : samples) {
-      est.push_back(s.estimate);
-      truth.push_back(s.truth);
-    }
-    addTrajectoryErrors(est, truth, m);
-    std::size_t first = samples.size();
-    for (std::size_t i = 0; i < samples.size(); ++i) {
-      if (std::hypot(est[i].x - truth[i].x, est[i].y - truth[i].y) < params_.converged_position_m) {
-        first = i;
-        break;
-      }
-    }
-    const double t0 = samples.empty() ? 0.0 : samples.front().t;
-    const double t_end = samples.empty() ? 0.0 : samples.back().t;
-    (*m)["amcl_converged_s"] = first < samples.size() ? samples[first].t - t0 : t_end - t0 + 1.0;
-    double sp = 0.0, sy = 0.0;
-    int n = 0;
-    for (std::size_t i = first; i < samples.size(); ++i) {
-      sp += (est[i].x - truth[i].x) * (est[i].x - truth[i].x) + (est[i].y - truth[i].y) * (est[i].y - truth[i].y);
-      const double dy = core::angleDiff(est[i].yaw, truth[i].yaw);
-      sy += dy * dy;
-      ++n;
-    }
-    (*m)["amcl_position_rms_m"] = n > 0 ? std::sqrt(sp / n) : 1e9;
-    (*m)["amcl_yaw_rms_rad"] = n > 0 ? std::sqrt(sy / n) : 1e9;
+    addAmclMetrics(samples, params_.converged_position_m, m);
   }
+  Eigen::Matrix3d poseCovariance() const override { return amcl_.covariance(); }
+  core::OccupancyGrid map() const override { return amcl_.map(); }
 
  private:
   // The map_file's map, else the world's ground truth.
@@ -221,6 +203,36 @@ const std::vector<std::string>& localizationMetricNames() {
                                                  "loop_closures",       "loop_closure_precision", "map_iou",
                                                  "amcl_position_rms_m", "amcl_yaw_rms_rad",       "amcl_converged_s"};
   return names;
+}
+
+void addAmclMetrics(const std::vector<LocalizationSample>& samples, double converged_position_m,
+                    std::map<std::string, double>* m) {
+  std::vector<core::Pose2> est, truth;
+  for (const auto& s : samples) {
+    est.push_back(s.estimate);
+    truth.push_back(s.truth);
+  }
+  addTrajectoryErrors(est, truth, m);
+  std::size_t first = samples.size();
+  for (std::size_t i = 0; i < samples.size(); ++i) {
+    if (std::hypot(est[i].x - truth[i].x, est[i].y - truth[i].y) < converged_position_m) {
+      first = i;
+      break;
+    }
+  }
+  const double t0 = samples.empty() ? 0.0 : samples.front().t;
+  const double t_end = samples.empty() ? 0.0 : samples.back().t;
+  (*m)["amcl_converged_s"] = first < samples.size() ? samples[first].t - t0 : t_end - t0 + 1.0;
+  double sp = 0.0, sy = 0.0;
+  int n = 0;
+  for (std::size_t i = first; i < samples.size(); ++i) {
+    sp += (est[i].x - truth[i].x) * (est[i].x - truth[i].x) + (est[i].y - truth[i].y) * (est[i].y - truth[i].y);
+    const double dy = core::angleDiff(est[i].yaw, truth[i].yaw);
+    sy += dy * dy;
+    ++n;
+  }
+  (*m)["amcl_position_rms_m"] = n > 0 ? std::sqrt(sp / n) : 1e9;
+  (*m)["amcl_yaw_rms_rad"] = n > 0 ? std::sqrt(sy / n) : 1e9;
 }
 
 std::map<std::string, double> localizationMetrics(const LocalizationStage& stage, const std::vector<LocalizationSample>& samples,

@@ -41,6 +41,12 @@ class LocalizationBackend {
   virtual void update(const core::LaserScan& scan, const core::Odometry& odom_at_scan) = 0;
   virtual void finish() {}
   virtual core::Pose2 mapToOdom() const = 0;
+  // x, y, yaw covariance of its map-frame pose (m^2, rad^2): AMCL's particle covariance at its
+  // last update; SLAM keeps no marginals and reports its scan-matching edge's std devs
+  // (slam.odom_sigma_m, odom_sigma_rad); zero without a stage.
+  virtual Eigen::Matrix3d poseCovariance() const { return Eigen::Matrix3d::Zero(); }
+  // The map it localizes on (AMCL's known map) or builds (SLAM, as of now); width 0: none.
+  virtual core::OccupancyGrid map() const { return {}; }
   // Its metrics from the scorer's samples (estimate in the map frame) and the truth map.
   virtual void addMetrics(const std::vector<LocalizationSample>& samples, const core::OccupancyGrid* truth_map,
                           std::map<std::string, double>* metrics) const = 0;
@@ -102,6 +108,10 @@ class LocalizationStage {
   void finish();
 
   core::Pose2 mapToOdom() const { return map_to_odom_; }
+  // The map-frame pose of base_link: map -> odom composed with the odometry pose (odom frame).
+  core::Pose2 mapPose(const core::Pose2& odom_pose) const { return map_to_odom_.compose(odom_pose); }
+  Eigen::Matrix3d poseCovariance() const { return backend_->poseCovariance(); }
+  core::OccupancyGrid map() const { return backend_->map(); }
   const LocalizationBackend& backend() const { return *backend_; }
 
  private:
@@ -117,6 +127,12 @@ class LocalizationStage {
 // duration + 1 when it never converged).
 // The names localizationMetrics() can produce (scenario criteria may name them).
 const std::vector<std::string>& localizationMetricNames();
+
+// The AMCL metrics of sampled map-frame poses (the "amcl" back end's, and `carbench score`'s on a
+// bag with /amcl_pose): ate_rmse_m, rpe_trans_rmse_m, rpe_rot_rmse_rad, amcl_converged_s (first
+// sample closer than `converged_position_m`), amcl_position_rms_m and amcl_yaw_rms_rad from then on.
+void addAmclMetrics(const std::vector<LocalizationSample>& samples, double converged_position_m,
+                    std::map<std::string, double>* metrics);
 
 std::map<std::string, double> localizationMetrics(const LocalizationStage& stage, const std::vector<LocalizationSample>& samples,
                                                   const core::OccupancyGrid* truth_map);
