@@ -53,9 +53,10 @@ core::Json runInfo(const std::map<std::string, TopicInfo>& info, const std::stri
 
 namespace {
 
-// x, y, yaw covariance into a 6x6 ROS covariance (x y z roll pitch yaw); the unused z, roll and
-// pitch get a large variance, as two_d_mode publishers do.
-Covariance6 planarCovariance(const Eigen::Matrix3d& c) {
+// x, y, yaw covariance into a 6x6 ROS covariance (x y z roll pitch yaw), made exactly symmetric;
+// the unused z, roll and pitch get a large variance, as two_d_mode publishers do.
+Covariance6 planarCovariance(const Eigen::Matrix3d& c_in) {
+  const Eigen::Matrix3d c = 0.5 * (c_in + c_in.transpose());
   Covariance6 out{};
   const int idx[3] = {0, 1, 5};
   for (int i = 0; i < 3; ++i) {

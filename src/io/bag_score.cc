@@ -112,13 +112,14 @@ ReferencePath scenarioReference(const scenario::Scenario& ref, const std::string
 }
 
 ReferencePath pathTopicReference(const BagScoreOptions& o, const std::map<std::string, TopicInfo>& info) {
-  requireTopic(info, o.bag, o.path_topic, "nav_msgs/Path", "--path-topic");
-  const auto msgs = readBag(o.bag, {o.path_topic});
+  const std::string topic = o.path_topic.empty() ? topics::kPath : o.path_topic;
+  requireTopic(info, o.bag, topic, "nav_msgs/Path", "--path");
+  const auto msgs = readBag(o.bag, {topic});
   const auto& rec = std::get<PathRecord>(msgs.back().payload);
   std::vector<std::array<double, 4>> pts;
   for (const auto& p : rec.poses) pts.push_back({p.position.x(), p.position.y(), yawOf(p.orientation), p.stamp});
-  if (pts.size() < 2) throw core::ConfigError(fmt::format("{}: {}: the path has fewer than two poses", o.bag, o.path_topic));
-  return {pathFromPoints(pts), o.bag + ":" + o.path_topic};
+  if (pts.size() < 2) throw core::ConfigError(fmt::format("{}: {}: the path has fewer than two poses", o.bag, topic));
+  return {pathFromPoints(pts), o.bag + ":" + topic};
 }
 
 // The path from a scenario file or a CSV file; without one the scenario the bag recorded (a
@@ -126,7 +127,7 @@ ReferencePath pathTopicReference(const BagScoreOptions& o, const std::map<std::s
 ReferencePath referencePath(const BagScoreOptions& o, const std::map<std::string, TopicInfo>& info, scenario::Scenario& sc) {
   if (o.path.empty()) {
     const core::Json j = runInfo(info, o.bag);
-    const bool path_mode = o.path_topic == topics::kPath && j.is_object() && j.contains("config") &&
+    const bool path_mode = o.path_topic.empty() && j.is_object() && j.contains("config") &&
                            j["config"].is_object() && j["config"].contains("path");
     if (!path_mode) return pathTopicReference(o, info);
     const std::string source = o.bag + ":" + topics::kRunInfo + " config";

@@ -34,7 +34,9 @@ struct BagScoreOptions {
   std::string pose_topic = "auto";
   std::string cmd_topic = "/cmd_vel";
   std::string truth_topic = "/ground_truth/odom";
-  std::string path_topic = "/path";
+  // The path topic when `path` is "": "" (the recorded scenario's path when the bag has one,
+  // else /path) or a nav_msgs/Path topic.
+  std::string path_topic;
   double start_s = std::numeric_limits<double>::quiet_NaN();
   double end_s = std::numeric_limits<double>::quiet_NaN();
   // Publication delay of the commands after the control tick (shifts /cmd_vel back in time);

@@ -20,6 +20,7 @@
 #include "scenario/runner.h"
 #include "scenario/scenario.h"
 #include "support/config_error.h"
+#include "tum_ape.h"
 
 namespace carbench::io {
 namespace {
@@ -89,7 +90,8 @@ TEST_F(RecordedRun, BagHasTheFieldsTopicsAndCounts) {
       {"/joint_states", "sensor_msgs/JointState"}, {"/wheel_odom", "nav_msgs/Odometry"},
       {"/odometry/filtered", "nav_msgs/Odometry"}, {"/ground_truth/odom", "nav_msgs/Odometry"},
       {"/tf", "tf2_msgs/TFMessage"},             {"/tf_static", "tf2_msgs/TFMessage"},
-      {"/path", "nav_msgs/Path"},                {"/carbench/run_info", "std_msgs/String"}};
+      {"/path", "nav_msgs/Path"},                {"/carbench/run_info", "std_msgs/String"},
+      {"/clock", "rosgraph_msgs/Clock"}};  // no /map, /amcl_pose or /slam_pose without localization
   ASSERT_EQ(topics.size(), expected.size());
   for (const auto& [topic, type] : expected) {
     SCOPED_TRACE(topic);
@@ -107,6 +109,7 @@ TEST_F(RecordedRun, BagHasTheFieldsTopicsAndCounts) {
   EXPECT_NEAR(static_cast<double>(topics.at("/odometry/filtered").count), 100 * t, 2);
   EXPECT_NEAR(static_cast<double>(topics.at("/cmd_vel").count), 50 * t, 2);
   EXPECT_NEAR(static_cast<double>(topics.at("/ground_truth/odom").count), 50 * t, 2);
+  EXPECT_NEAR(static_cast<double>(topics.at("/clock").count), 100 * t, 2);
   EXPECT_EQ(topics.at("/tf_static").count, 1u);
   EXPECT_EQ(topics.at("/path").count, 1u);
 }
@@ -149,16 +152,29 @@ TEST_F(RecordedRun, ScoreOfTheBagEqualsTheInProcessScore) {
   EXPECT_GE(compared, 12);
   EXPECT_EQ(s.result.criteria.size(), recorded_->criteria.size());
 
-  // With the path recorded in the bag (nav_msgs/Path: curvature recomputed from the poses):
-  // the same tracking numbers within a fraction of a millimetre.
+  // Without --path: the scenario the bag recorded (run_info "config"), so the run's own dense
+  // path, scoring and criteria: every metric as in the run (the bag's /path alone would give
+  // the curvature recomputed from its poses, cmd_jitter_excess_rad_s off by 4e-3 rad/s).
+  BagScoreOptions from_bag;
+  from_bag.bag = *bag_;
+  const BagScore t = scoreBag(from_bag);
+  EXPECT_NE(t.scenario.resolved["path"].get<std::string>().find("config"), std::string::npos);
+  EXPECT_EQ(t.result.trajectory.size(), recorded_->trajectory.size());
+  for (const auto& [k, v] : t.result.metrics) {
+    SCOPED_TRACE(k);
+    EXPECT_NEAR(v, recorded_->metrics.at(k), 1e-12 * std::max(1.0, std::abs(v)));
+  }
+  EXPECT_EQ(t.result.metrics.size(), s.result.metrics.size());
+  EXPECT_EQ(t.result.criteria.size(), recorded_->criteria.size());
+  EXPECT_GT(t.result.metrics.at("cmd_jitter_excess_rad_s"), 0.0);
+
+  // Naming the /path topic still scores against it, within a fraction of a millimetre.
   BagScoreOptions from_topic;
   from_topic.bag = *bag_;
-  const BagScore t = scoreBag(from_topic);
-  EXPECT_NEAR(t.result.metrics.at("lateral_rms_m"), recorded_->metrics.at("lateral_rms_m"), 1e-4);
-  EXPECT_NEAR(t.result.metrics.at("yaw_rms_rad"), recorded_->metrics.at("yaw_rms_rad"), 1e-3);
-  EXPECT_NEAR(t.result.metrics.at("cmd_jitter_std_rad_s"), recorded_->metrics.at("cmd_jitter_std_rad_s"), 1e-12);
-  EXPECT_NEAR(t.result.metrics.at("cmd_jitter_excess_rad_s"), recorded_->metrics.at("cmd_jitter_excess_rad_s"), 1e-2);
-  EXPECT_EQ(t.result.metrics.at("completed"), recorded_->metrics.at("completed"));
+  from_topic.path_topic = "/path";
+  from_topic.path = "";
+  const BagScore u = scoreBag(from_topic);
+  EXPECT_NEAR(u.result.metrics.at("lateral_rms_m"), recorded_->metrics.at("lateral_rms_m"), 1e-4);
 }
 
 TEST_F(RecordedRun, ScoreWithoutGroundTruthUsesTheOdometry) {
@@ -201,6 +217,27 @@ TEST_F(RecordedRun, TumExport) {
   while (std::getline(f, line)) ++lines;
   EXPECT_EQ(lines, recorded_->trajectory.size());
   EXPECT_NE(errorOf([&] { tumFromBag(*bag_, "/scan"); }).find("expected nav_msgs/Odometry"), std::string::npos);
+}
+
+// One planar convention for every TUM file (z = 0, yaw only): evo's APE without alignment
+// between the truth and the estimate `carbench tum` writes from the bag is the run's planar
+// position error (the truth's 3.25 cm axle height used to add itself to it).
+TEST_F(RecordedRun, TumApeWithoutAlignmentIsThePlanarPositionError) {
+  const std::string truth = (*dir_ / "ground_truth_odom.tum").string(), est = (*dir_ / "odometry_filtered.tum").string();
+  writeTum(truth, tumFromBag(*bag_, topics::kGroundTruth));
+  writeTum(est, tumFromBag(*bag_, topics::kFiltered));
+  const auto ape = carbench::test_support::apeWithoutAlignment(truth, est, recorded_->trajectory.front().t, recorded_->trajectory.back().t);
+  EXPECT_EQ(ape.pairs, recorded_->trajectory.size());
+  EXPECT_EQ(ape.max_abs_z, 0.0);
+  EXPECT_NEAR(ape.rmse, recorded_->metrics.at("est_position_rms_m"), 1e-8);
+  std::printf("APE (no alignment): %.6f m, in-process est_position_rms_m %.6f m\n", ape.rmse,
+              recorded_->metrics.at("est_position_rms_m"));
+  // The run folder's truth.tum / estimate.tum follow the same convention.
+  const std::string run_truth = (*dir_ / "truth.tum").string(), run_est = (*dir_ / "estimate.tum").string();
+  writeTum(run_truth, tumFromTrajectory(recorded_->trajectory, false));
+  writeTum(run_est, tumFromTrajectory(recorded_->trajectory, true));
+  const auto run_ape = carbench::test_support::apeWithoutAlignment(run_truth, run_est, -1e9, 1e9);
+  EXPECT_NEAR(run_ape.rmse, recorded_->metrics.at("est_position_rms_m"), 1e-8);
 }
 
 TEST_F(RecordedRun, ReplayReproducesTheRecordedEstimates) {
