@@ -142,6 +142,55 @@ TEST(RosBag, EveryRecordRoundTrips) {
   EXPECT_EQ(readBag(file, {"/scan", "/path"}).size(), 2u);
 }
 
+// The records of a localization run: the map-frame pose, a latched map and the clock.
+TEST(RosBag, PoseMapAndClockRoundTrip) {
+  const fs::path dir = tempDir("roundtrip_localization");
+  const std::string file = (dir / "b.bag").string();
+  {
+    BagWriter w(file);
+    PoseWithCovarianceRecord p;
+    p.stamp = 1.02;
+    p.frame = "map";
+    p.position = {1.5, -0.5, 0.0};
+    p.orientation = Eigen::Quaterniond(Eigen::AngleAxisd(-0.3, Eigen::Vector3d::UnitZ()));
+    p.covariance[0] = 0.004;
+    p.covariance[35] = 0.001;
+    w.write("/amcl_pose", 1'020'000'000, p);
+    OccupancyGridRecord g;
+    g.stamp = 0.001;
+    g.frame = "map";
+    g.resolution = 0.05f;
+    g.width = 3;
+    g.height = 2;
+    g.origin_position = {-1.0, -2.0, 0.0};
+    g.data = {-1, 0, 100, 0, 0, 100};
+    w.write("/map", 1'000'000, g, /*latched=*/true);
+    w.write("/clock", 10'000'000, ClockRecord{0.01});
+    w.close();
+  }
+  const auto topics = bagTopics(file);
+  EXPECT_EQ(topics.at("/amcl_pose").type, "geometry_msgs/PoseWithCovarianceStamped");
+  EXPECT_EQ(topics.at("/map").type, "nav_msgs/OccupancyGrid");
+  EXPECT_EQ(topics.at("/clock").type, "rosgraph_msgs/Clock");
+  const auto msgs = readBag(file);
+  ASSERT_EQ(msgs.size(), 3u);
+  const auto& g = std::get<OccupancyGridRecord>(msgs[0].payload);
+  EXPECT_EQ(g.width, 3u);
+  EXPECT_EQ(g.height, 2u);
+  EXPECT_EQ(g.resolution, 0.05f);
+  EXPECT_DOUBLE_EQ(g.stamp, 0.001);
+  EXPECT_EQ(g.origin_position.y(), -2.0);
+  EXPECT_EQ(g.data, (std::vector<std::int8_t>{-1, 0, 100, 0, 0, 100}));
+  EXPECT_DOUBLE_EQ(std::get<ClockRecord>(msgs[1].payload).clock, 0.01);
+  const auto& p = std::get<PoseWithCovarianceRecord>(msgs[2].payload);
+  EXPECT_EQ(p.frame, "map");
+  EXPECT_DOUBLE_EQ(p.stamp, 1.02);
+  EXPECT_EQ(p.position.x(), 1.5);
+  EXPECT_NEAR(2 * std::atan2(p.orientation.z(), p.orientation.w()), -0.3, 1e-12);
+  EXPECT_EQ(p.covariance[0], 0.004);
+  EXPECT_EQ(p.covariance[35], 0.001);
+}
+
 TEST(RosBag, UnclosedWriterLeavesNothing) {
   const fs::path dir = tempDir("unclosed");
   const std::string file = (dir / "b.bag").string();
