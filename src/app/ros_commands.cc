@@ -70,6 +70,8 @@ void addScore(CLI::App& app) {
     scenario::writeRunFolder(dir, s.scenario, s.result);
     fmt::print("{}: {} samples scored{}\n", opts.bag, s.result.trajectory.size(),
                s.truth_from_odometry ? " (no ground truth in the bag: the odometry topic is the truth)" : "");
+    fmt::print("  estimate {}, reference path {}\n", s.scenario.resolved["estimate_topic"].get<std::string>(),
+               s.scenario.resolved["path"].get<std::string>());
     printMetricsAndCriteria(s.result);
     fmt::print("  files in {}\n", dir);
     return s.result.pass ? 0 : 1;

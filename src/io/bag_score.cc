@@ -131,7 +131,14 @@ ReferencePath referencePath(const BagScoreOptions& o, const std::map<std::string
                            j["config"].is_object() && j["config"].contains("path");
     if (!path_mode) return pathTopicReference(o, info);
     const std::string source = o.bag + ":" + topics::kRunInfo + " config";
-    return scenarioReference(scenario::parseScenario(j["config"], source), source, sc);
+    try {
+      return scenarioReference(scenario::parseScenario(j["config"], source), source, sc);
+    } catch (const core::ConfigError& e) {
+      // A scenario naming files that are not here (a world or map relative to its own folder).
+      ReferencePath fallback = pathTopicReference(o, info);
+      fallback.source += fmt::format(" (the recorded scenario does not load here: {})", e.what());
+      return fallback;
+    }
   }
   if (fs::path(o.path).extension() == ".json") return scenarioReference(scenario::loadScenario(o.path), o.path, sc);
   return {readPathCsv(o.path), o.path};
