@@ -177,6 +177,31 @@ TEST_F(RecordedRun, ScoreOfTheBagEqualsTheInProcessScore) {
   EXPECT_NEAR(u.result.metrics.at("lateral_rms_m"), recorded_->metrics.at("lateral_rms_m"), 1e-4);
 }
 
+// A recorded scenario that does not load where the bag is scored (here: a key this version does
+// not know) leaves the bag's /path as the reference, and config.json says why.
+TEST_F(RecordedRun, ScoreFallsBackToThePathTopicWhenTheRecordedScenarioDoesNotLoad) {
+  const std::string copy = (*dir_ / "bad_config.bag").string();
+  {
+    BagWriter w(copy);
+    for (const auto& m : readBag(*bag_, {topics::kCmdVel, topics::kFiltered, topics::kGroundTruth, topics::kPath})) {
+      std::visit([&](const auto& r) {
+        if constexpr (!std::is_same_v<std::decay_t<decltype(r)>, UnknownRecord>) w.write(m.topic, m.time_ns, r);
+      }, m.payload);
+    }
+    core::Json info = runInfo(bagTopics(*bag_), *bag_);
+    info["config"]["not_a_key"] = 1;
+    w.write(topics::kRunInfo, readBag(*bag_, {topics::kRunInfo}).back().time_ns, StringRecord{info.dump()}, true);
+    w.close();
+  }
+  BagScoreOptions o;
+  o.bag = copy;
+  const BagScore s = scoreBag(o);
+  const std::string source = s.scenario.resolved["path"];
+  EXPECT_EQ(source.rfind(copy + ":/path (the recorded scenario does not load here:", 0), 0u) << source;
+  EXPECT_NE(source.find("not_a_key"), std::string::npos) << source;
+  EXPECT_NEAR(s.result.metrics.at("lateral_rms_m"), recorded_->metrics.at("lateral_rms_m"), 1e-4);
+}
+
 TEST_F(RecordedRun, ScoreWithoutGroundTruthUsesTheOdometry) {
   BagScoreOptions o;
   o.bag = *bag_;
