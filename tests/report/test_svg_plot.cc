@@ -249,7 +249,11 @@ TEST(SvgPlot, IntegerAxisHasNoFractionalTicks) {
   PlotSpec p;
   p.x.label = "evaluation";
   p.x.integer = true;
-  p.series.push_back({"f", {0, 1, 2, 3}, {1, 2, 1, 3}});
+  Series f;
+  f.label = "f";
+  f.x = {0, 1, 2, 3};
+  f.y = {1, 2, 1, 3};
+  p.series.push_back(f);
   const std::string svg = renderPlot(p);
   std::string axis;
   for (const auto& g : elements(svg, "g")) {

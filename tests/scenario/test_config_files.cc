@@ -53,8 +53,7 @@ TEST(SuiteFiles, ReadEntriesAsNamesOrObjects) {
   ASSERT_EQ(s.entries.size(), 10u);
   EXPECT_TRUE(s.entries[0].overrides.empty());
   EXPECT_EQ(s.entries[1].overrides,
-            (std::vector<std::string>{"criteria.cmd_jitter_std_rad_s.max=0.3", "name=\"standard_track_fast\"",
-                                      "path.target_speed_mps=0.8"}));
+            (std::vector<std::string>{"name=\"standard_track_fast\"", "path.target_speed_mps=0.8"}));
   EXPECT_TRUE(s.isLeague());
   const Json unnamed{{"scenarios", {dataPath("scenarios/standard_track.json")}}};
   EXPECT_EQ(loadSuite(writeSuite(unnamed, "my_suite.json")).name, "my_suite") << "the file name when absent";
@@ -114,10 +113,12 @@ TEST(Criteria, BoundsAreReadInOrderAndCheckedByKey) {
   Json j = core::loadJsonFile(dataPath("scenarios/standard_track.json"));
   j["criteria"] = {{"lateral_rms_m", {{"min", 0}, {"max", 1}}}, {"cmd_jitter_std_rad_s", {{"max", 0.5}}}};
   const Scenario s = parseScenario(j, "track.json");
-  ASSERT_EQ(s.criteria.size(), 3u);
+  ASSERT_EQ(s.criteria.size(), 4u);  // and the implicit collisions <= 0 of a path-following run
   EXPECT_EQ(s.criteria[0].metric, "cmd_jitter_std_rad_s");
   EXPECT_EQ(s.criteria[1].op, "max");
   EXPECT_EQ(s.criteria[2].op, "min");
+  EXPECT_EQ(s.criteria[3].metric, "collisions");
+  EXPECT_TRUE(s.criteria[3].implicit);
   EXPECT_EQ(s.resolved["criteria"].dump(), j["criteria"].dump()) << "config.json keeps the criteria as written";
   auto error = [&](const Json& criteria) {
     j["criteria"] = criteria;
