@@ -640,6 +640,30 @@ std::string heatMapOpening(const HeatMapSpec& spec, const HeatLayout& l, const s
   return out;
 }
 
+// A cell's value in at most max_px: the significant digits, then without the leading zero, then
+// in short scientific form; empty when none fits (a cut number such as "0.00…" reads as zero, and
+// the tooltip has the value).
+std::string cellValueText(double v, int digits, double max_px) {
+  const std::string plain = formatSignificant(v, digits);
+  std::vector<std::string> forms{plain};
+  const bool negative_value = plain.starts_with("-");
+  const std::string digits_only = negative_value ? plain.substr(1) : plain;
+  if (digits_only.starts_with("0.")) forms.push_back(std::string(negative_value ? "-" : "") + digits_only.substr(1));  // .0019
+  std::string sci = fmt::format("{:.{}e}", v, std::max(0, digits - 2));  // 1.9e-03
+  const auto e = sci.find('e');
+  if (e != std::string::npos) {
+    std::string exponent = sci.substr(e + 1);
+    const bool negative = exponent.starts_with("-");
+    exponent.erase(0, exponent.find_first_not_of("+-"));
+    exponent.erase(0, std::min(exponent.find_first_not_of('0'), exponent.size() - 1));
+    forms.push_back(sci.substr(0, e) + "e" + (negative ? "-" : "") + exponent);  // 1.9e-3
+  }
+  for (const auto& f : forms) {
+    if (textWidth(f, 11) <= max_px) return f;
+  }
+  return "";
+}
+
 // One cell: its coloured rectangle with the tooltip, and its value printed when it fits.
 std::string heatCell(const HeatMapSpec& spec, const HeatLayout& l, const std::string& hatch, std::size_t r, std::size_t c) {
   const double v = heatValue(spec, r, c);
@@ -661,7 +685,8 @@ std::string heatCell(const HeatMapSpec& spec, const HeatLayout& l, const std::st
   // Narrow cells get shorter text.
   const bool wide = cw >= 56;
   std::string label = r < spec.labels.size() && c < spec.labels[r].size() ? spec.labels[r][c] : "";
-  if (label.empty()) label = has ? formatSignificant(v, wide ? 3 : 2) : (wide ? "no data" : "–");
+  if (label.empty()) label = has ? cellValueText(v, wide ? 3 : 2, cw - 4) : (wide ? "no data" : "–");
+  if (label.empty()) return out;
   out += fmt::format(R"(<text x="{}" y="{}" fill="{}" pointer-events="none">{}</text>)", px(x + cw / 2),
                      px(y + ch / 2 + 4), ink, escapeXml(truncateText(label, cw - 4, 11)));
   return out;

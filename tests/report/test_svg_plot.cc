@@ -244,6 +244,26 @@ TEST(SvgPlot, HeatMapResolutionBandAndPerRowScales) {
   EXPECT_EQ(count(svg, "class=\"best\""), 0u);
 }
 
+// Values in narrow cells are written whole in a shorter form, or not at all: never cut to
+// "0.00…", which reads as zero (the league's 6 columns of millimetre errors did).
+TEST(SvgPlot, HeatMapCellValuesAreWholeOrAbsent) {
+  HeatMapSpec h;
+  h.x_categories = {"pure_pursuit", "regulated_pure_pursuit", "stanley", "pid", "sliding_mode", "mpc"};
+  h.y_categories = {"standard_track", "figure_eight"};
+  h.values = {{0.00187, 0.00253, 0.00146, 0.00181, 0.00133, 0.00135}, {0.0321, 0.0031, 0.0049, 0.0041, 0.0031, 0.0030}};
+  const std::string svg = renderHeatMap(h);
+  EXPECT_EQ(svg.find("…"), std::string::npos) << "a cell value was cut";
+  std::size_t written = 0;
+  for (const auto& t : elements(svg, "text")) {
+    if (t.find("pointer-events=\"none\"") == std::string::npos) continue;
+    ++written;
+    const std::string text = t.substr(t.find('>') + 1, t.rfind('<') - t.find('>') - 1);
+    EXPECT_TRUE(text.find("e-3") != std::string::npos || text.find(".0") != std::string::npos || text.find("e-2") != std::string::npos)
+        << text;
+  }
+  EXPECT_GT(written, 0u);
+}
+
 // Counts get whole-number ticks however few there are.
 TEST(SvgPlot, IntegerAxisHasNoFractionalTicks) {
   PlotSpec p;
