@@ -31,10 +31,10 @@ PACKAGES=(
   nlohmann-json3-dev
   libcli11-dev
   libspdlog-dev libfmt-dev
-  libgtest-dev libgmock-dev
+  libgtest-dev
   libbenchmark-dev
   libnanoflann-dev
-  libnlopt-cxx-dev
+  libnlopt-dev
   libssl-dev
   libyaml-cpp-dev libpng-dev
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev

@@ -68,3 +68,7 @@ if(NOT CARBENCH_SANITIZE)
                    --shared-data ${carbench_shared_data})
   set_tests_properties(readme_commands PROPERTIES TIMEOUT 900 LABELS docs)
 endif()
+
+# Every package scripts/install-deps.sh installs is used by the sources or the tests (Debian only).
+add_test(NAME deps_used COMMAND python3 ${CARBENCH_SOURCE_DIR}/scripts/deps-used.py ${CARBENCH_SOURCE_DIR})
+set_tests_properties(deps_used PROPERTIES SKIP_RETURN_CODE 77)
