@@ -143,6 +143,49 @@ void addQuietEverywhere() {
   }
 }
 
+// CLI11's type names with their validators' descriptions, as a reader would write them:
+// "INT:INT in [1 - 1024]" -> "INT in [1, 1024]", "TEXT:FILE" -> "FILE", "TEXT:{a,b}" -> "{a,b}",
+// "FLOAT:NONNEGATIVE" -> "FLOAT >= 0"; anything else unchanged.
+std::string readableTypeName(const std::string& full) {
+  const auto colon = full.find(':');
+  if (colon == std::string::npos) return full;
+  const std::string base = full.substr(0, colon), rest = full.substr(colon + 1);
+  if (rest.find(':') != std::string::npos) return full;
+  if (rest.starts_with(base + " in [") && rest.ends_with("]")) {
+    std::string range = rest.substr(base.size() + 5, rest.size() - base.size() - 6);
+    const auto dash = range.find(" - ");
+    if (dash == std::string::npos) return full;
+    const std::string lo = range.substr(0, dash), hi = range.substr(dash + 3);
+    if (hi == "9223372036854775807" || hi == "18446744073709551615" || hi == "2147483647") return fmt::format("{} >= {}", base, lo);
+    return fmt::format("{} in [{}, {}]", base, lo, hi);
+  }
+  if (rest == "NONNEGATIVE") return base + " >= 0";
+  if (rest == "POSITIVE") return base + " > 0";
+  if (base == "TEXT" && (rest == "FILE" || rest == "DIR" || rest.starts_with("PATH") || rest.starts_with("{"))) {
+    return rest == "PATH(existing)" ? "PATH" : rest;
+  }
+  return full;
+}
+
+// Every option's type shown as readableTypeName says (the validators still check; only their
+// descriptions are replaced).
+void tidyTypeNames() {
+  for (auto& c : commands()) {
+    for (CLI::Option* opt : c.app->get_options()) {
+      const std::string full = opt->get_type_name(), tidy = readableTypeName(full);
+      if (tidy == full) continue;
+      for (int i = 0;; ++i) {
+        try {
+          opt->get_validator(i)->description("");
+        } catch (const CLI::OptionNotFound&) {
+          break;
+        }
+      }
+      opt->type_name(tidy);
+    }
+  }
+}
+
 }  // namespace
 
 void registerCommands(CLI::App& app) {
@@ -158,6 +201,7 @@ void registerCommands(CLI::App& app) {
   addWorldCommands(app);
   addQuietEverywhere();
   checkNumericOptions(app);
+  tidyTypeNames();
 }
 
 int runSelected(CLI::App& app) {
