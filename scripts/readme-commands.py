@@ -62,6 +62,10 @@ EXIT = [
     (r"run scenarios/straight_10m_jp61\.json --set estimator\.type=wheel_odometry", 1),
 ]
 
+# Commands that need the public data sets beside the repository: those naming them, and those
+# reading what such a command wrote (the Intel SLAM run and its relations).
+NEEDS_SHARED_DATA = [r"\.\./shared/data", r"results/slam/intel", r"intel\.relations"]
+
 TIMEOUT_S = 300
 
 
@@ -189,7 +193,7 @@ def main():
         if run is None:
             print(f"README.md:{line}: not run ({reason}): {cmd}", flush=True)
             continue
-        if "../shared/data" in run and not a.shared_data:
+        if not a.shared_data and any(re.search(p, run) for p in NEEDS_SHARED_DATA):
             print(f"README.md:{line}: not run (no ../shared/data here): {cmd}", flush=True)
             continue
         t0 = time.monotonic()

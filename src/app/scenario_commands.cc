@@ -104,19 +104,17 @@ std::string failureNote(const scenario::RunResult& r) {
 
 // The suite's table: one row per scenario, the jitter the controller adds (the shipped criteria's
 // metric) beside the raw command std.
-void printSuiteTable(const std::vector<scenario::RunResult>& results, const std::string& root) {
-  int failed = 0;
+void printSuiteTable(const std::vector<scenario::RunResult>& results, int failed, const std::string& root) {
   std::size_t w = 8;  // the scenario column fits the longest name
   for (const auto& r : results) w = std::max(w, r.scenario.size());
   fmt::print("\n{:<{}} {:>13} {:>11} {:>14} {:>17} {:>6}  {}\n", "scenario", w, "lateral_rms_m", "yaw_rms_rad", "jitter_std",
              "jitter_excess", "pass", "note");
   for (const auto& r : results) {
-    failed += r.pass ? 0 : 1;
     fmt::print("{:<{}} {:>13} {:>11} {:>14} {:>17} {:>6}  {}\n", r.scenario, w, metricText(r, "lateral_rms_m", 4),
                metricText(r, "yaw_rms_rad", 4), metricText(r, "cmd_jitter_std_rad_s", 4), metricText(r, "cmd_jitter_excess_rad_s", 4),
                r.pass ? "yes" : "NO", r.pass ? "" : failureNote(r));
   }
-  fmt::print("{} of {} passed; results in {}\n", results.size() - failed, results.size(), root);
+  fmt::print("{} of {} passed; results in {}\n", static_cast<int>(results.size()) - failed, results.size(), root);
 }
 
 int runSuite(const RunOptions& o) {
@@ -148,7 +146,7 @@ int runSuite(const RunOptions& o) {
   scenario::writeSuiteFile(root, suite.name, names);
   int failed = 0;
   for (const auto& r : results) failed += r.pass ? 0 : 1;
-  if (!o.quiet) printSuiteTable(results, root);
+  if (!o.quiet) printSuiteTable(results, failed, root);
   return failed == 0 ? 0 : 1;
 }
 
