@@ -105,6 +105,7 @@ Simulator::Simulator(const SimParams& params, std::uint64_t seed, const std::str
   d->qpos[base_qpos_ + 5] = 0.0;
   d->qpos[base_qpos_ + 6] = std::sin(params.world.start_yaw_rad / 2);
   mj_forward(m, d);
+  culler_ = StaticContactCuller(model_.get(), d, base_body_, base_qpos_);
   model_lidar_mount_ = siteInBody(d, requireId(m, mjOBJ_SITE, "lidar", source), base_body_);
 }
 
@@ -173,6 +174,7 @@ void Simulator::step() {
   const mjModel* m = model_.get();
   mjData* d = data_.get();
   const double t = time();
+  culler_.update(model_.get(), d);  // before the collision detection in mj_step1
   mj_step1(m, d);  // positions, velocities and their sensors at `now_`
   contacts_.record(obstacleContacts());  // mj_step1 ran the collision detection: checked at the physics rate
 

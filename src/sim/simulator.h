@@ -23,6 +23,7 @@
 #include "sim/motor.h"
 #include "sim/mujoco_util.h"
 #include "sim/sensor_timing.h"
+#include "sim/static_contact_culling.h"
 #include "sim/world.h"
 
 namespace carbench::sim {
@@ -120,6 +121,10 @@ class Simulator {
   ContactSummary takeContacts() { return contacts_.take(); }
   // True when either motor's torque command is at its limit (within 0.1 %) right now.
   bool motorSaturated() const;
+  // Stops switching far static geoms off (StaticContactCuller): the run must not change, and
+  // the tests that prove it compare with this.
+  void disableContactCulling() { culler_.disable(model_.get()); }
+  const StaticContactCuller& contactCuller() const { return culler_; }
   std::array<double, 2> wheelSpeeds() const;
 
  private:
@@ -151,6 +156,7 @@ class Simulator {
   ContactCounter contacts_;  // obstacleContacts() at every physics step
   core::Pose2 model_lidar_mount_;  // the lidar site in base_link, at the start
   int imu_gyro_adr_, imu_accel_adr_, jp61_gyro_adr_, jp61_accel_adr_;
+  StaticContactCuller culler_;  // after mj_forward in the constructor
   std::priority_queue<Pending, std::vector<Pending>, std::greater<>> outbox_;
   std::uint64_t seq_ = 0;
 };
