@@ -175,6 +175,10 @@ void Simulator::step() {
   mjData* d = data_.get();
   const double t = time();
   culler_.update(model_.get(), d);  // before the collision detection in mj_step1
+  // MuJoCo's sensors only when something reads them at this step: the JP61 integrates at every
+  // step, the IMU samples at its rate. Nothing else reads sensordata, so skipping is exact.
+  const bool imu_due = params_.imu.timing.enabled && imu_schedule_.due(now_);
+  setMujocoSensors(params_.jp61.timing.enabled || imu_due);
   mj_step1(m, d);  // positions, velocities and their sensors at `now_`
   contacts_.record(obstacleContacts());  // mj_step1 ran the collision detection: checked at the physics rate
 
@@ -209,7 +213,7 @@ void Simulator::step() {
                     Eigen::Vector3d(s[jp61_accel_adr_], s[jp61_accel_adr_ + 1], s[jp61_accel_adr_ + 2]),
                     params_.physics.timestep_s);
   }
-  if (params_.imu.timing.enabled && imu_schedule_.due(now_)) {
+  if (imu_due) {
     imu_schedule_.advance();
     const Eigen::Vector3d w(s[imu_gyro_adr_], s[imu_gyro_adr_ + 1], s[imu_gyro_adr_ + 2]);
     const Eigen::Vector3d f(s[imu_accel_adr_], s[imu_accel_adr_ + 1], s[imu_accel_adr_ + 2]);
@@ -217,6 +221,11 @@ void Simulator::step() {
   }
   now_ += dt_;
   checkHealth();
+}
+
+void Simulator::setMujocoSensors(bool on) {
+  int& flags = model_->opt.disableflags;
+  flags = on ? (flags & ~mjDSBL_SENSOR) : (flags | mjDSBL_SENSOR);
 }
 
 void Simulator::checkHealth() const {

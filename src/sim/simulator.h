@@ -136,6 +136,7 @@ class Simulator {
   };
   void deliverLater(core::Nanos stamp, double latency_s, core::SensorMessage msg);
   void checkHealth() const;
+  void setMujocoSensors(bool on);
 
   SimParams params_;
   ModelPtr model_;
