@@ -112,12 +112,13 @@ ModelPtr composeModel(const PhysicsParams& physics, const WorldParams& world, co
   // asset paths resolve; the car is a second virtual file.
   const std::string top = fmt::format(R"(<mujoco model="carbench">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="{}" integrator="{}"/>
+  <option timestep="{}" integrator="{}" cone="{}"><flag warmstart="{}"/></option>
   <include file="{}"/>
   <include file="carbench_car.xml"/>
 </mujoco>
 )",
-                                      physics.timestep_s, physics.integrator, included);
+                                      physics.timestep_s, physics.integrator, physics.cone,
+                                      physics.warmstart ? "enable" : "disable", included);
   installMujocoWarningHandler();
   // The VFS owns copies of the virtual files: freed on every path out (a bad map or URDF throws).
   struct VfsDeleter {

@@ -14,11 +14,15 @@ namespace carbench::sim {
 struct PhysicsParams {
   double timestep_s = 0.001;
   std::string integrator = "Euler";
+  std::string cone = "pyramidal";
+  bool warmstart = true;
 
   template <class V>
   void visit(V& v) {
     v.num("timestep_s", timestep_s, {.unit = "s", .min = 1e-4, .max = 0.01, .doc = "physics step"});
     v.choice("integrator", integrator, {"Euler", "implicit"}, "MuJoCo integrator: semi-implicit Euler, or implicit in velocity (for stiff joint damping)");
+    v.choice("cone", cone, {"pyramidal", "elliptic"}, "MuJoCo friction cone: pyramidal (2 (condim - 1) constraint rows per contact) or elliptic (condim rows; exact isotropic friction)");
+    v.flag("warmstart", warmstart, "start MuJoCo's constraint solver from the previous step's accelerations (it keeps whichever start costs less)");
   }
 };
 
