@@ -39,23 +39,6 @@ bool inside(const mjModel* m, const mjData* d, int g, const double q[3]) {
   }
 }
 
-// Half extents of geom g's world-aligned bounding box.
-void halfExtents(const mjModel* m, const mjData* d, int g, double e[3]) {
-  const mjtNum* s = m->geom_size + 3 * g;
-  double local[3];
-  switch (m->geom_type[g]) {
-    case mjGEOM_BOX: local[0] = s[0]; local[1] = s[1]; local[2] = s[2]; break;
-    case mjGEOM_CYLINDER: local[0] = s[0]; local[1] = s[0]; local[2] = s[1]; break;
-    case mjGEOM_CAPSULE: local[0] = s[0]; local[1] = s[0]; local[2] = s[1] + s[0]; break;
-    case mjGEOM_ELLIPSOID: local[0] = s[0]; local[1] = s[1]; local[2] = s[2]; break;
-    default: e[0] = e[1] = e[2] = m->geom_rbound[g]; return;  // spheres, meshes
-  }
-  const mjtNum* R = d->geom_xmat + 9 * g;
-  for (int k = 0; k < 3; ++k) {
-    e[k] = std::abs(R[3 * k]) * local[0] + std::abs(R[3 * k + 1]) * local[1] + std::abs(R[3 * k + 2]) * local[2];
-  }
-}
-
 }  // namespace
 
 core::OccupancyGrid worldOccupancyGrid(const mjModel* m, const WorldMapParams& params) {
@@ -71,7 +54,7 @@ core::OccupancyGrid worldOccupancyGrid(const mjModel* m, const WorldMapParams& p
   for (int g = 0; g < m->ngeom; ++g) {
     if (!isObstacle(m, g)) continue;
     double e[3];
-    halfExtents(m, d, g, e);
+    geomHalfExtents(m, d, g, e);
     for (int k = 0; k < 2; ++k) {
       lo[k] = std::min(lo[k], d->geom_xpos[3 * g + k] - e[k]);
       hi[k] = std::max(hi[k], d->geom_xpos[3 * g + k] + e[k]);
@@ -97,7 +80,7 @@ core::OccupancyGrid worldOccupancyGrid(const mjModel* m, const WorldMapParams& p
     if (!isObstacle(m, g)) continue;
     const double* c = d->geom_xpos + 3 * g;
     double e[3];
-    halfExtents(m, d, g, e);
+    geomHalfExtents(m, d, g, e);
     if (c[2] - e[2] > params.z_max_m || c[2] + e[2] < params.z_min_m) continue;
     int cx0, cy0, cx1, cy1;
     grid.worldToCell(c[0] - e[0], c[1] - e[1], &cx0, &cy0);
