@@ -19,13 +19,14 @@ constexpr std::array<mjtByte, mjNGROUP> kWorldGroups = [] {
 }();
 }  // namespace
 
-LidarSensor::LidarSensor(const LidarParams& params, const mjModel* m, std::uint64_t seed)
+LidarSensor::LidarSensor(const LidarParams& params, const mjModel* m, std::uint64_t seed, RayCulling culling)
     : params_(params),
       rng_(seed, "lidar"),
       site_id_(requireId(m, mjOBJ_SITE, "lidar", "lidar")),
       car_body_id_(requireId(m, mjOBJ_BODY, "base_link", "lidar")),
       scan_time_(1.0 / params.timing.rate_hz),
-      schedule_(params.timing.schedule()) {
+      schedule_(params.timing.schedule()),
+      caster_(m, kWorldGroups.data(), car_body_id_, culling) {
   const auto empty = emptyScan(0.0);
   beam_cos_.resize(params_.beams);
   beam_sin_.resize(params_.beams);
@@ -59,7 +60,7 @@ float LidarSensor::castBeam(const mjModel* m, const mjData* d, int beam) {
   const double c = beam_cos_[beam], s = beam_sin_[beam];
   const mjtNum dir[3] = {R[0] * c + R[1] * s, R[3] * c + R[4] * s, R[6] * c + R[7] * s};
   int geom = -1;
-  const double dist = mj_ray(m, d, origin, dir, kWorldGroups.data(), 1, car_body_id_, &geom);
+  const double dist = caster_.cast(m, d, origin, dir, &geom);
   // Draw both random numbers for every beam so that one beam's outcome never shifts the
   // noise of the next.
   const double noise = rng_.normal() * params_.noise_std_m;

@@ -1,6 +1,8 @@
-// 2D scanning lidar, ray-cast with mj_ray. Each beam is cast at its own time within the scan
-// period (to the resolution of the physics step), so a turning car sees a distorted scan as
-// a real spinning lidar does. The car's own geoms (kCarGeomGroup, sim/world_geoms.h) are never hit.
+// 2D scanning lidar, ray-cast with mj_ray's answer (found through the static-world grid of
+// sim/ray_caster.h, identical to plain mj_ray bit for bit). Each beam is cast at its own time
+// within the scan period (to the resolution of the physics step), so a turning car sees a
+// distorted scan as a real spinning lidar does. The car's own geoms (kCarGeomGroup,
+// sim/world_geoms.h) are never hit.
 #pragma once
 
 #include <optional>
@@ -11,6 +13,7 @@
 #include "core/random.h"
 #include "core/time.h"
 #include "sim/car_params.h"
+#include "sim/ray_caster.h"
 #include "sim/sensor_timing.h"
 
 namespace carbench::sim {
@@ -40,7 +43,9 @@ struct LidarParams {
 
 class LidarSensor {
  public:
-  LidarSensor(const LidarParams& params, const mjModel* m, std::uint64_t seed);
+  // `culling` kNone casts every beam with plain mj_ray (tests compare the two).
+  LidarSensor(const LidarParams& params, const mjModel* m, std::uint64_t seed,
+              RayCulling culling = RayCulling::kGrid);
 
   // Casts the beams whose time falls in [now, now + dt) on the state in `d` (which is the
   // state at `now`). Returns the scan once its last beam has been cast.
@@ -64,6 +69,7 @@ class LidarSensor {
   core::Nanos current_start_ = 0;
   int next_beam_ = 0;
   std::vector<double> beam_cos_, beam_sin_;
+  RayCaster caster_;
 };
 
 }  // namespace carbench::sim
