@@ -1,8 +1,10 @@
-// bench_sim: physics step, one lidar scan, and one simulated second with every sensor.
+// bench_sim: physics step, one lidar scan, and one simulated second with every sensor, on the
+// flat, office, rough and one dense BARN world (barn:150).
 // Items/second of BM_SimulatedSecond is the real-time factor (simulated s per wall s).
 #include <benchmark/benchmark.h>
 
 #include <cstdlib>
+#include <string_view>
 
 #include "sim/simulator.h"
 
@@ -12,6 +14,12 @@ namespace {
 SimParams paramsFor(const char* world, bool sensors) {
   SimParams p;
   p.world.file = world;
+  if (std::string_view(world).starts_with("barn:")) {
+    // BARN's start (scenarios/barn.json), facing into the cylinder field.
+    p.world.start_x_m = -2.25;
+    p.world.start_y_m = 3.0;
+    p.world.start_yaw_rad = 1.5707963267948966;
+  }
   p.lidar.timing.enabled = sensors;
   p.imu.timing.enabled = sensors;
   p.jp61.timing.enabled = sensors;
@@ -21,7 +29,7 @@ SimParams paramsFor(const char* world, bool sensors) {
 }
 
 const char* worldArg(const benchmark::State& state) {
-  static const char* worlds[] = {"flat", "office", "rough"};
+  static const char* worlds[] = {"flat", "office", "rough", "barn:150"};
   return worlds[state.range(0)];
 }
 
@@ -45,7 +53,7 @@ void BM_PhysicsStep(benchmark::State& state) {
   state.SetItemsProcessed(steps);
   state.SetLabel(worldArg(state));
 }
-BENCHMARK(BM_PhysicsStep)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PhysicsStep)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMicrosecond);
 
 // One full 360-beam scan cast at one instant.
 void BM_LidarScan(benchmark::State& state) {
@@ -58,7 +66,7 @@ void BM_LidarScan(benchmark::State& state) {
   state.SetItemsProcessed(state.iterations());
   state.SetLabel(worldArg(state));
 }
-BENCHMARK(BM_LidarScan)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_LidarScan)->Arg(0)->Arg(1)->Arg(3)->Unit(benchmark::kMicrosecond);
 
 // One simulated second with every sensor running and commands at 50 Hz.
 void BM_SimulatedSecond(benchmark::State& state) {
@@ -82,7 +90,7 @@ void BM_SimulatedSecond(benchmark::State& state) {
   state.SetItemsProcessed(seconds);
   state.SetLabel(worldArg(state));
 }
-BENCHMARK(BM_SimulatedSecond)->Arg(0)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_SimulatedSecond)->Arg(0)->Arg(1)->Arg(2)->Arg(3)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace carbench::sim

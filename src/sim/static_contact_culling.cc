@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "sim/world_geoms.h"
+
 namespace carbench::sim {
 namespace {
 
@@ -59,12 +61,10 @@ double largestMargin(const mjModel* m) {
 }
 
 // A static geom the car could collide with and whose extent MuJoCo bounds by a sphere.
-bool cullable(const mjModel* m, int g, int car_root) {
-  const int b = m->geom_bodyid[g];
-  const bool static_body = m->body_weldid[b] == 0 && m->body_rootid[b] != car_root;
+bool cullable(const mjModel* m, int g) {
   const bool bounded = m->geom_type[g] != mjGEOM_PLANE && m->geom_type[g] != mjGEOM_HFIELD && m->geom_rbound[g] > 0;
   const bool collides = m->geom_contype[g] != 0 || m->geom_conaffinity[g] != 0;
-  return static_body && bounded && collides;
+  return isStaticGeom(m, g) && bounded && collides;
 }
 
 }  // namespace
@@ -75,7 +75,7 @@ StaticContactCuller::StaticContactCuller(mjModel* m, const mjData* d, int car_ro
   if (reach < 0 || otherMovingBodies(m, car_root)) return;
   const double margin = largestMargin(m);
   for (int g = 0; g < m->ngeom; ++g) {
-    if (!cullable(m, g, car_root)) continue;
+    if (!cullable(m, g)) continue;
     const double r = m->geom_rbound[g] + reach + margin + kSlack + kRoundoff;
     statics_.push_back({g, m->geom_contype[g], m->geom_conaffinity[g],
                         {d->geom_xpos[3 * g], d->geom_xpos[3 * g + 1], d->geom_xpos[3 * g + 2]}, r * r});
