@@ -35,6 +35,7 @@ endfunction()
 
 carbench_add_test(test_core
   SOURCES core/test_angles.cc core/test_random.cc core/test_params.cc core/test_time.cc core/test_map_io.cc
+          core/test_sliding_queue.cc support/allocation_counter.cc
   DEPS carbench::core)
 
 carbench_add_test(test_sim

@@ -6,9 +6,9 @@
 #pragma once
 
 #include <cstddef>
-#include <deque>
 
 #include "control/limiter.h"
+#include "core/sliding_queue.h"
 
 namespace carbench::control {
 
@@ -37,7 +37,7 @@ class CommandHistory {
   auto end() const { return entries_.end(); }
 
  private:
-  std::deque<Entry> entries_;  // oldest first
+  core::SlidingQueue<Entry> entries_;  // oldest first
 };
 
 }  // namespace carbench::control

@@ -4,8 +4,9 @@
 // unwrapped angle with an unknown zero point, every comparison here goes through angleDiff.
 #pragma once
 
-#include <deque>
 #include <optional>
+
+#include "core/sliding_queue.h"
 
 namespace carbench::estimation {
 
@@ -79,7 +80,7 @@ class YawHistory {
     double stamp, yaw, omega;
   };
   double length_s_;
-  std::deque<Entry> entries_;
+  core::SlidingQueue<Entry> entries_;
 };
 
 }  // namespace carbench::estimation

@@ -14,7 +14,6 @@
 #pragma once
 
 #include <cstdint>
-#include <deque>
 #include <memory>
 #include <optional>
 #include <stdexcept>
@@ -25,6 +24,7 @@
 #include "core/messages.h"
 #include "core/occupancy_grid.h"
 #include "core/path.h"
+#include "core/sliding_queue.h"
 #include "core/time.h"
 #include "scenario/metrics.h"
 #include "scenario/run_observer.h"
@@ -80,7 +80,7 @@ struct RunContext {
   core::Nanos now = 0;       // simulated time of the current step
   core::Odometry estimate;   // latest estimate available to the controller (odom frame)
   core::Twist command;       // last command published
-  std::deque<std::pair<core::Nanos, core::Odometry>> estimates_in_flight;  // (available at, estimate)
+  core::SlidingQueue<std::pair<core::Nanos, core::Odometry>> estimates_in_flight;  // (available at, estimate)
 
   // What the scorer records.
   std::vector<Sample> samples;

@@ -3,12 +3,14 @@
 #include <gtest/gtest.h>
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "control/controller.h"
 #include "control/pid.h"
 #include "control/pure_pursuit.h"
 #include "paths.h"
+#include "support/allocation_counter.h"
 
 namespace carbench::control {
 namespace {
@@ -72,6 +74,28 @@ TEST_P(ClosedLoop, RespectsLimitsEveryTick) {
       EXPECT_LE(std::abs(run.omega_cmd[i] - run.omega_cmd[i - 1]), 6.0 * 0.02 + 1e-12) << run.t[i];
     }
   }
+}
+
+// After its first seconds a controller's tick allocates nothing: the delayed cases predict from
+// their own recent commands (predict_with = "history"; the MPC always keeps them).
+TEST_P(ClosedLoop, SteadyStateTickAllocatesNothing) {
+  Json j = {{"type", GetParam().type}, {"delay_compensation", GetParam().delay_ticks > 0}, {"predict_with", "history"}};
+  auto c = makeController(&j, "test");
+  c->setPath(sinePath(20.0, 0.4, 2.0, 0.5));
+  ControllerInput in;
+  in.pose = {0.0, 0.1, 0.0};
+  std::optional<test_support::AllocationCounter> allocations;
+  for (int k = 0; k < 1000; ++k) {
+    if (k == 250) allocations.emplace();
+    in.stamp = 0.02 * k;
+    const core::Twist cmd = c->compute(in, 0.02);
+    in.pose = predictPose(in.pose, cmd.linear_x, cmd.angular_z, 0.02);
+    in.v = in.last_cmd_v = cmd.linear_x;
+    in.omega = in.last_cmd_omega = cmd.angular_z;
+  }
+  EXPECT_FALSE(c->finished());
+  ASSERT_TRUE(allocations);
+  EXPECT_EQ(allocations->count(), 0) << GetParam().type;
 }
 
 INSTANTIATE_TEST_SUITE_P(Controllers, ClosedLoop,
