@@ -216,8 +216,9 @@ core::Odometry EkfCore::output(double now) const {
 // EkfEstimator
 
 EkfEstimator::EkfEstimator(const CarNominal& car, const EkfParams& params)
-    : params_(params), odometry_(car, params.wheel_variance_per_m), core_(params) {
+    : params_(params), odometry_(car, params.wheel_variance_per_m), core_(params), ahead_(params) {
   fuse_pose_ = params.odom0_config[RlField::kX] || params.odom0_config[RlField::kY] || params.odom0_config[RlField::kYaw];
+  fuse_jp61_ = params.jp61_fusion != "none";
   reset({}, 0.0);
 }
 
@@ -225,6 +226,7 @@ void EkfEstimator::reset(const core::Pose2& initial_pose, double stamp) {
   odometry_.reset(initial_pose, stamp);
   core_.reset(initial_pose, stamp);
   pending_.clear();
+  ahead_valid_ = false;
   newest_stamp_ = stamp;
   last_motion_stamp_ = -std::numeric_limits<double>::infinity();
 }
@@ -248,7 +250,7 @@ void EkfEstimator::onImu(const core::Imu& msg) {
 }
 
 void EkfEstimator::onYaw(const core::YawAngle& msg) {
-  if (params_.jp61_fusion == "none") return;
+  if (!fuse_jp61_) return;
   core::YawAngle m = msg;
   // Without compensation the reading counts as taken when it arrives: the newest stamp seen.
   if (!params_.jp61_latency_compensation) m.stamp = std::max(newest_stamp_, msg.stamp);
@@ -262,6 +264,7 @@ void EkfEstimator::push(EkfMeasurement m) {
   // Stable: equal stamps keep their arrival order.
   const auto it = std::upper_bound(pending_.begin(), pending_.end(), stamp,
                                    [](double s, const EkfMeasurement& e) { return s < measurementStamp(e); });
+  if (static_cast<std::size_t>(it - pending_.begin()) < ahead_count_) ahead_valid_ = false;
   pending_.insert(it, std::move(m));
   release();
 }
@@ -271,22 +274,29 @@ void EkfEstimator::release() {
          (measurementStamp(pending_.front()) <= newest_stamp_ - params_.reorder_window_s || pending_.size() > kMaxHeld)) {
     core_.process(pending_.front());
     pending_.pop_front();
+    // ahead_ already holds the released measurement; one that holds nothing is now behind core_.
+    if (ahead_count_ > 0) --ahead_count_;
+    else ahead_valid_ = false;
   }
 }
 
-EkfCore EkfEstimator::withPending() const {
-  EkfCore c = core_;
-  for (const auto& m : pending_) c.process(m);
-  return c;
+const EkfCore& EkfEstimator::withPending() const {
+  if (pending_.empty()) return core_;
+  if (!ahead_valid_) {
+    ahead_ = core_;
+    ahead_count_ = 0;
+    ahead_valid_ = true;
+  }
+  for (; ahead_count_ < pending_.size(); ++ahead_count_) ahead_.process(pending_[ahead_count_]);
+  return ahead_;
 }
 
 core::Odometry EkfEstimator::estimate(double now) const {
-  if (pending_.empty()) return core_.output(now);
   return withPending().output(now);
 }
 
 double EkfEstimator::gyroBias() const {
-  const EkfCore c = withPending();
+  const EkfCore& c = withPending();
   if (params_.gyro_bias == "state") return c.filter().x()(PlanarEkf::kBias);
   if (params_.gyro_bias == "stationary") return c.complementary().gyroBias().z();
   return 0.0;

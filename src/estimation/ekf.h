@@ -20,9 +20,11 @@
 // reorder buffer holds every measurement until the newest stamp seen is `reorder_window_s`
 // past it and processes them in stamp order, so the filter sees each sensor at its own
 // time. estimate(now) works on a copy: it applies the held measurements too, then predicts
-// to `now`, so holding costs no latency. A measurement older than the filter time (later
-// than the window) is applied at the filter time; a JP61 reading then still compares with
-// the estimated yaw at its own stamp, from a short yaw history.
+// to `now`, so holding costs no latency. The copy is kept between calls and is given only the
+// held measurements it has not seen yet, so an estimate costs one update per new measurement
+// and allocates nothing. A measurement older than the filter time (later than the window) is
+// applied at the filter time; a JP61 reading then still compares with the estimated yaw at
+// its own stamp, from a short yaw history.
 //
 // Gyro bias (measured with the test helper's unicycle, 60 s drives, IMU noise 0.0009 rad/s):
 //   - With the simulated bias (~3.4e-5 rad/s = 7 deg/h) it hardly matters: rms yaw errors of
@@ -71,13 +73,13 @@
 #pragma once
 
 #include <cstdint>
-#include <deque>
 #include <limits>
 #include <string>
 #include <variant>
 
 #include "core/messages.h"
 #include "core/params.h"
+#include "core/sliding_queue.h"
 #include "estimation/complementary_filter.h"
 #include "estimation/estimator.h"
 #include "estimation/jp61_fusion.h"
@@ -252,13 +254,22 @@ class EkfEstimator final : public Estimator {
  private:
   void push(EkfMeasurement m);
   void release();
-  EkfCore withPending() const;
+  // core_ with the held measurements applied as well (ahead_, brought up to date).
+  const EkfCore& withPending() const;
 
   EkfParams params_;
   WheelOdometry odometry_;
   bool fuse_pose_ = false;
+  bool fuse_jp61_ = false;
   EkfCore core_;
-  std::deque<EkfMeasurement> pending_;
+  core::SlidingQueue<EkfMeasurement> pending_;
+  // A cache for withPending(): while ahead_valid_, ahead_ is core_ with pending_[0,
+  // ahead_count_) applied in order. A release moves that window, a measurement inserted inside
+  // it or a reset invalidates it. The same measurements in the same order from the same state
+  // give the same filter bit for bit, so estimates do not depend on the cache.
+  mutable EkfCore ahead_;
+  mutable std::size_t ahead_count_ = 0;
+  mutable bool ahead_valid_ = false;
   double newest_stamp_ = -std::numeric_limits<double>::infinity();
   double last_motion_stamp_ = -std::numeric_limits<double>::infinity();
 };

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "core/angles.h"
 #include "core/random.h"
 #include "estimation/ekf.h"
 #include "estimation/unicycle_sim.h"
+#include "support/allocation_counter.h"
 
 namespace carbench::estimation {
 namespace {
@@ -313,6 +315,94 @@ TEST(Ekf, ResetStartsOver) {
   EXPECT_DOUBLE_EQ(e.pose.y, 3.0);
   EXPECT_NEAR(e.pose.yaw, -3.0, 1e-12);
   EXPECT_EQ(e.linear_x, 0.0);
+}
+
+// A drive with every sensor noisy and the JP61 on: its readings arrive 12.3 ms late, so they
+// are held among newer measurements.
+SimRun noisyDrive(double duration_s) {
+  SimOptions o;
+  o.duration_s = duration_s;
+  o.gyro_noise_std = 0.0009;
+  o.jp61_noise_std = 0.001;
+  o.jp61_offset_rad = 0.3;
+  return testing::simulate(o, [](double t) { return std::pair{t < 1.0 ? 0.0 : 0.3, t < 1.0 ? 0.0 : 0.8 * std::sin(t)}; });
+}
+
+void expectSameEstimate(const core::Odometry& a, const core::Odometry& b, double t) {
+  EXPECT_EQ(a.pose.x, b.pose.x) << "t = " << t;
+  EXPECT_EQ(a.pose.y, b.pose.y) << "t = " << t;
+  EXPECT_EQ(a.pose.yaw, b.pose.yaw) << "t = " << t;
+  EXPECT_EQ(a.linear_x, b.linear_x) << "t = " << t;
+  EXPECT_EQ(a.angular_z, b.angular_z) << "t = " << t;
+  EXPECT_EQ(a.pose_covariance, b.pose_covariance) << "t = " << t;
+  EXPECT_EQ(a.twist_covariance, b.twist_covariance) << "t = " << t;
+}
+
+// estimate() keeps the filter with the held measurements applied between calls and applies only
+// what is new: an estimator asked after every message agrees bit for bit with one asked once a
+// second, whose copy is stale every time (a JP61 reading held among newer measurements, a reset).
+TEST(Ekf, EstimatesDoNotDependOnWhenTheyAreAsked) {
+  const SimRun run = noisyDrive(6.0);
+  for (const EkfParams& params : {EkfParams{}, static_cast<EkfParams>(EkfJp61Params{})}) {
+    EkfEstimator often(testing::nominalCar(), params), seldom(testing::nominalCar(), params);
+    double next_check = 1.0;
+    bool restarted = false;
+    for (auto* e : {&often, &seldom}) e->reset({}, 0.0);
+    for (const auto& d : run.deliveries) {
+      if (d.time >= next_check) {
+        expectSameEstimate(often.estimate(next_check), seldom.estimate(next_check), next_check);
+        next_check += 1.0;
+      }
+      if (d.time >= 4.5 && !restarted) {
+        for (auto* e : {&often, &seldom}) e->reset({0.1, 0.2, 0.3}, d.time);
+        restarted = true;
+      }
+      estimation::deliver(often, d.msg);
+      estimation::deliver(seldom, d.msg);
+      often.estimate(d.time);
+    }
+    EXPECT_EQ(often.gyroBias(), seldom.gyroBias());
+    expectSameEstimate(often.estimate(6.0), seldom.estimate(6.0), 6.0);
+  }
+}
+
+// The same after a reset that follows an estimate whose copy has since caught up with the filter
+// (the held readings it applied were all released): the copy must not outlive the reset.
+TEST(Ekf, ResetForgetsWhatAnEstimateApplied) {
+  EkfEstimator used(testing::nominalCar(), EkfParams{}), fresh(testing::nominalCar(), EkfParams{});
+  used.reset({}, 0.0);
+  core::Imu imu;
+  imu.angular_velocity = {0.0, 0.0, 0.5};
+  for (int i = 1; i <= 3; ++i) {
+    imu.stamp = 0.005 * i;
+    used.onImu(imu);
+  }
+  used.estimate(0.015);
+  imu.stamp = 1.0;
+  used.onImu(imu);  // releases the three, holds this one
+  for (auto* e : {&used, &fresh}) e->reset({1.0, 2.0, 0.5}, 2.0);
+  imu.stamp = 2.005;
+  for (auto* e : {&used, &fresh}) e->onImu(imu);
+  expectSameEstimate(used.estimate(2.01), fresh.estimate(2.01), 2.01);
+}
+
+// Once the histories have their length, the estimator's tick (the messages since the last one,
+// then an estimate, at 100 Hz) allocates nothing: no copy of the filter, no queue block.
+TEST(Ekf, SteadyStateTickAllocatesNothing) {
+  const SimRun run = noisyDrive(6.0);
+  for (const EkfParams& params : {EkfParams{}, static_cast<EkfParams>(EkfJp61Params{})}) {
+    EkfEstimator ekf(testing::nominalCar(), params);
+    ekf.reset({}, 0.0);
+    std::optional<test_support::AllocationCounter> allocations;
+    double next_tick = 0.01;
+    for (const auto& d : run.deliveries) {
+      for (; d.time >= next_tick; next_tick += 0.01) ekf.estimate(next_tick);
+      if (d.time >= 3.0 && !allocations) allocations.emplace();
+      estimation::deliver(ekf, d.msg);
+    }
+    ASSERT_TRUE(allocations);
+    EXPECT_EQ(allocations->count(), 0) << params.jp61_fusion;
+  }
 }
 
 }  // namespace
