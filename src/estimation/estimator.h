@@ -29,8 +29,9 @@ class Estimator {
   virtual void onEncoders(const core::WheelEncoders&) {}
   virtual void onImu(const core::Imu&) {}
   virtual void onYaw(const core::YawAngle&) {}
+  // Only for an estimator that wantsScans() (none of the shipped ones does).
   virtual void onScan(const core::LaserScan&) {}
-  // Only the "truth" estimator uses it; the runner delivers it to no other.
+  // Only the "truth" estimator uses it; it is delivered to no other.
   virtual void onGroundTruth(const core::GroundTruth&) {}
   // The command the controller published (an input to the prediction model).
   virtual void onCommand(const core::Twist&) {}
@@ -39,10 +40,16 @@ class Estimator {
   virtual core::Odometry estimate(double now) const = 0;
   // True when the estimator needs ground truth messages (only "truth").
   virtual bool wantsGroundTruth() const { return false; }
+  // True when the estimator uses laser scans.
+  virtual bool wantsScans() const { return false; }
 };
 
-// Hands one delivered message to the matching on*() method (ground truth only to an estimator
-// that wants it).
+// True when deliver() hands `msg` to the estimator: a scan only when it wantsScans(), ground
+// truth only when it wantsGroundTruth(), every other message always. The runner queues only
+// these for the estimator's next tick (a scan is the one message whose copy allocates).
+bool accepts(const Estimator& estimator, const core::SensorMessage& msg);
+
+// Hands one delivered message to the matching on*() method, if the estimator accepts() it.
 void deliver(Estimator& estimator, const core::SensorMessage& msg);
 
 // The estimator kind: one row per estimator (src/estimation/registry.cc), "ekf" by default; each

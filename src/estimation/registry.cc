@@ -77,7 +77,14 @@ core::Json effectiveEstimatorConfig(const core::Json* object, const std::string&
   return estimatorTable().effective(object, source, prefix);
 }
 
+bool accepts(const Estimator& est, const core::SensorMessage& msg) {
+  if (std::holds_alternative<core::LaserScan>(msg)) return est.wantsScans();
+  if (std::holds_alternative<core::GroundTruth>(msg)) return est.wantsGroundTruth();
+  return true;
+}
+
 void deliver(Estimator& est, const core::SensorMessage& msg) {
+  if (!accepts(est, msg)) return;
   std::visit(
       [&](const auto& m) {
         using T = std::decay_t<decltype(m)>;
@@ -85,9 +92,7 @@ void deliver(Estimator& est, const core::SensorMessage& msg) {
         else if constexpr (std::is_same_v<T, core::Imu>) est.onImu(m);
         else if constexpr (std::is_same_v<T, core::YawAngle>) est.onYaw(m);
         else if constexpr (std::is_same_v<T, core::WheelEncoders>) est.onEncoders(m);
-        else if constexpr (std::is_same_v<T, core::GroundTruth>) {
-          if (est.wantsGroundTruth()) est.onGroundTruth(m);
-        }
+        else if constexpr (std::is_same_v<T, core::GroundTruth>) est.onGroundTruth(m);
       },
       msg);
 }

@@ -43,7 +43,9 @@ class EstimatorTask : public Task {
  public:
   explicit EstimatorTask(const EstimatorTiming& timing)
       : Task("estimator", timing.rate_hz, timing.phase_s), latency_(core::toNanos(timing.latency_s)) {}
-  void onMessage(RunContext&, const core::SensorMessage& m) override { inbox_.push_back(m); }
+  void onMessage(RunContext& ctx, const core::SensorMessage& m) override {
+    if (estimation::accepts(*ctx.estimator, m)) inbox_.push_back(m);
+  }
   void onCommand(RunContext& ctx, const core::Twist& cmd) override { ctx.estimator->onCommand(cmd); }
   void run(RunContext& ctx) override {
     for (const auto& m : inbox_) estimation::deliver(*ctx.estimator, m);

@@ -20,6 +20,22 @@ std::string errorOf(const Json& j) {
   return test_support::errorOf([&] { makeEstimator(&j, "scenario.json", CarNominal{}); });
 }
 
+// The runner queues for the estimator only what deliver() would hand on: no scan (the one
+// message whose copy allocates) to an estimator that does not use scans, ground truth only to
+// "truth".
+TEST(Registry, AcceptsWhatDeliverHandsOn) {
+  for (const std::string& type : estimatorTypes()) {
+    const Json j = {{"type", type}};
+    const auto est = makeEstimator(&j, "x", CarNominal{});
+    EXPECT_EQ(accepts(*est, core::LaserScan{}), est->wantsScans()) << type;
+    EXPECT_FALSE(est->wantsScans()) << type;
+    EXPECT_EQ(accepts(*est, core::GroundTruth{}), type == "truth") << type;
+    EXPECT_TRUE(accepts(*est, core::Imu{})) << type;
+    EXPECT_TRUE(accepts(*est, core::WheelEncoders{})) << type;
+    EXPECT_TRUE(accepts(*est, core::YawAngle{})) << type;
+  }
+}
+
 TEST(Registry, TypesAndDefault) {
   const auto& types = estimatorTypes();
   for (const char* t : {"ekf", "ekf_jp61", "wheel_odometry", "truth"}) {
