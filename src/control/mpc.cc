@@ -28,6 +28,19 @@ void applyCt(int n, const Eigen::VectorXd& w, Eigen::VectorXd& out) {
   out(n - 1) += w(2 * n - 1);
 }
 
+// H(0:m, 0:m) += ax x' + by y' in one pass over H (ax = a x and by = b y, scaled by the caller):
+// each element gets exactly what H += a x x' and then H += b y y' as Eigen outer products add,
+// (H_ij + x_j ax_i) + y_j by_i, at half the passes over H.
+template <class X, class Y>
+void addOuterProducts(Eigen::MatrixXd& h, int m, const Eigen::VectorXd& ax, const X& x, const Eigen::VectorXd& by,
+                      const Y& y) {
+  for (int j = 0; j < m; ++j) {
+    const double xj = x(j), yj = y(j);
+    double* col = h.col(j).data();
+    for (int i = 0; i < m; ++i) col[i] = (col[i] + xj * ax(i)) + yj * by(i);
+  }
+}
+
 }  // namespace
 
 Mpc::Mpc(const MpcParams& params) : PathTracker(params.tracking), params_(params) {}
@@ -47,7 +60,7 @@ void Mpc::resize(int n) {
   h_.setZero(n, n);
   k_.setZero(n, n);
   g_state_.setZero(3, n);
-  for (auto* v : {&g_, &u_, &v_, &kappa_, &u_max_, &tmp_, &xt_}) v->setZero(n);
+  for (auto* v : {&g_, &u_, &v_, &kappa_, &u_max_, &tmp_, &xt_, &scaled_d_, &scaled_psi_}) v->setZero(n);
   for (auto* v : {&z_, &y_, &lo_, &hi_, &cu_, &z_old_, &rel_}) v->setZero(2 * n);
   rhs_.setZero(n);
   // llt_ sizes itself on its first compute() (assigning LLT(n) would copy its unset info()).
@@ -187,8 +200,9 @@ void Mpc::addStateCost(const ErrorState& x0, double h, double a) {
     const double qd = 2.0 * h * factor * params_.lateral_weight;
     const double qp = 2.0 * h * factor * params_.heading_weight;
     const int m = k + 1;  // only the first m entries are non-zero
-    h_.topLeftCorner(m, m).noalias() += qd * gd.head(m) * gd.head(m).transpose();
-    h_.topLeftCorner(m, m).noalias() += qp * gpsi.head(m) * gpsi.head(m).transpose();
+    scaled_d_.head(m) = qd * gd.head(m);
+    scaled_psi_.head(m) = qp * gpsi.head(m);
+    addOuterProducts(h_, m, scaled_d_, gd, scaled_psi_, gpsi);
     g_.head(m) += qd * fd * gd.head(m) + qp * fpsi * gpsi.head(m);
   }
 }

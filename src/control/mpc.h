@@ -155,7 +155,7 @@ class Mpc final : public PathTracker {
   int n_ = 0;
   // Preallocated problem data (size N or 2N).
   Eigen::MatrixXd h_, k_, g_state_;
-  Eigen::VectorXd g_, u_, z_, y_, lo_, hi_, rhs_, tmp_, cu_, z_old_, v_, kappa_, u_max_, xt_, rel_;
+  Eigen::VectorXd g_, u_, z_, y_, lo_, hi_, rhs_, tmp_, cu_, z_old_, v_, kappa_, u_max_, xt_, rel_, scaled_d_, scaled_psi_;
   Eigen::LLT<Eigen::MatrixXd> llt_;
   bool have_warm_ = false;
   bool have_model_ = false;
