@@ -4,7 +4,6 @@
 // metrics as pure functions of sampled poses.
 #pragma once
 
-#include <deque>
 #include <map>
 #include <memory>
 #include <string>
@@ -14,6 +13,7 @@
 #include "core/occupancy_grid.h"
 #include "core/params.h"
 #include "core/registry.h"
+#include "core/sliding_queue.h"
 #include "slam/amcl.h"
 #include "slam/lidar_slam.h"
 
@@ -117,7 +117,7 @@ class LocalizationStage {
  private:
   bool odomAt(double t, core::Odometry* out) const;
   std::unique_ptr<LocalizationBackend> backend_;
-  std::deque<core::Odometry> history_;
+  core::SlidingQueue<core::Odometry> history_;
   core::Pose2 map_to_odom_;
 };
 
