@@ -33,8 +33,12 @@ class SensorDeliveryTask : public Task {
  public:
   SensorDeliveryTask() : Task("sensor_delivery") {}
   void run(RunContext& ctx) override {
-    for (const auto& m : ctx.sim->takeDelivered()) ctx.deliver(m);
+    ctx.sim->takeDelivered(delivered_);
+    for (const auto& m : delivered_) ctx.deliver(m);
   }
+
+ private:
+  std::vector<core::SensorMessage> delivered_;  // kept: its capacity is reused every step
 };
 
 // Processes the messages queued since its last tick and publishes an estimate that becomes

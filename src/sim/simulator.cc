@@ -250,12 +250,17 @@ void Simulator::advance(double seconds) {
 
 std::vector<core::SensorMessage> Simulator::takeDelivered() {
   std::vector<core::SensorMessage> out;
+  takeDelivered(out);
+  return out;
+}
+
+void Simulator::takeDelivered(std::vector<core::SensorMessage>& out) {
+  out.clear();
   while (!outbox_.empty() && outbox_.top().deliver <= now_) {
     // top() is const only to protect the heap order, which pop() discards anyway.
     out.push_back(std::move(const_cast<Pending&>(outbox_.top()).msg));
     outbox_.pop();
   }
-  return out;
 }
 
 }  // namespace carbench::sim

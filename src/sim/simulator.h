@@ -95,6 +95,8 @@ class Simulator {
 
   // Messages whose delivery time has come, oldest delivery first.
   std::vector<core::SensorMessage> takeDelivered();
+  // The same into `out` (cleared first): a loop that keeps `out` allocates nothing per step.
+  void takeDelivered(std::vector<core::SensorMessage>& out);
   // The true state now (for scoring; never for the stack).
   core::GroundTruth truth() const;
 

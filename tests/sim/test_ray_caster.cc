@@ -251,6 +251,9 @@ void placeCar(Simulator& s, double x, double y, double yaw, double roll, double 
   double* q = d->qpos + adr;
   q[0] = x;
   q[1] = y;
+  // 10 cm up, so that a tilted car does not sink its wheels into the floor: on the rough world's
+  // height field that gives MuJoCo more contacts than its constraint buffer holds.
+  q[2] = 0.1;
   const double cr = std::cos(roll / 2), sr = std::sin(roll / 2), cp = std::cos(pitch / 2), sp = std::sin(pitch / 2),
                cy = std::cos(yaw / 2), sy = std::sin(yaw / 2);
   q[3] = cr * cp * cy + sr * sp * sy;
@@ -290,7 +293,8 @@ TEST_F(LidarRayCasterTest, MatchesMjRayInEveryWorldAtManyPoses) {
     Comparison cmp(m, mj_name2id(m, mjOBJ_BODY, "base_link"));
     LidarSensor culled(p.lidar, m, 9), plain(p.lidar, m, 9, RayCulling::kNone);
     const Box3 box = worldBox(m, s.data());
-    core::RandomStream rng(3, world);
+    // Seeded by the world's name, not its path: the poses must not depend on where the checkout is.
+    core::RandomStream rng(3, fs::path(world).filename().string());
     int same_scans = 0;
     const int poses = 40;
     for (int i = 0; i < poses; ++i) {
