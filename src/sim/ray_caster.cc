@@ -176,16 +176,9 @@ void RayCaster::testFootprint(const mjModel* m, const mjData* d, int f, const mj
   const Footprint& fp = footprints_[f];
   double t0 = 0.0, t1 = best->geom >= 0 ? best->dist : kInf;
   for (int k = 0; k < 3; ++k) {
-    if (vec[k] == 0.0) {
-      if (pnt[k] < fp.lo[k] || pnt[k] > fp.hi[k]) return;
-      continue;
-    }
-    double ta = (fp.lo[k] - pnt[k]) * inv[k], tb = (fp.hi[k] - pnt[k]) * inv[k];
-    if (ta > tb) std::swap(ta, tb);
-    t0 = std::max(t0, ta);
-    t1 = std::min(t1, tb);
+    if (!clipToSlab(pnt[k] - fp.lo[k], vec[k], inv[k], fp.hi[k] - fp.lo[k], &t0, &t1)) return;
   }
-  if (t0 <= t1) test(m, d, fp.geom, pnt, vec, best);
+  test(m, d, fp.geom, pnt, vec, best);
 }
 
 // A 2D DDA over the cells the ray's xy projection crosses, nearest first.

@@ -23,7 +23,8 @@ double chainReach(const mjModel* m, int b, int car_root) {
   double reach = 0.0;
   for (; b != car_root; b = m->body_parentid[b]) {
     reach += norm3(m->body_pos + 3 * b);
-    for (int j = m->body_jntadr[b]; j >= 0 && j < m->body_jntadr[b] + m->body_jntnum[b]; ++j) {
+    for (int i = 0; i < m->body_jntnum[b]; ++i) {
+      const int j = m->body_jntadr[b] + i;
       if (m->jnt_type[j] == mjJNT_SLIDE || m->jnt_type[j] == mjJNT_FREE) return -1.0;
       reach += 2 * norm3(m->jnt_pos + 3 * j);
     }

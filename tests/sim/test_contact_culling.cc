@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "fixture.h"
+#include "sim/world_geoms.h"
 
 namespace carbench::sim {
 namespace {
@@ -63,8 +64,7 @@ void expectExact(const SimParams& p, const std::vector<Drive>& drives, bool expe
   }
   int statics = 0;
   for (int g = 0; g < culled.model()->ngeom; ++g) {
-    const int b = culled.model()->geom_bodyid[g];
-    statics += culled.model()->body_weldid[b] == 0 && culled.model()->geom_type[g] != mjGEOM_PLANE ? 1 : 0;
+    statics += isStaticGeom(culled.model(), g) && culled.model()->geom_type[g] != mjGEOM_PLANE ? 1 : 0;
   }
   EXPECT_LT(culled.contactCuller().geomsOn(), statics) << p.world.file << ": nothing was culled";
 }
