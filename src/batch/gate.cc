@@ -57,7 +57,9 @@ constexpr DefaultTolerance kDefaults[] = {
     {"nav_stuck", Direction::kLowerIsBetter, 0.0, 0.0},
     {"nav_no_path", Direction::kLowerIsBetter, 0.0, 0.0},
     {"nav_time_s", Direction::kLowerIsBetter, 0.5, 0.10},
-    {"nav_score", Direction::kHigherIsBetter, 0.02, 0.05},
+    {"nav_recoveries", Direction::kLowerIsBetter, 1.0, 0.5},
+    {"nav_score_2ot", Direction::kHigherIsBetter, 0.02, 0.05},
+    {"nav_score_4ot", Direction::kHigherIsBetter, 0.01, 0.05},
     {"nav_reference_length_m", Direction::kInformational, 0.0, 0.0},  // a property of the world
     {"path_length_m", Direction::kLowerIsBetter, 0.1, 0.05},
     {"min_clearance_m", Direction::kHigherIsBetter, 0.01, 0.20},

@@ -116,6 +116,27 @@ void Costmap::clearScan() {
   recompute();
 }
 
+void Costmap::clearScanWithin(double x, double y, double radius_m) {
+  const double r2 = radius_m * radius_m;
+  auto near = [&](int c) {
+    double cx, cy;
+    grid_.cellToWorld(c % grid_.width, c / grid_.width, &cx, &cy);
+    return (cx - x) * (cx - x) + (cy - y) * (cy - y) <= r2;
+  };
+  std::vector<int> kept;
+  for (int c : scan_cells_) {
+    if (!near(c)) {
+      kept.push_back(c);
+      continue;
+    }
+    obstacle_[c] = static_[c];
+    if (!memory_.empty()) memory_[c] = 0;
+  }
+  if (kept.size() == scan_cells_.size()) return;
+  scan_cells_ = std::move(kept);
+  recompute();
+}
+
 void Costmap::updateScan(const core::LaserScan& scan, const core::Pose2& laser_pose) {
   std::vector<std::pair<double, double>> pts;
   for (std::size_t i = 0; i < scan.ranges.size(); ++i) {

@@ -104,6 +104,9 @@ class Costmap {
   void updateRays(const std::vector<Ray>& rays);
   // Clears the obstacle layer (static map only).
   void clearScan();
+  // Forgets the scan obstacles (and their scan memory) whose cell centres lie within radius_m
+  // of (x, y), as move_base's clear-costmap recovery does; static cells stay.
+  void clearScanWithin(double x, double y, double radius_m);
 
   const core::OccupancyGrid& grid() const { return grid_; }  // geometry (values unused)
   int width() const { return grid_.width; }

@@ -21,11 +21,11 @@ const char* navOutcomeName(NavOutcome o) {
   return "";
 }
 
-double barnScore(bool success, double time_s, double reference_length_m) {
+double barnScore(bool success, double time_s, double reference_length_m, double floor_ot) {
   if (!success) return 0.0;
   const double ot = reference_length_m / 2.0;
   if (ot <= 0.0) return 0.0;
-  return ot / std::clamp(time_s, 2.0 * ot, 8.0 * ot);
+  return ot / std::clamp(time_s, floor_ot * ot, 8.0 * ot);
 }
 
 Navigator::Navigator(const NavigatorParams& params, const core::OccupancyGrid& static_map, const core::Pose2& start,
@@ -121,6 +121,103 @@ bool Navigator::footprintFree(const core::Pose2& pose) const {
          params_.footprint.safety_margin_m * 0.5;
 }
 
+bool Navigator::checkProgress(double t, const core::Pose2& pose, double to_goal) {
+  const auto& pc = params_.progress_checker;
+  if (anchor_t_ < 0 || std::hypot(pose.x - anchor_.x, pose.y - anchor_.y) >= pc.required_movement_m) {
+    // Moving to and fro is progress for the checker, but only getting nearer the goal than at
+    // the last failure ends the run of failures.
+    if (to_goal < failed_at_to_goal_ - pc.required_movement_m) failures_ = 0;
+    anchor_t_ = t;
+    anchor_ = pose;
+    return true;
+  }
+  if (t - anchor_t_ <= pc.time_allowance_s) return true;
+  if (failures_ >= pc.max_recoveries) {
+    outcome_ = NavOutcome::kStuck;
+    reason_ = fmt::format("moved less than {:.2f} m in {:.1f} s at ({:.2f}, {:.2f}) after {} recoveries", pc.required_movement_m,
+                          pc.time_allowance_s, pose.x, pose.y, failures_);
+    return false;
+  }
+  ++failures_;
+  ++debug_.progress_recoveries;
+  failed_at_to_goal_ = to_goal;
+  const auto& rp = params_.recovery;
+  if (rp.clear_radius_m > 0) costmap_->clearScanWithin(pose.x, pose.y, rp.clear_radius_m);
+  recovery_ = {};
+  recovery_.active = true;
+  recovery_.until_t = t + rp.timeout_s;
+  recovery_.spin_left = rp.spin_rad;
+  recovery_.last_yaw = pose.yaw;
+  const std::size_t la = pathIndexAhead(path_, hint_, 0.5);
+  const double dir = path_.points.empty() ? pose.yaw : std::atan2(path_.points[la].y - pose.y, path_.points[la].x - pose.x);
+  recovery_.sign = core::angleDiff(dir, pose.yaw) >= 0 ? 1.0 : -1.0;
+  return true;
+}
+
+bool Navigator::progressRecovery(double t, const core::Pose2& pose, core::Twist* cmd) {
+  Recovery& r = recovery_;
+  const auto& rp = params_.recovery;
+  if (t < r.until_t && r.spin_left > 0) {
+    r.spin_left -= std::abs(core::angleDiff(pose.yaw, r.last_yaw));
+    r.last_yaw = pose.yaw;
+    if (r.spin_left > 0 && footprintFree({pose.x, pose.y, pose.yaw + r.sign * 0.1})) {
+      debug_.mode = "spin";
+      cmd->angular_z = r.sign * rp.rotate_omega_radps;
+      return true;
+    }
+    // Spun the full turn: done. Blocked before it: back up instead.
+    r.backing = r.spin_left > 0;
+    r.spin_left = 0;
+    r.from = pose;
+  } else if (r.spin_left <= 0 && !r.backing && rp.spin_rad <= 0) {
+    r.backing = true;
+    r.from = pose;
+  }
+  if (t < r.until_t && r.backing && std::hypot(pose.x - r.from.x, pose.y - r.from.y) < rp.backup_distance_m) {
+    const double back = rp.backup_distance_m;
+    if (footprintFree({pose.x - back * std::cos(pose.yaw), pose.y - back * std::sin(pose.yaw), pose.yaw})) {
+      debug_.mode = "recover_backup";
+      cmd->linear_x = rp.backup_v_mps;
+      return true;
+    }
+  }
+  // Done: a new progress window, and a fresh plan on what the robot sees now.
+  r = {};
+  anchor_t_ = t;
+  anchor_ = pose;
+  last_plan_t_ = -1e9;
+  return false;
+}
+
+void Navigator::localRecovery(const core::Pose2& pose, core::Twist* cmd) {
+  ++debug_.recoveries;
+  const std::size_t la = pathIndexAhead(path_, hint_, 0.5);
+  const double dir = path_.points.empty() ? 0.0
+                                          : std::atan2(path_.points[la].y - pose.y, path_.points[la].x - pose.x);
+  const double err = core::angleDiff(dir, pose.yaw);
+  const double sign = err >= 0 ? 1.0 : -1.0;
+  bool can_turn = true;
+  for (int k = 1; k <= 4 && can_turn; ++k) can_turn = footprintFree({pose.x, pose.y, pose.yaw + sign * 0.1 * k});
+  if (can_turn && std::abs(err) > 0.1) {
+    debug_.mode = "rotate";
+    cmd->angular_z = sign * params_.recovery.rotate_omega_radps;
+    return;
+  }
+  const double back = params_.recovery.backup_distance_m;
+  const core::Pose2 behind{pose.x - back * std::cos(pose.yaw), pose.y - back * std::sin(pose.yaw), pose.yaw};
+  if (footprintFree(behind)) {
+    debug_.mode = "backup";
+    cmd->linear_x = params_.recovery.backup_v_mps;
+    return;
+  }
+  if (can_turn) {
+    debug_.mode = "rotate";
+    cmd->angular_z = sign * params_.recovery.rotate_omega_radps;
+    return;
+  }
+  debug_.mode = "stop";
+}
+
 core::Twist Navigator::compute(double t, const core::Odometry& est, double cmd_v, double cmd_omega) {
   core::Twist cmd{t, 0.0, 0.0};
   history_.emplace_back(t, est.pose);
@@ -145,17 +242,8 @@ core::Twist Navigator::compute(double t, const core::Odometry& est, double cmd_v
     anchor_t_ = t;  // turning on the spot at the goal is progress
     return cmd;
   }
-  // Progress checker.
-  if (anchor_t_ < 0 || std::hypot(pose.x - anchor_.x, pose.y - anchor_.y) >= params_.progress_checker.required_movement_m) {
-    anchor_t_ = t;
-    anchor_ = pose;
-  } else if (t - anchor_t_ > params_.progress_checker.time_allowance_s) {
-    outcome_ = NavOutcome::kStuck;
-    reason_ = fmt::format("moved less than {:.2f} m in {:.1f} s at ({:.2f}, {:.2f})",
-                          params_.progress_checker.required_movement_m, params_.progress_checker.time_allowance_s,
-                          pose.x, pose.y);
-    return cmd;
-  }
+  if (!recovery_.active && !checkProgress(t, pose, to_goal)) return cmd;
+  if (recovery_.active && progressRecovery(t, pose, &cmd)) return cmd;
   // Replanning: periodically, and at once when the path ahead is blocked.
   if (t - last_plan_t_ >= params_.replan_period_s ||
       pathBlocked(*costmap_, path_, nearestPathIndex(path_, pose.x, pose.y, hint_), params_.blocked_horizon_m)) {
@@ -171,33 +259,7 @@ core::Twist Navigator::compute(double t, const core::Odometry& est, double cmd_v
     cmd.angular_z = debug_.dwa.omega;
     return cmd;
   }
-  // Recovery: rotate towards the path ahead if the footprint can turn, else back up, else stop.
-  ++debug_.recoveries;
-  const std::size_t la = pathIndexAhead(path_, hint_, 0.5);
-  const double dir = path_.points.empty() ? 0.0
-                                          : std::atan2(path_.points[la].y - pose.y, path_.points[la].x - pose.x);
-  const double err = core::angleDiff(dir, pose.yaw);
-  const double sign = err >= 0 ? 1.0 : -1.0;
-  bool can_turn = true;
-  for (int k = 1; k <= 4 && can_turn; ++k) can_turn = footprintFree({pose.x, pose.y, pose.yaw + sign * 0.1 * k});
-  if (can_turn && std::abs(err) > 0.1) {
-    debug_.mode = "rotate";
-    cmd.angular_z = sign * params_.recovery.rotate_omega_radps;
-    return cmd;
-  }
-  const double back = params_.recovery.backup_distance_m;
-  const core::Pose2 behind{pose.x - back * std::cos(pose.yaw), pose.y - back * std::sin(pose.yaw), pose.yaw};
-  if (footprintFree(behind)) {
-    debug_.mode = "backup";
-    cmd.linear_x = params_.recovery.backup_v_mps;
-    return cmd;
-  }
-  if (can_turn) {
-    debug_.mode = "rotate";
-    cmd.angular_z = sign * params_.recovery.rotate_omega_radps;
-    return cmd;
-  }
-  debug_.mode = "stop";
+  localRecovery(pose, &cmd);
   return cmd;
 }
 

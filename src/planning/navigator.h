@@ -4,9 +4,15 @@
 // estimate; scans go in through onScan(). MuJoCo-free.
 //
 // Outcome codes (NavOutcome): success, collision, timeout, stuck, no_path. The navigator
-// itself decides success (goal checker on the estimate), stuck (progress checker) and no_path
-// (no plan at the start, or none for no_path_timeout_s); collision and timeout are decided by
-// whoever owns the truth and the clock (the runner).
+// itself decides success (goal checker on the estimate), stuck (it gave up: the progress
+// checker failed again after max_recoveries recoveries) and no_path (no plan at the start, or
+// none for no_path_timeout_s); collision and timeout are decided by whoever owns the truth and
+// the clock (the runner, which reports a navigator that gave up as BARN would: a timeout).
+//
+// Recovery, as move_base and Nav2 do it: when the progress checker fails, the navigator clears
+// the scan obstacles around the robot, spins a full turn on the spot to see them again (or, when
+// the footprint cannot turn, backs up), and replans at once. DWA finding no admissible arc is
+// handled on the spot (rotate towards the path, else back up).
 #pragma once
 
 #include <deque>
@@ -40,11 +46,13 @@ struct GoalCheckerParams {
 struct ProgressCheckerParams {
   double required_movement_m = 0.3;
   double time_allowance_s = 10.0;
+  int max_recoveries = 3;
 
   template <class V>
   void visit(V& v) {
     v.num("required_movement_m", required_movement_m, {.unit = "m", .min = 0.01, .max = 10, .doc = "the robot must move this far ..."});
-    v.num("time_allowance_s", time_allowance_s, {.unit = "s", .min = 0.5, .max = 3600, .doc = "... within this time, or it is stuck"});
+    v.num("time_allowance_s", time_allowance_s, {.unit = "s", .min = 0.5, .max = 3600, .doc = "... within this time, or the recovery behaviour runs"});
+    v.integer("max_recoveries", max_recoveries, {.min = 0, .max = 100, .doc = "after this many recoveries in a row without progress the navigator gives up (outcome timeout, nav_stuck 1)"});
   }
 };
 
@@ -52,12 +60,18 @@ struct RecoveryParams {
   double rotate_omega_radps = 1.0;
   double backup_v_mps = -0.15;
   double backup_distance_m = 0.15;
+  double clear_radius_m = 3.0;
+  double spin_rad = 6.2832;
+  double timeout_s = 10.0;
 
   template <class V>
   void visit(V& v) {
-    v.num("rotate_omega_radps", rotate_omega_radps, {.unit = "rad/s", .min = 0.05, .max = 10, .doc = "yaw rate of the rotate-in-place recovery"});
+    v.num("rotate_omega_radps", rotate_omega_radps, {.unit = "rad/s", .min = 0.05, .max = 10, .doc = "yaw rate of the rotate-in-place and spin recoveries"});
     v.num("backup_v_mps", backup_v_mps, {.unit = "m/s", .min = -2, .max = -0.01, .doc = "speed of the back-up recovery"});
-    v.num("backup_distance_m", backup_distance_m, {.unit = "m", .min = 0.01, .max = 2, .doc = "free space required behind the robot to back up"});
+    v.num("backup_distance_m", backup_distance_m, {.unit = "m", .min = 0.01, .max = 2, .doc = "free space required behind the robot to back up, and how far the progress recovery backs up"});
+    v.num("clear_radius_m", clear_radius_m, {.unit = "m", .min = 0, .max = 100, .doc = "progress recovery: scan obstacles within this distance of the robot are forgotten (the spin sees them again); 0: none"});
+    v.num("spin_rad", spin_rad, {.unit = "rad", .min = 0, .max = 12.57, .doc = "progress recovery: how far to spin on the spot (0: back up instead)"});
+    v.num("timeout_s", timeout_s, {.unit = "s", .min = 0.5, .max = 600, .doc = "a progress recovery ends after this long even if its spin or back-up is not done"});
   }
 };
 
@@ -74,6 +88,8 @@ struct NavigatorParams {
   double no_path_timeout_s = 5.0;
   double map_margin_m = 1.0;
   double max_map_growth_m = 20.0;
+  double clock_start_m = 0.1;
+  double time_limit_s = 0.0;
   std::string map_file;
   bool use_static_map = true;
 
@@ -93,6 +109,8 @@ struct NavigatorParams {
     v.num("no_path_timeout_s", no_path_timeout_s, {.unit = "s", .min = 0, .max = 3600, .doc = "outcome no_path when replanning keeps failing this long"});
     v.num("map_margin_m", map_margin_m, {.unit = "m", .min = 0, .max = 100, .doc = "the map is grown with free cells so start and goal lie at least this far inside"});
     v.num("max_map_growth_m", max_map_growth_m, {.unit = "m", .min = 0, .max = 1000, .doc = "a start or goal farther than this outside the map is outcome no_path (goal outside the map)"});
+    v.num("clock_start_m", clock_start_m, {.unit = "m", .min = 0, .max = 10, .doc = "the run's clock (nav_time_s, time_limit_s) starts when the car (truth) is this far from its start, as BARN's run.py starts it; 0: at the end of the controller's start delay"});
+    v.num("time_limit_s", time_limit_s, {.unit = "s", .min = 0, .max = 86400, .doc = "outcome timeout when the goal is not reached this long after the clock starts (BARN: 100 s); 0: the run's duration_s is the limit"});
   }
   // Without a prior map the lidar is the only source of obstacles, and what it saw must stay.
   void validate(const core::ParamCheck& check) const {
@@ -107,7 +125,8 @@ struct NavDebug {
   int replans = 0;
   int failed_replans = 0;
   int recoveries = 0;
-  std::string mode;  // "dwa", "rotate", "backup", "stop", "goal_yaw", "done"
+  int progress_recoveries = 0;
+  std::string mode;  // "dwa", "rotate", "backup", "stop", "goal_yaw", "spin", "recover_backup", "done"
 };
 
 class Navigator {
@@ -133,6 +152,12 @@ class Navigator {
  private:
   bool replan(const core::Pose2& from, double t);
   void integrateScan();
+  // Progress checker: false when it failed for the last time (the navigator gave up).
+  bool checkProgress(double t, const core::Pose2& pose, double to_goal);
+  // One cycle of the running progress recovery; false once it is done.
+  bool progressRecovery(double t, const core::Pose2& pose, core::Twist* cmd);
+  // DWA found no admissible arc: rotate towards the path, back up, or stop.
+  void localRecovery(const core::Pose2& pose, core::Twist* cmd);
   core::Pose2 poseAt(double t) const;
   bool footprintFree(const core::Pose2& pose) const;
 
@@ -148,13 +173,24 @@ class Navigator {
   std::optional<core::LaserScan> pending_scan_;
   double anchor_t_ = -1.0;
   core::Pose2 anchor_;
+  // The progress recovery: failures in a row, and the running behaviour's state.
+  struct Recovery {
+    bool active = false, backing = false;
+    double until_t = 0.0, spin_left = 0.0, last_yaw = 0.0, sign = 1.0;
+    core::Pose2 from;
+  };
+  int failures_ = 0;
+  double failed_at_to_goal_ = 1e18;  // distance to the goal at the last failure
+  Recovery recovery_;
   NavOutcome outcome_ = NavOutcome::kNone;
   std::string reason_;
   NavDebug debug_;
 };
 
-// The BARN benchmark's score of one run: success * OT / clip(time, 2 OT, 8 OT), with
-// OT = reference_length_m / 2 (the optimal time at 2 m/s). 0 for a failed run.
-double barnScore(bool success, double time_s, double reference_length_m);
+// The BARN benchmark's score of one run: success * OT / clip(time, floor_ot * OT, 8 OT), with
+// OT = reference_length_m / 2 (the optimal time at 2 m/s). 0 for a failed run. BARN's run.py
+// uses floor_ot = 2 (at most 0.5); the published move_base baselines (DWA 0.1693) and the 2022
+// learning methods were scored with floor_ot = 4 (at most 0.25).
+double barnScore(bool success, double time_s, double reference_length_m, double floor_ot);
 
 }  // namespace carbench::planning

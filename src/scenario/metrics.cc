@@ -57,8 +57,8 @@ const std::vector<std::string>& metricNames() {
 
 const std::vector<std::string>& navMetricNames() {
   static const std::vector<std::string> names = {
-      "nav_success", "nav_collision", "nav_timeout", "nav_stuck", "nav_no_path", "nav_time_s",
-      "nav_score",   "nav_reference_length_m",     "path_length_m", "min_clearance_m"};
+      "nav_success",   "nav_collision", "nav_timeout",            "nav_stuck",     "nav_no_path",     "nav_recoveries",
+      "nav_time_s",    "nav_score_2ot", "nav_score_4ot", "nav_reference_length_m", "path_length_m", "min_clearance_m"};
   return names;
 }
 

@@ -95,10 +95,14 @@ MetricMap computeMetrics(const core::Path& path, const std::vector<Sample>& samp
 const std::vector<std::string>& metricNames();
 
 // The metrics of a goal-mode run (the navigation stage adds them; criteria may name them):
-// nav_success, nav_collision, nav_timeout, nav_stuck, nav_no_path (0/1, exactly one is 1),
-// nav_time_s (from the start delay to the end of the run, or to success), nav_score (the BARN
-// formula, planning::barnScore), nav_reference_length_m, path_length_m (driven, truth),
-// min_clearance_m (footprint to the nearest obstacle of the ground-truth map).
+// nav_success, nav_collision, nav_timeout (0/1, exactly one is 1: BARN's outcomes);
+// nav_stuck, nav_no_path (0/1 diagnostics: the navigator gave up, stuck after its recoveries or
+// without a path; such a run is a timeout), nav_recoveries (progress recoveries run);
+// nav_time_s (from the clock's start, planner.clock_start_m of motion, to success or the end),
+// nav_score_2ot and nav_score_4ot (the BARN formula, planning::barnScore, on BARN's run.py
+// scale, at most 0.5, and on the published baselines' 4 OT scale, at most 0.25),
+// nav_reference_length_m, path_length_m (driven, truth), min_clearance_m (footprint to the
+// nearest obstacle of the ground-truth map).
 const std::vector<std::string>& navMetricNames();
 
 }  // namespace carbench::scenario

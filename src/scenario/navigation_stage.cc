@@ -62,9 +62,7 @@ NavigationStage::NavigationStage(const Scenario& sc, const planning::NavigatorPa
   }
   truth_map_ = scorerMap(truth, navigator_->costmap(), nav);
   if (navigator_->outcome() == planning::NavOutcome::kNoPath) {
-    outcome_ = planning::NavOutcome::kNoPath;
-    reason_ = navigator_->reason();
-    end_time_ = start_time_;
+    gaveUp(start_time_, planning::NavOutcome::kNoPath, navigator_->reason());
   } else {
     reference_ = navigator_->initialPath();
     planning::TrajectoryParams tp;
@@ -82,22 +80,49 @@ core::Twist NavigationStage::compute(double t, const core::Odometry& estimate, c
   const core::Twist c = navigator_->compute(t, estimate, last_cmd.linear_x, last_cmd.angular_z);
   const auto o = navigator_->outcome();
   if (o == planning::NavOutcome::kStuck || o == planning::NavOutcome::kNoPath) {
-    outcome_ = o;
-    reason_ = navigator_->reason();
-    end_time_ = t;
+    gaveUp(t, o, navigator_->reason());
   }
   // kSuccess by the estimate is only the navigator's view: the truth decides in observe().
   return c;
 }
 
+void NavigationStage::gaveUp(double t, planning::NavOutcome why, const std::string& reason) {
+  // The navigator stopped for good: the car stands until the time limit, so BARN's run.py would
+  // report a timeout. The run ends now with that outcome; nav_stuck / nav_no_path say why.
+  (why == planning::NavOutcome::kNoPath ? no_path_ : stuck_) = true;
+  outcome_ = planning::NavOutcome::kTimeout;
+  reason_ = fmt::format("timeout: the navigator gave up at t = {:.2f} s: {}", t, reason);
+  end_time_ = timeLimitEnd();
+}
+
+double NavigationStage::timeLimitEnd() const {
+  if (params_.time_limit_s > 0.0) return clockStart() + params_.time_limit_s;
+  return sc_.duration_s;
+}
+
+double NavigationStage::clockStart() const { return clock_start_ >= 0.0 ? clock_start_ : start_time_; }
+
+void NavigationStage::startClock(double t, const core::Pose2& truth) {
+  if (clock_start_ >= 0.0 || t < start_time_) return;
+  const auto& w = sc_.sim.world;
+  if (std::hypot(truth.x - w.start_x_m, truth.y - w.start_y_m) >= params_.clock_start_m) clock_start_ = t;
+}
+
 void NavigationStage::observe(double t, const core::Pose2& truth, int obstacle_contacts) {
   if (finished()) return;
+  startClock(t, truth);
   if (have_last_) path_length_ += std::hypot(truth.x - last_.x, truth.y - last_.y);
   last_ = truth;
   have_last_ = true;
   planning::FootprintParams bare = params_.footprint;
   bare.safety_margin_m = 0.0;
   min_clearance_ = std::min(min_clearance_, std::max(0.0, planning::footprintClearance(*truth_map_, bare, truth, 1.0)));
+  if (params_.time_limit_s > 0.0 && clock_start_ >= 0.0 && t - clock_start_ >= params_.time_limit_s) {
+    outcome_ = planning::NavOutcome::kTimeout;
+    reason_ = fmt::format("the goal was not reached within time_limit_s = {:.1f} s of the clock's start", params_.time_limit_s);
+    end_time_ = timeLimitEnd();
+    return;
+  }
   if (obstacle_contacts > 0) {
     outcome_ = planning::NavOutcome::kCollision;
     reason_ = fmt::format("collision at ({:.2f}, {:.2f}) at t = {:.2f} s", truth.x, truth.y, t);
@@ -115,9 +140,8 @@ void NavigationStage::observe(double t, const core::Pose2& truth, int obstacle_c
   }
   if (navigator_->outcome() == planning::NavOutcome::kSuccess) {
     // The navigator stopped on its estimate while the truth is elsewhere: it will not move again.
-    outcome_ = planning::NavOutcome::kStuck;
-    reason_ = fmt::format("the navigator reached the goal by its estimate, but the car is {:.2f} m from it", d);
-    end_time_ = t;
+    gaveUp(t, planning::NavOutcome::kStuck,
+           fmt::format("it reached the goal by its estimate, but the car is {:.2f} m from it", d));
   }
 }
 
@@ -128,16 +152,18 @@ void NavigationStage::addMetrics(double t_end, MetricMap* m) {
     end_time_ = t_end;
   }
   using planning::NavOutcome;
-  const double time = std::max(0.0, end_time_ - start_time_);
+  const double time = std::max(0.0, end_time_ - clockStart());
   const bool success = outcome_ == NavOutcome::kSuccess;
   (*m)["nav_success"] = success ? 1.0 : 0.0;
   (*m)["nav_collision"] = outcome_ == NavOutcome::kCollision ? 1.0 : 0.0;
   (*m)["nav_timeout"] = outcome_ == NavOutcome::kTimeout ? 1.0 : 0.0;
-  (*m)["nav_stuck"] = outcome_ == NavOutcome::kStuck ? 1.0 : 0.0;
-  (*m)["nav_no_path"] = outcome_ == NavOutcome::kNoPath ? 1.0 : 0.0;
+  (*m)["nav_stuck"] = stuck_ ? 1.0 : 0.0;
+  (*m)["nav_no_path"] = no_path_ ? 1.0 : 0.0;
+  (*m)["nav_recoveries"] = navigator_->debug().progress_recoveries;
   (*m)["nav_time_s"] = time;
   (*m)["nav_reference_length_m"] = reference_length_;
-  (*m)["nav_score"] = planning::barnScore(success, time, reference_length_);
+  (*m)["nav_score_2ot"] = planning::barnScore(success, time, reference_length_, 2.0);
+  (*m)["nav_score_4ot"] = planning::barnScore(success, time, reference_length_, 4.0);
   (*m)["path_length_m"] = path_length_;
   (*m)["min_clearance_m"] = have_last_ ? min_clearance_ : 0.0;
 }

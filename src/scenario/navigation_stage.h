@@ -1,7 +1,11 @@
 // The goal mode of the runner: builds the ground-truth map of the world (the costmap's static
-// layer), the navigator, and judges the run from the truth — success (the car within the goal
-// tolerance), collision (any contact with an obstacle ends the run, as in BARN), and at the end
-// timeout, with stuck and no_path from the navigator. Adds the nav_* metrics.
+// layer), the navigator, and judges the run from the truth as BARN's run.py does. The clock
+// starts when the car has moved planner.clock_start_m from its start; the outcome is one of
+// success (the car within the goal tolerance), collision (any contact with an obstacle ends the
+// run) and timeout (planner.time_limit_s after the clock's start, or the end of the run). A
+// navigator that gives up (stuck after its recoveries, no path) leaves the car standing until
+// the limit: the run ends at once as a timeout, with nav_stuck or nav_no_path saying why.
+// Adds the nav_* metrics.
 #pragma once
 
 #include <memory>
@@ -42,6 +46,10 @@ class NavigationStage {
   const core::Pose2& goal() const { return goal_; }
 
  private:
+  void gaveUp(double t, planning::NavOutcome why, const std::string& reason);
+  void startClock(double t, const core::Pose2& truth);
+  double clockStart() const;    // the clock's start, or the start delay before it started
+  double timeLimitEnd() const;  // when the run times out
   const Scenario& sc_;
   planning::NavigatorParams params_;
   core::Pose2 goal_;
@@ -56,6 +64,8 @@ class NavigationStage {
   double path_length_ = 0.0, min_clearance_ = 1e9;
   bool have_last_ = false;
   core::Pose2 last_;
+  double clock_start_ = -1.0;
+  bool stuck_ = false, no_path_ = false;
 };
 
 }  // namespace carbench::scenario

@@ -359,8 +359,8 @@ TEST(SweepExpansion, ShippedSweepsLoadAndAreSmall) {
     EXPECT_FALSE(s.description.empty());
     EXPECT_GE(s.cases.size(), 10u);
     // The navigation benchmarks (issue 7) are the exception: barn.json is every shipped BARN
-    // world x 3 seeds (also barn_lidar_only.json), corridors.json 100 generated corridors.
-    const bool benchmark = s.name == "barn" || s.name == "barn_lidar_only" || s.name == "corridors";
+    // world x 3 seeds (also its known-map upper bound), corridors.json 100 generated corridors.
+    const bool benchmark = s.name == "barn" || s.name == "barn_known_map" || s.name == "corridors";
     EXPECT_LE(s.cases.size(), benchmark ? 600u : 60u) << "keep shipped sweeps to a few minutes on 2 cores";
     ++n;
   }

@@ -461,7 +461,9 @@ TEST(Navigator, NarrowBendingCorridor) {
   EXPECT_LT(t, 9.0 / 0.5);  // better than 0.5 m/s on average
 }
 
-TEST(Navigator, ProgressCheckerDeclaresStuck) {
+// The progress checker runs the recovery (clear the scan obstacles around the robot, spin a
+// full turn, replan) max_recoveries times, then the navigator gives up: stuck.
+TEST(Navigator, ProgressCheckerRecoversThenDeclaresStuck) {
   // A goal the planner can reach on the map, but a scan shows a wall the car cannot pass.
   OccupancyGrid g = freeGrid(100, 40, 0.05);
   fillRect(g, 0, 10, 99, 10);
@@ -470,11 +472,14 @@ TEST(Navigator, ProgressCheckerDeclaresStuck) {
   p.footprint = boxRobot();
   p.dwa = testDwa();
   p.progress_checker.time_allowance_s = 3.0;
+  p.progress_checker.max_recoveries = 2;
   p.no_path_timeout_s = 1000;
   Navigator nav(p, g, {0.5, 1.0, 0}, {4.5, 1.0, 0}, {});
   Pose2 pose{0.5, 1.0, 0};
-  double v = 0, w = 0;
-  for (double t = 0; t < 30 && nav.outcome() == NavOutcome::kNone; t += 0.05) {
+  double v = 0, w = 0, spun = 0, t_stuck = 0;
+  for (double t = 0; t < 60 && nav.outcome() == NavOutcome::kNone; t += 0.05) {
+    if (nav.debug().mode == "spin") spun += std::abs(w) * 0.05;
+    t_stuck = t;
     core::LaserScan pts;
     pts.stamp = t;
     pts.range_min = 0.05;
@@ -492,7 +497,13 @@ TEST(Navigator, ProgressCheckerDeclaresStuck) {
     nav.onScan(pts);
     stepNavigator(nav, t, &pose, &v, &w);
   }
-  EXPECT_TRUE(nav.outcome() == NavOutcome::kStuck || nav.outcome() == NavOutcome::kNoPath) << navOutcomeName(nav.outcome());
+  EXPECT_EQ(nav.outcome(), NavOutcome::kStuck) << navOutcomeName(nav.outcome()) << ": " << nav.reason();
+  EXPECT_NE(nav.reason().find("after 2 recoveries"), std::string::npos) << nav.reason();
+  // At least two in a row (more if the robot got nearer the goal in between), each with a spin.
+  EXPECT_GE(nav.debug().progress_recoveries, 2);
+  EXPECT_GT(spun, 2 * 2 * core::kPi - 0.2);
+  // Three progress windows of 3 s, two spins of 2 pi at 1 rad/s in between.
+  EXPECT_GT(t_stuck, 3 * 3.0 + 2 * 2 * core::kPi - 1.0);
   EXPECT_LT(pose.x, 2.5);
 }
 
@@ -514,16 +525,23 @@ TEST(NavigatorParams, CrossFieldRulesAreLoadTimeErrors) {
             "nav.json: planner.dwa.sampling = \"grid\" is not one of: fan, rectangle");
 }
 
-TEST(BarnScore, MatchesHandComputedValues) {
-  // Reference path 10 m: OT = 5 s; times clip to [10 s, 40 s].
-  EXPECT_DOUBLE_EQ(barnScore(true, 5.0, 10.0), 0.5);
-  EXPECT_DOUBLE_EQ(barnScore(true, 10.0, 10.0), 0.5);
-  EXPECT_DOUBLE_EQ(barnScore(true, 20.0, 10.0), 0.25);
-  EXPECT_DOUBLE_EQ(barnScore(true, 40.0, 10.0), 0.125);
-  EXPECT_DOUBLE_EQ(barnScore(true, 90.0, 10.0), 0.125);
-  EXPECT_DOUBLE_EQ(barnScore(false, 20.0, 10.0), 0.0);
-  // 12.4 m, 33.47 s: OT = 6.2, 6.2 / 33.47.
-  EXPECT_NEAR(barnScore(true, 33.47, 12.4), 6.2 / 33.47, 1e-12);
+TEST(BarnScore, MatchesHandComputedValuesOnBothScales) {
+  // Reference path 10 m: OT = 5 s; run.py's scale clips times to [10 s, 40 s].
+  EXPECT_DOUBLE_EQ(barnScore(true, 5.0, 10.0, 2.0), 0.5);
+  EXPECT_DOUBLE_EQ(barnScore(true, 10.0, 10.0, 2.0), 0.5);
+  EXPECT_DOUBLE_EQ(barnScore(true, 20.0, 10.0, 2.0), 0.25);
+  EXPECT_DOUBLE_EQ(barnScore(true, 40.0, 10.0, 2.0), 0.125);
+  EXPECT_DOUBLE_EQ(barnScore(true, 90.0, 10.0, 2.0), 0.125);
+  EXPECT_DOUBLE_EQ(barnScore(false, 20.0, 10.0, 2.0), 0.0);
+  // The published baselines' scale clips to [20 s, 40 s]: at most 0.25.
+  EXPECT_DOUBLE_EQ(barnScore(true, 5.0, 10.0, 4.0), 0.25);
+  EXPECT_DOUBLE_EQ(barnScore(true, 15.0, 10.0, 4.0), 0.25);
+  EXPECT_DOUBLE_EQ(barnScore(true, 25.0, 10.0, 4.0), 0.2);
+  EXPECT_DOUBLE_EQ(barnScore(true, 90.0, 10.0, 4.0), 0.125);
+  EXPECT_DOUBLE_EQ(barnScore(false, 25.0, 10.0, 4.0), 0.0);
+  // 12.4 m, 33.47 s: OT = 6.2, 6.2 / 33.47 on both (33.47 s is past 4 OT = 24.8 s).
+  EXPECT_NEAR(barnScore(true, 33.47, 12.4, 2.0), 6.2 / 33.47, 1e-12);
+  EXPECT_NEAR(barnScore(true, 33.47, 12.4, 4.0), 6.2 / 33.47, 1e-12);
 }
 
 }  // namespace

@@ -45,7 +45,8 @@ TEST_F(NavRunTest, ReachableGoalSucceeds) {
   EXPECT_LT(r.metrics.at("nav_time_s"), 20.0);
   EXPECT_NEAR(r.metrics.at("path_length_m"), 4.0, 0.4);
   EXPECT_GT(r.metrics.at("min_clearance_m"), 0.1);
-  EXPECT_GT(r.metrics.at("nav_score"), 0.0);
+  EXPECT_GT(r.metrics.at("nav_score_2ot"), 0.0);
+  EXPECT_GT(r.metrics.at("nav_score_2ot"), r.metrics.at("nav_score_4ot"));
   EXPECT_LT(r.sim_time_s, 20.0);  // the run ends at success
   EXPECT_TRUE(sim::takeMujocoWarnings().empty());
 }
@@ -88,21 +89,50 @@ TEST_F(NavRunTest, StaticMapFromAMapFile) {
   EXPECT_NE(e.find("planner.map_file"), std::string::npos) << e;
 }
 
-TEST_F(NavRunTest, UnreachableGoalIsNoPathAtOnce) {
+// BARN's outcomes are success, collision and timeout: a navigator without a path leaves the car
+// standing until the limit, so the run ends at once as a timeout flagged nav_no_path.
+TEST_F(NavRunTest, UnreachableGoalIsATimeoutFlaggedNoPathAtOnce) {
   core::Json j = officeGoal();
   j["goal"] = {{"x", 2.0}, {"y", 0.85}, {"yaw", 0.0}};  // inside the corridor's north wall
   const RunResult r = runScenario(parseScenario(j, "nav.json"), 1);
-  EXPECT_STREQ(planning::navOutcomeName(r.outcome), "no_path") << r.outcome_reason;
+  EXPECT_STREQ(planning::navOutcomeName(r.outcome), "timeout") << r.outcome_reason;
   EXPECT_NE(r.outcome_reason.find("inside an obstacle"), std::string::npos) << r.outcome_reason;
   EXPECT_EQ(r.metrics.at("nav_no_path"), 1.0);
+  EXPECT_EQ(r.metrics.at("nav_timeout"), 1.0);
+  EXPECT_EQ(r.metrics.at("nav_stuck"), 0.0);
   EXPECT_LT(r.sim_time_s, 2.0);
   EXPECT_FALSE(r.pass);
   j["goal"] = {{"x", 14.0}, {"y", 0.0}};  // outside the office: walled off
-  EXPECT_EQ(runScenario(parseScenario(j, "nav.json"), 1).outcome, planning::NavOutcome::kNoPath);
+  EXPECT_EQ(runScenario(parseScenario(j, "nav.json"), 1).metrics.at("nav_no_path"), 1.0);
   j["goal"] = {{"x", 9000.0}, {"y", 0.0}};  // far outside the map
   const RunResult far = runScenario(parseScenario(j, "nav.json"), 1);
-  EXPECT_STREQ(planning::navOutcomeName(far.outcome), "no_path");
+  EXPECT_STREQ(planning::navOutcomeName(far.outcome), "timeout");
+  EXPECT_EQ(far.metrics.at("nav_no_path"), 1.0);
   EXPECT_NE(far.outcome_reason.find("outside the map"), std::string::npos) << far.outcome_reason;
+}
+
+// BARN's run.py starts the clock when the robot has moved 0.1 m from its start, and times out
+// 100 s after that; planner.clock_start_m and planner.time_limit_s are those two rules.
+TEST_F(NavRunTest, TheClockStartsAfterTheFirstTenthOfAMetreAndTheLimitCountsFromThere) {
+  core::Json j = officeGoal();
+  j["goal"] = {{"x", 4.0}, {"y", 0.0}, {"yaw", 0.0}};
+  j["planner"]["clock_start_m"] = 0.0;
+  const RunResult at_delay = runScenario(parseScenario(j, "nav.json"), 1);
+  j["planner"]["clock_start_m"] = 0.1;
+  const RunResult at_motion = runScenario(parseScenario(j, "nav.json"), 1);
+  ASSERT_EQ(at_delay.metrics.at("nav_success"), 1.0) << at_delay.outcome_reason;
+  ASSERT_EQ(at_motion.metrics.at("nav_success"), 1.0) << at_motion.outcome_reason;
+  // Same run, same end; the clock started later, by at least 0.1 m at the top speed of 0.5 m/s.
+  EXPECT_EQ(at_delay.sim_time_s, at_motion.sim_time_s);
+  EXPECT_GT(at_delay.metrics.at("nav_time_s") - at_motion.metrics.at("nav_time_s"), 0.1 / 0.5);
+  EXPECT_LT(at_delay.metrics.at("nav_time_s") - at_motion.metrics.at("nav_time_s"), 2.0);
+  // A 3 s limit ends the run 3 s after the clock's start, a timeout of exactly 3 s.
+  j["planner"]["time_limit_s"] = 3.0;
+  const RunResult limited = runScenario(parseScenario(j, "nav.json"), 1);
+  EXPECT_STREQ(planning::navOutcomeName(limited.outcome), "timeout") << limited.outcome_reason;
+  EXPECT_NEAR(limited.metrics.at("nav_time_s"), 3.0, 0.011);  // scored at the sample rate
+  EXPECT_GT(limited.sim_time_s, 1.0 + 3.0);  // the start delay, then some motion, then 3 s
+  EXPECT_EQ(limited.metrics.at("nav_stuck") + limited.metrics.at("nav_no_path"), 0.0);
 }
 
 TEST_F(NavRunTest, TooShortARunTimesOut) {
@@ -111,14 +141,16 @@ TEST_F(NavRunTest, TooShortARunTimesOut) {
   const RunResult r = runScenario(parseScenario(j, "nav.json"), 1);
   EXPECT_STREQ(planning::navOutcomeName(r.outcome), "timeout") << r.outcome_reason;
   EXPECT_EQ(r.metrics.at("nav_timeout"), 1.0);
-  EXPECT_EQ(r.metrics.at("nav_score"), 0.0);
+  EXPECT_EQ(r.metrics.at("nav_score_2ot"), 0.0);
+  EXPECT_EQ(r.metrics.at("nav_score_4ot"), 0.0);
 }
 
 TEST_F(NavRunTest, FootprintWiderThanEveryDoorHasNoPath) {
   core::Json j = officeGoal();  // the lounge is behind a 0.9 m door
   j["planner"]["footprint"] = {{"length_m", 1.2}, {"width_m", 1.0}};
   const RunResult r = runScenario(parseScenario(j, "nav.json"), 1);
-  EXPECT_STREQ(planning::navOutcomeName(r.outcome), "no_path") << r.outcome_reason;
+  EXPECT_EQ(r.metrics.at("nav_no_path"), 1.0) << r.outcome_reason;
+  EXPECT_STREQ(planning::navOutcomeName(r.outcome), "timeout") << r.outcome_reason;
 }
 
 TEST(NavScenario, BadGoalsNameTheKey) {
