@@ -43,6 +43,7 @@ carbench_add_test(test_sim
           sim/test_driver.cc sim/test_determinism.cc sim/test_bad_input.cc sim/test_encoders.cc
           sim/test_map_world.cc sim/test_urdf_import.cc
           sim/test_world_map.cc sim/test_world_gen.cc sim/test_contact_culling.cc sim/test_ray_caster.cc
+          sim/test_skid_steer.cc
   DEPS carbench::sim)
 
 foreach(module planning control estimation slam scenario batch report render io)

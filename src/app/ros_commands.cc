@@ -190,7 +190,7 @@ void addCalibrate(CLI::App& app) {
     if (!scenario_file->empty()) {
       const auto sc = scenario::loadScenario(*scenario_file);
       opts.nominal_radius_m = sc.sim.car.geometry.wheel_radius_m;
-      opts.nominal_track_m = sc.sim.car.geometry.track_m;
+      opts.nominal_track_m = sc.sim.car.nominalTrack();
     }
     if (!out->empty()) prepareOutputFile(*out);
     const auto r = io::calibrateFromBag(opts);

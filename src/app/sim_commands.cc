@@ -233,7 +233,7 @@ int runDrive(const DriveOptions& o) {
   const auto params = o.config.simParams();
   sim::Simulator simulator(params, o.seed, o.config.config_file.empty() ? "--set" : o.config.config_file);
   const auto start_truth = simulator.truth();
-  DriveLog log(start_truth.pose.yaw, params.car.geometry.wheel_radius_m, params.car.geometry.track_m);
+  DriveLog log(start_truth.pose.yaw, params.car.geometry.wheel_radius_m, params.car.nominalTrack());
   const auto wall_start = std::chrono::steady_clock::now();  // throughput report only
   driveOpenLoop(o, simulator, log);
   const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();

@@ -272,7 +272,7 @@ void buildStack(RunContext& ctx) {
   ctx.estimate.pose = ctx.start;
   ctx.sim = std::make_unique<sim::Simulator>(sc.sim, static_cast<std::uint64_t>(ctx.seed), sc.source);
   ctx.planner = plannerTable().make(&sc.planner, sc.source, "planner.", ctx);
-  const estimation::CarNominal nominal{sc.sim.car.geometry.wheel_radius_m, sc.sim.car.geometry.track_m,
+  const estimation::CarNominal nominal{sc.sim.car.geometry.wheel_radius_m, sc.sim.car.nominalTrack(),
                                        sc.sim.encoders.ticks_per_rev};
   ctx.estimator = estimation::makeEstimator(&sc.estimator, sc.source, nominal);
   ctx.estimator->reset(ctx.start, 0.0);

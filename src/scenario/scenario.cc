@@ -149,7 +149,7 @@ Scenario parseScenario(const Json& j_in, const std::string& source) {
 
   s.estimator = splitComponent(member(j, "estimator"), source, "estimator.", &s.estimator_timing);
   s.controller = splitComponent(member(j, "controller"), source, "controller.", &s.controller_timing);
-  const estimation::CarNominal nominal{s.sim.car.geometry.wheel_radius_m, s.sim.car.geometry.track_m,
+  const estimation::CarNominal nominal{s.sim.car.geometry.wheel_radius_m, s.sim.car.nominalTrack(),
                                        s.sim.encoders.ticks_per_rev};
   estimation::makeEstimator(&s.estimator, source, nominal);  // validates
   control::makeController(&s.controller, source);            // validates

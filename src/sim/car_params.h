@@ -1,5 +1,8 @@
-// The differential car: physical parameters, calibration errors and the MJCF generated from
-// them. models/diffcar.xml is exactly generateCarMjcf(CarParams{}, SensorMounts{}), which a
+// The car: physical parameters, calibration errors and the MJCF generated from them. Two drive
+// types: "differential" (two drive wheels on one axle plus a front and a rear caster) and
+// "skid_steer" (four wheels, front and rear per side, both wheels of a side driven by one motor
+// through a rigid coupling, as the Clearpath Jackal: jackal_description's URDF notes "In
+// reality, Jackal has only two motors, one per side"). models/diffcar.xml is exactly generateCarMjcf(CarParams{}, SensorMounts{}), which a
 // test checks, so the shipped file and the code can never drift apart.
 #pragma once
 
@@ -13,8 +16,11 @@ using core::IntSpec;
 using core::NumSpec;
 
 struct GeometryParams {
+  std::string drive = "differential";
   double wheel_radius_m = 0.0325;
   double track_m = 0.165;
+  double track_multiplier = 1.0;
+  double wheelbase_m = 0.13;
   std::string wheel_shape = "sphere";
   double wheel_width_m = 0.025;
   double chassis_length_m = 0.20;
@@ -26,8 +32,11 @@ struct GeometryParams {
 
   template <class V>
   void visit(V& v) {
+    v.choice("drive", drive, {"differential", "skid_steer"}, "differential: two drive wheels on the axle plus front and rear casters; skid_steer: four wheels (front and rear per side, wheelbase_m apart), no casters, one motor and one encoder per side driving both wheels of its side, turning by scuffing");
     v.num("wheel_radius_m", wheel_radius_m, {.unit = "m", .min = 0.01, .max = 0.3, .doc = "nominal drive wheel radius (what the stack is told)"});
-    v.num("track_m", track_m, {.unit = "m", .min = 0.05, .max = 1.0, .doc = "nominal distance between the drive wheels' contact points"});
+    v.num("track_m", track_m, {.unit = "m", .min = 0.05, .max = 1.0, .doc = "nominal distance between the left and right wheels' contact points (the physical track, plus calibration.track_error_m, is what the model is built with)"});
+    v.num("track_multiplier", track_multiplier, {.unit = "", .min = 0.5, .max = 3.0, .doc = "the driver and the stack's odometry are told track_m x this (ROS diff_drive_controller's wheel_separation_multiplier); above 1 for a skid steer, whose wheels scuff in turns so that it turns slower than its wheel speeds say: jackal_control uses 1.5"});
+    v.num("wheelbase_m", wheelbase_m, {.unit = "m", .min = 0.02, .max = 2.0, .doc = "skid_steer: distance between the front and rear wheel axles (base_link midway); unused by a differential car"});
     v.choice("wheel_shape", wheel_shape, {"sphere", "cylinder"}, "collision shape of the drive wheels; spheres are about 1.7x cheaper to simulate");
     v.num("wheel_width_m", wheel_width_m, {.unit = "m", .min = 0.005, .max = 0.2, .doc = "tyre width (cylinder wheels and visuals)"});
     v.num("chassis_length_m", chassis_length_m, {.unit = "m", .min = 0.05, .max = 2.0, .doc = "chassis box length (x)"});
@@ -44,13 +53,24 @@ struct MassParams {
   double wheel_kg = 0.1;
   double caster_kg = 0.05;
   double com_offset_x_m = 0.0;
+  double com_offset_z_m = 0.0;
+  double chassis_ixx_kgm2 = 0.0;
+  double chassis_iyy_kgm2 = 0.0;
+  double chassis_izz_kgm2 = 0.0;
+
+  // The chassis has its own inertia (not the uniform box's) when all three moments are set.
+  bool explicitInertia() const { return chassis_ixx_kgm2 > 0 && chassis_iyy_kgm2 > 0 && chassis_izz_kgm2 > 0; }
 
   template <class V>
   void visit(V& v) {
     v.num("chassis_kg", chassis_kg, {.unit = "kg", .min = 0.05, .max = 500, .doc = "chassis mass including battery, boards and sensors"});
-    v.num("wheel_kg", wheel_kg, {.unit = "kg", .min = 0.005, .max = 20, .doc = "mass of one drive wheel"});
-    v.num("caster_kg", caster_kg, {.unit = "kg", .min = 0.001, .max = 10, .doc = "mass of one caster"});
-    v.num("com_offset_x_m", com_offset_x_m, {.unit = "m", .min = -0.5, .max = 0.5, .doc = "chassis centre of mass ahead (+) of the axle"});
+    v.num("wheel_kg", wheel_kg, {.unit = "kg", .min = 0.005, .max = 20, .doc = "mass of one wheel"});
+    v.num("caster_kg", caster_kg, {.unit = "kg", .min = 0.001, .max = 10, .doc = "mass of one caster (differential drive)"});
+    v.num("com_offset_x_m", com_offset_x_m, {.unit = "m", .min = -0.5, .max = 0.5, .doc = "chassis centre of mass ahead (+) of the axle (with the box inertia the box moves with it)"});
+    v.num("com_offset_z_m", com_offset_z_m, {.unit = "m", .min = -0.5, .max = 0.5, .doc = "with chassis_i*_kgm2 set: chassis centre of mass above (+) the box centre"});
+    v.num("chassis_ixx_kgm2", chassis_ixx_kgm2, {.unit = "kg m^2", .min = 0.0, .max = 100, .doc = "chassis moment of inertia about x at its centre of mass; 0 (with iyy, izz): a uniform box of chassis_kg. When all three are set the chassis box stays centred on the axle and the casters' mass is not counted (give it in chassis_kg)"});
+    v.num("chassis_iyy_kgm2", chassis_iyy_kgm2, {.unit = "kg m^2", .min = 0.0, .max = 100, .doc = "chassis moment of inertia about y (see chassis_ixx_kgm2)"});
+    v.num("chassis_izz_kgm2", chassis_izz_kgm2, {.unit = "kg m^2", .min = 0.0, .max = 100, .doc = "chassis moment of inertia about z (see chassis_ixx_kgm2)"});
   }
 };
 
@@ -138,9 +158,12 @@ struct CarParams {
   double trueLeftRadius() const { return geometry.wheel_radius_m + calibration.left_radius_error_m; }
   double trueRightRadius() const { return geometry.wheel_radius_m + calibration.right_radius_error_m; }
   double trueTrack() const { return geometry.track_m + calibration.track_error_m; }
+  // The track the driver and the stack's odometry use: track_m x track_multiplier.
+  double nominalTrack() const { return geometry.track_m * geometry.track_multiplier; }
+  bool skidSteer() const { return geometry.drive == "skid_steer"; }
   // Wheel speed limit in rad/s for the nominal radius (what the driver board enforces).
   double maxWheelSpeedRadps() const { return motor.max_wheel_speed_mps / geometry.wheel_radius_m; }
-  double totalMassKg() const { return mass.chassis_kg + 2 * mass.wheel_kg + 2 * mass.caster_kg; }
+  double totalMassKg() const;
 
   // Throws core::ConfigError when fields contradict each other (e.g. casters that do not
   // reach the floor). `source` names the file in the message.

@@ -15,17 +15,35 @@ core::Json carPreset(const std::string& name) {
   using core::Json;
   if (name == "smart_car") return Json::object();
   if (name == "jackal") {
+    // Sources (Clearpath's jackal packages, as BARN runs them in Gazebo):
+    //  jackal_description/urdf/jackal.urdf.xacro: wheelbase 0.262, track 0.37559, wheels r 0.098 x
+    //    0.040 (0.477 kg, Gazebo mu1 = mu2 = 0.5), chassis box 0.420 x 0.310 x 0.184 whose bottom is
+    //    0.0345 below the wheel axles (0.0635 m ground clearance), 16.523 kg with its centre of mass
+    //    at (0.012, 0.002, 0.067) m of chassis_link and ixx 0.3136, iyy 0.3922, izz 0.4485 kg m^2
+    //    (the small products of inertia are dropped). Collision footprint 0.458 x 0.416 m.
+    //  jackal_control/config/control.yaml: diff_drive_controller on both wheels of a side,
+    //    wheel_separation_multiplier 1.5, max 2.0 m/s.
+    //  jackal_description/urdf/accessories/hokuyo_ust10.urdf.xacro: 720 samples over +-2.35619 rad,
+    //    0.1-30 m, 50 Hz, Gaussian noise stddev 0.001 m; focal point 0.0474 m above its bracket.
+    //  BARN's run.py: JACKAL_LASER_MODEL=ust10 on the front mount (0.12 m ahead of the chassis
+    //    centre, on top of the chassis) with JACKAL_LASER_OFFSET "-0.065 0 0.01": the laser sits at
+    //    (0.055, 0, 0.2414) m of chassis_link, i.e. 0.2069 m above the axles. Its imu_link is at
+    //    chassis_link's origin, 0.0345 m below the axles.
     return Json::parse(R"({
       "car": {
-        "geometry": {"wheel_radius_m": 0.098, "track_m": 0.37, "wheel_shape": "cylinder", "wheel_width_m": 0.06,
-                     "chassis_length_m": 0.508, "chassis_width_m": 0.43, "chassis_height_m": 0.2,
-                     "ground_clearance_m": 0.04, "caster_offset_m": 0.2, "caster_radius_m": 0.04},
-        "mass": {"chassis_kg": 16.0, "wheel_kg": 0.5, "caster_kg": 0.2},
-        "motor": {"tau_s": 0.05, "max_wheel_speed_mps": 2.0, "max_torque_nm": 8.0, "servo_gain": 3.0, "armature_kgm2": 0.002}
+        "geometry": {"drive": "skid_steer", "wheel_radius_m": 0.098, "track_m": 0.37559, "track_multiplier": 1.5,
+                     "wheelbase_m": 0.262, "wheel_shape": "cylinder", "wheel_width_m": 0.04,
+                     "chassis_length_m": 0.42, "chassis_width_m": 0.31, "chassis_height_m": 0.184,
+                     "ground_clearance_m": 0.0635},
+        "mass": {"chassis_kg": 16.523, "wheel_kg": 0.477, "com_offset_x_m": 0.012, "com_offset_z_m": -0.025,
+                 "chassis_ixx_kgm2": 0.3136, "chassis_iyy_kgm2": 0.3922, "chassis_izz_kgm2": 0.4485},
+        "tyre": {"mu": 0.5},
+        "motor": {"tau_s": 0.05, "max_wheel_speed_mps": 2.0, "max_torque_nm": 8.0, "servo_gain": 8.0, "armature_kgm2": 0.002}
       },
       "sensors": {
-        "lidar": {"rate_hz": 20, "beams": 720, "fov_rad": 4.71238898038469, "range_min_m": 0.1, "range_max_m": 25.0,
-                  "mount": {"x_m": 0.12, "z_m": 0.2}}
+        "lidar": {"rate_hz": 50, "beams": 720, "fov_rad": 4.71238898038469, "range_min_m": 0.1, "range_max_m": 30.0,
+                  "noise_std_m": 0.001, "mount": {"x_m": 0.055, "z_m": 0.2069}},
+        "imu": {"mount": {"x_m": 0.0, "z_m": -0.0345}}
       }
     })");
   }

@@ -58,7 +58,7 @@ Simulator::Simulator(const SimParams& params, std::uint64_t seed, const std::str
       model_(composeModel(params.physics, params.world, params.car, params.mounts(), source)),
       data_(mj_makeData(model_.get())),
       dt_(core::toNanos(params.physics.timestep_s)),
-      driver_(params.driver, params.car.geometry.wheel_radius_m, params.car.geometry.track_m,
+      driver_(params.driver, params.car.geometry.wheel_radius_m, params.car.nominalTrack(),
               params.car.maxWheelSpeedRadps()),
       motor_model_(params.car.motor),
       encoders_(params.encoders, seed),

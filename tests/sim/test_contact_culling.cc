@@ -84,6 +84,14 @@ TEST_F(ContactCulling, BarnCylindersAreExact) {
   }
 }
 
+TEST_F(ContactCulling, FourWheelSkidSteerJackalIsExact) {
+  // The jackal preset: four wheel bodies on base_link, each within the culler's chain bound.
+  core::Json j = {{"car", {{"preset", "jackal"}}}, {"world", {{"file", "barn:150"}}}};
+  SimParams p = readSimParams(&j, "test");
+  p.lidar.timing.enabled = false;
+  expectExact(p, {{1.0, 0.3, 3.0}, {0.8, -0.8, 3.0}, {-0.5, 0.0, 1.0}, {1.2, 0.0, 3.0}}, true);
+}
+
 TEST_F(ContactCulling, RoughHeightFieldAndTrackHallAreExact) {
   expectExact(testing::quietParams("rough"), {{0.6, 0.4, 5.0}, {0.6, -0.8, 5.0}}, false);
   expectExact(testing::quietParams("track_hall"), {{1.0, 0.0, 3.5}, {1.0, 1.2, 3.0}, {1.5, 0.0, 6.0}}, true);

@@ -126,15 +126,15 @@ TEST_F(WorldGenTest, ClutterKeepsStartAndGoalClear) {
 TEST_F(WorldGenTest, JackalPresetHasTheBenchmarkFootprintAndLidar) {
   core::Json j = {{"car", {{"preset", "jackal"}, {"motor", {{"tau_s", 0.1}}}}}, {"world", {{"file", "flat"}}}};
   const SimParams p = readSimParams(&j, "test");
-  EXPECT_DOUBLE_EQ(p.car.geometry.chassis_length_m, 0.508);
-  EXPECT_DOUBLE_EQ(p.car.geometry.chassis_width_m, 0.43);
+  EXPECT_DOUBLE_EQ(p.car.geometry.chassis_length_m, 0.42);
+  EXPECT_DOUBLE_EQ(p.car.geometry.chassis_width_m, 0.31);
   EXPECT_DOUBLE_EQ(p.car.motor.max_wheel_speed_mps, 2.0);
   EXPECT_DOUBLE_EQ(p.car.motor.tau_s, 0.1);  // the file's own key wins
   EXPECT_EQ(p.lidar.beams, 720);
   EXPECT_NEAR(p.lidar.fov_rad, 1.5 * core::kPi, 1e-9);
-  EXPECT_DOUBLE_EQ(p.lidar.range_max_m, 25.0);
-  // Wheels stay inside the 0.43 m width.
-  EXPECT_LE(p.car.trueTrack() / 2 + p.car.geometry.wheel_width_m / 2, 0.215 + 1e-12);
+  EXPECT_DOUBLE_EQ(p.lidar.range_max_m, 30.0);
+  // The wheels make the 0.416 m width (tests/sim/test_skid_steer.cc checks the whole footprint).
+  EXPECT_NEAR(p.car.trueTrack() + p.car.geometry.wheel_width_m, 0.416, 0.001);
   Simulator s(p, 1);
   testing::driveFor(s, 1.5, 0.0, 2.0);
   EXPECT_NEAR(s.truth().linear_velocity.x(), 1.5, 0.15);
