@@ -26,6 +26,8 @@ PACKAGES=(
   libpcl-dev
   libceres-dev
   liburdfdom-dev
+  # src/sim reads URDF <gazebo> tags and BARN's Gazebo worlds with tinyxml2 (find_package(tinyxml2))
+  libtinyxml2-dev
   libassimp-dev
   libosmesa6-dev
   nlohmann-json3-dev
