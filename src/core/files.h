@@ -20,6 +20,13 @@ bool isFile(const std::string& path) noexcept;
 bool isFolder(const std::string& path) noexcept;
 bool pathExists(const std::string& path) noexcept;
 
+// The text of `file`; a name ending in .xz or .gz is decompressed through `xz -dc` / `gzip -dc`
+// (xz-utils, gzip). With max_lines > 0 a compressed file is read only until it has more than
+// max_lines lines (the start of a large log). Throws core::ConfigError "FILE: cannot open the
+// WHAT", or "FILE:LINE: xz cannot decompress past this line (...)" for a truncated or corrupt
+// file: what came out before the damage must not pass as a shorter file.
+std::string readTextFile(const std::string& file, const std::string& what, int max_lines = 0);
+
 // A name that becomes one path component (a scenario, suite or sweep name names its output
 // folder): letters, digits, '_', '-', '.', at most kMaxFolderName bytes, not "." or "..".
 // Returns "" when valid, else what is wrong with it.

@@ -2,24 +2,19 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <fstream>
 #include <sstream>
 
 #include <fmt/format.h>
 
 #include "core/angles.h"
 #include "core/error.h"
+#include "core/files.h"
 
 namespace carbench::slam {
 namespace {
 
 [[noreturn]] void fail(const std::string& source, int line, const std::string& what) {
   throw core::ConfigError(fmt::format("{}:{}: {}", source, line, what));
-}
-
-bool endsWith(const std::string& s, const std::string& suffix) {
-  return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
 }  // namespace
@@ -95,53 +90,8 @@ CarmenLog parseCarmen(const std::string& text, const std::string& source, int ma
   return log;
 }
 
-namespace {
-
-// The text of `file` decompressed by `tool -dc` (xz, gzip); stops reading early once it has more
-// than `max_lines` lines (> 0), the start of a log being all a test needs.
-std::string readDecompressed(const std::string& file, const std::string& tool, int max_lines) {
-  std::ifstream probe(file);
-  if (!probe) throw core::ConfigError(fmt::format("{}: cannot open the log", file));
-  std::string quoted;  // the file name in single quotes for the shell, its own quotes escaped
-  for (const char c : file) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  const std::string cmd = fmt::format("{} -dc '{}'", tool, quoted);
-  FILE* pipe = popen(cmd.c_str(), "r");
-  if (!pipe) throw core::ConfigError(fmt::format("{}: cannot run {} to decompress it", file, tool));
-  std::string text;
-  char buf[1 << 16];
-  std::size_t got;
-  long newlines = 0;
-  bool enough = false;
-  while (!enough && (got = std::fread(buf, 1, sizeof buf, pipe)) > 0) {
-    text.append(buf, got);
-    newlines += std::count(buf, buf + got, '\n');
-    enough = max_lines > 0 && newlines > max_lines;
-  }
-  const int status = pclose(pipe);
-  if (status != 0 && !enough) {
-    // What came out before the damage is not the log: a truncated download must not pass as a short log.
-    throw core::ConfigError(fmt::format("{}:{}: {} cannot decompress past this line (the file is truncated or corrupt)",
-                                        file, newlines + 1, tool));
-  }
-  return text;
-}
-
-}  // namespace
-
 CarmenLog readCarmen(const std::string& file, int max_lines) {
-  std::string text;
-  if (endsWith(file, ".xz")) {
-    text = readDecompressed(file, "xz", max_lines);
-  } else if (endsWith(file, ".gz")) {
-    text = readDecompressed(file, "gzip", max_lines);
-  } else {
-    std::ifstream in(file);
-    if (!in) throw core::ConfigError(fmt::format("{}: cannot open the log", file));
-    std::stringstream ss;
-    ss << in.rdbuf();
-    text = ss.str();
-  }
-  return parseCarmen(text, file, max_lines);
+  return parseCarmen(core::readTextFile(file, "log", max_lines), file, max_lines);
 }
 
 }  // namespace carbench::slam
