@@ -42,7 +42,7 @@ carbench_add_test(test_sim
   SOURCES sim/test_assets.cc sim/test_motor.cc sim/test_drive.cc sim/test_lidar.cc sim/test_imu_jp61.cc
           sim/test_driver.cc sim/test_determinism.cc sim/test_bad_input.cc sim/test_encoders.cc
           sim/test_map_world.cc sim/test_urdf_import.cc
-          sim/test_world_map.cc sim/test_world_gen.cc sim/test_contact_culling.cc sim/test_ray_caster.cc
+          sim/test_world_map.cc sim/test_world_gen.cc sim/test_barn_files.cc sim/test_contact_culling.cc sim/test_ray_caster.cc
   DEPS carbench::sim)
 
 foreach(module planning control estimation slam scenario batch report render io)

@@ -1,5 +1,5 @@
 carbench_add_library(sim
-  SOURCES car_params.cc mujoco_util.cc world.cc world_map.cc map_world.cc world_gen.cc car_presets.cc encoders.cc imu.cc
+  SOURCES car_params.cc mujoco_util.cc world.cc world_map.cc map_world.cc world_gen.cc barn_files.cc car_presets.cc encoders.cc imu.cc
           jp61.cc lidar.cc ray_caster.cc world_geoms.cc driver.cc simulator.cc static_contact_culling.cc
   PUBLIC_DEPS carbench::core mujoco::mujoco
   PRIVATE_DEPS spdlog::spdlog fmt::fmt)

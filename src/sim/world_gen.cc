@@ -4,13 +4,10 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include <fmt/format.h>
 
 #include "core/error.h"
-#include "core/files.h"
 #include "core/random.h"
 #include "sim/world.h"
 
@@ -58,10 +55,16 @@ std::string box(const std::string& name, double x0, double y0, double x1, double
                      num(yaw), mat);
 }
 
-std::string cylinder(const std::string& name, double x, double y, double r, double h, const char* mat) {
+// A cylinder of `length` centred at height z.
+std::string cylinderAt(const std::string& name, double x, double y, double z, double r, double length, const char* mat) {
   return fmt::format(R"(    <geom name="{}" type="cylinder" pos="{} {} {}" size="{} {}" material="{}"/>
 )",
-                     name, num(x), num(y), num(h / 2), num(r), num(h / 2), mat);
+                     name, num(x), num(y), num(z), num(r), num(length / 2), mat);
+}
+
+// A cylinder of height h standing on the floor.
+std::string cylinder(const std::string& name, double x, double y, double r, double h, const char* mat) {
+  return cylinderAt(name, x, y, h / 2, r, h, mat);
 }
 
 std::uint64_t parseIndex(const std::string& name, const std::string& text, const std::string& source) {
@@ -165,67 +168,47 @@ GeneratedWorld clutter(std::uint64_t seed, const WorldGenParams& p) {
   return w;
 }
 
-std::vector<std::vector<double>> readCsv(const std::string& file, const std::string& expected_header, std::size_t columns) {
-  std::ifstream in(file);
-  if (!in) throw core::ConfigError(fmt::format("{}: cannot open file", file));
-  std::string line;
-  if (!std::getline(in, line)) throw core::ConfigError(fmt::format("{}: empty file (expected the header {})", file, expected_header));
-  if (!line.empty() && line.back() == '\r') line.pop_back();
-  if (line != expected_header) {
-    throw core::ConfigError(fmt::format("{}: line 1: expected the header \"{}\", got \"{}\"", file, expected_header, line));
-  }
-  std::vector<std::vector<double>> rows;
-  int lineno = 1;
-  while (std::getline(in, line)) {
-    ++lineno;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.empty()) continue;
-    std::vector<double> row;
-    std::size_t pos = 0;
-    while (true) {
-      const std::size_t comma = line.find(',', pos);
-      const std::string cell = line.substr(pos, comma == std::string::npos ? std::string::npos : comma - pos);
-      char* end = nullptr;
-      const double v = std::strtod(cell.c_str(), &end);
-      if (cell.empty() || end != cell.c_str() + cell.size() || !std::isfinite(v)) {
-        throw core::ConfigError(fmt::format("{}: line {}: \"{}\" is not a number", file, lineno, cell));
-      }
-      row.push_back(v);
-      if (comma == std::string::npos) break;
-      pos = comma + 1;
+// Every obstacle and path point (the goal included) on the world's floor: a path or a world in
+// other units or another frame would otherwise put the goal off the map.
+void checkOnFloor(const BarnWorld& w, double half) {
+  auto off = [half](double x, double y) { return !(std::abs(x) <= half && std::abs(y) <= half); };
+  for (std::size_t i = 0; i < w.path.size(); ++i) {
+    if (off(w.path[i].x, w.path[i].y)) {
+      const std::string what = i + 1 == w.path.size() ? "the goal" : fmt::format("path point {}", i);
+      throw core::ConfigError(fmt::format("{}: {} at ({}, {}) m is outside the map (the world's floor, |x|, |y| <= {} m)",
+                                          w.files.path, what, w.path[i].x, w.path[i].y, half));
     }
-    if (row.size() != columns) {
-      throw core::ConfigError(fmt::format("{}: line {}: expected {} values, got {}", file, lineno, columns, row.size()));
-    }
-    rows.push_back(row);
   }
-  return rows;
+  for (const auto& c : w.cylinders) {
+    if (off(c.x, c.y)) {
+      throw core::ConfigError(fmt::format("{}: a cylinder at ({}, {}) m is outside the map (the world's floor, |x|, |y| <= {} m)",
+                                          w.files.world, c.x, c.y, half));
+    }
+  }
 }
 
 GeneratedWorld barn(std::uint64_t index, const WorldGenParams& p, const std::string& source) {
-  const fs::path dir = barnDir(p);
-  const std::string world_file = (dir / fmt::format("world_{}.csv", index)).string();
-  const std::string path_file = (dir / fmt::format("path_{}.csv", index)).string();
-  if (!core::isFile(world_file)) {
-    throw core::ConfigError(fmt::format("{}: world.file = \"barn:{}\": {} does not exist (set world.generator.barn_dir or $CARBENCH_BARN_DIR)",
-                                        source, index, world_file));
+  constexpr double kFloorHalf = 20.0;
+  BarnWorld b;
+  try {
+    b = loadBarnWorld(barnDir(p), index);
+    checkOnFloor(b, kFloorHalf);
+  } catch (const core::ConfigError& e) {
+    throw core::ConfigError(fmt::format("{}: world.file = \"barn:{}\": {}", source, index, e.what()));
   }
-  const auto cylinders = readBarnWorldCsv(world_file);
-  const auto path = readBarnPathCsv(path_file);
   GeneratedWorld w;
   w.start = kBarnStart;
   w.goal = kBarnGoal;
-  for (std::size_t i = 1; i < path.size(); ++i) w.reference_length_m += std::hypot(path[i].x - path[i - 1].x, path[i].y - path[i - 1].y);
+  w.reference_length_m = b.reference_length_m;
   std::string body;
-  for (std::size_t i = 0; i < cylinders.size(); ++i) {
-    const auto& c = cylinders[i];
-    if (!(c.radius > 0)) throw core::ConfigError(fmt::format("{}: line {}: radius must be positive", world_file, i + 2));
-    body += cylinder(fmt::format("cyl_{}", i), c.x, c.y, c.radius, 1.0, "obstacle");
+  for (std::size_t i = 0; i < b.cylinders.size(); ++i) {
+    const auto& c = b.cylinders[i];
+    body += cylinderAt(fmt::format("cyl_{}", i), c.x, c.y, c.z, c.radius, c.length, "obstacle");
   }
   w.mjcf = header(fmt::format("barn_{}", index),
-                  fmt::format("BARN world {} ({} cylinders of 1 m) from {}; reference path {:.3f} m", index, cylinders.size(),
-                              world_file, w.reference_length_m),
-                  20) +
+                  fmt::format("BARN world {} ({} cylinders) from {}; reference path {:.3f} m", index, b.cylinders.size(),
+                              b.files.world, w.reference_length_m),
+                  kFloorHalf) +
            body + sites(w.start, w.goal) + kFooter;
   return w;
 }
@@ -236,20 +219,6 @@ std::string barnDir(const WorldGenParams& params) {
   if (!params.barn_dir.empty()) return params.barn_dir;
   if (const char* env = std::getenv("CARBENCH_BARN_DIR"); env != nullptr && *env != '\0') return env;
   return (fs::path(dataDir()) / "data" / "barn").string();  // shipped copy (data/barn/README.md)
-}
-
-std::vector<BarnCylinder> readBarnWorldCsv(const std::string& file) {
-  std::vector<BarnCylinder> out;
-  for (const auto& r : readCsv(file, "x,y,radius", 3)) out.push_back({r[0], r[1], r[2]});
-  if (out.empty()) throw core::ConfigError(fmt::format("{}: no cylinders (only a header)", file));
-  return out;
-}
-
-std::vector<core::Pose2> readBarnPathCsv(const std::string& file) {
-  std::vector<core::Pose2> out;
-  for (const auto& r : readCsv(file, "x,y", 2)) out.push_back({r[0], r[1], 0.0});
-  if (out.size() < 2) throw core::ConfigError(fmt::format("{}: a path needs at least two points, got {}", file, out.size()));
-  return out;
 }
 
 bool isGeneratedWorld(const std::string& name) {

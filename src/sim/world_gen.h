@@ -6,9 +6,14 @@
 //                    boxes at clutter_density obstacles per m^2, the car starts at the origin
 //                    facing +x, the goal is clutter_length_m - 1 m ahead; obstacles keep
 //                    clutter_keep_clear_m away from start and goal.
-//   "barn:N"         BARN world N from barn_dir (world_N.csv: x,y,radius of 1 m tall cylinders;
-//                    path_N.csv: the reference path). Start (-2.25, 3.0) facing +y, goal
-//                    (-2.25, 13.0).
+//   "barn:N"         BARN world N from barn_dir (sim/barn_files.h): a folder of BARN CSV files
+//                    (world_N.csv, path_N.csv; the shipped data/barn has N = 0..199), a checkout
+//                    of the-barn-challenge, or its jackal_helper/worlds/BARN (world_N.world,
+//                    path_files/path_N.npy; N = 0..299). Cylinders as BARN's: 1 m long centred at
+//                    z = 0 (0.5 m above the floor) from the CSVs, length and z from a .world.
+//                    Start (-2.25, 3.0) facing +y, goal (-2.25, 13.0); the reference length is
+//                    run.py's (start, the path's cells, goal). Obstacles and path must lie on the
+//                    40 x 40 m floor.
 // Every generated world has sites "start" and "goal" (group 3, no collision), so a world written
 // to a file with `carbench world` keeps its goal. Deterministic in the seed (core::RandomStream).
 #pragma once
@@ -19,6 +24,7 @@
 
 #include "core/params.h"
 #include "core/se2.h"
+#include "sim/barn_files.h"
 #include "sim/mujoco_util.h"
 
 namespace carbench::sim {
@@ -54,28 +60,15 @@ struct WorldGenParams {
     v.num("clutter_keep_clear_m", clutter_keep_clear_m, {.unit = "m", .min = 0, .max = 10, .doc = "clutter: no obstacle within this distance of the start and the goal"});
     v.num("wall_thickness_m", wall_thickness_m, {.unit = "m", .min = 0.01, .max = 2, .doc = "corridor and clutter walls: thickness"});
     v.num("wall_height_m", wall_height_m, {.unit = "m", .min = 0.05, .max = 5, .doc = "corridor and clutter walls and obstacles: height"});
-    v.text("barn_dir", barn_dir, "folder of the BARN CSV files (world_N.csv, path_N.csv); empty: $CARBENCH_BARN_DIR, else the shipped copy in data/barn");
+    v.text("barn_dir", barn_dir, "BARN's files: a folder of CSVs (world_N.csv, path_N.csv), a checkout of the-barn-challenge or its jackal_helper/worlds/BARN (world_N.world, path_files/path_N.npy); empty: $CARBENCH_BARN_DIR, else the shipped CSVs in data/barn (worlds 0-199)");
   }
 };
-
-struct BarnCylinder {
-  double x = 0.0, y = 0.0, radius = 0.0;
-};
-
-// Reads a BARN world CSV ("x,y,radius" header, one cylinder per line). Throws
-// core::ConfigError naming the file and line for a missing, empty or malformed file.
-std::vector<BarnCylinder> readBarnWorldCsv(const std::string& file);
-// Reads a BARN path CSV ("x,y" header, at least two points). Same errors.
-std::vector<core::Pose2> readBarnPathCsv(const std::string& file);
-
-inline constexpr core::Pose2 kBarnStart{-2.25, 3.0, 1.5707963267948966};
-inline constexpr core::Pose2 kBarnGoal{-2.25, 13.0, 1.5707963267948966};
 
 struct GeneratedWorld {
   std::string mjcf;
   core::Pose2 start;
   core::Pose2 goal;
-  double reference_length_m = 0.0;  // BARN: length of path_N.csv; 0 otherwise
+  double reference_length_m = 0.0;  // BARN: length of the reference path (run.py's); 0 otherwise
 };
 
 // True for "corridor:..", "clutter:..", "barn:..".

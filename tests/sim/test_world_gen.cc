@@ -77,7 +77,7 @@ TEST_F(WorldGenTest, BadBarnFilesAreClearErrors) {
   EXPECT_NE(errorOf([] { readBarnWorldCsv("/nonexistent/world_0.csv"); }).find("cannot open"), std::string::npos);
   WorldGenParams p;
   p.barn_dir = "/nonexistent";
-  EXPECT_NE(errorOf([&] { generateWorld("barn:3", p, "s.json"); }).find("world_3.csv"), std::string::npos);
+  EXPECT_NE(errorOf([&] { generateWorld("barn:3", p, "s.json"); }).find("/nonexistent is not a folder"), std::string::npos);
   EXPECT_NE(errorOf([] { generateWorld("barn:x", {}, "s.json"); }).find("integer"), std::string::npos);
   EXPECT_NE(errorOf([] { generateWorld("maze:1", {}, "s.json"); }).find("corridor:SEED"), std::string::npos);
 }
