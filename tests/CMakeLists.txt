@@ -54,6 +54,8 @@ carbench_add_cli_test(cli_smoke app/cli_smoke.cmake)
 carbench_add_cli_test(cli_config_files app/config_files.cmake TIMEOUT 600)
 
 carbench_add_cli_test(hostile_input app/hostile_input.cmake TIMEOUT 300)
+# BARN's world and path files through barn_dir, and the barn_test50 sweep
+carbench_add_cli_test(barn_files app/barn_files.cmake TIMEOUT 300)
 
 # No function in src/ is longer than 80 lines (scripts/function-lengths.sh, Universal Ctags).
 add_test(NAME function_length COMMAND bash scripts/function-lengths.sh src 80

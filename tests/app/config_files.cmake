@@ -10,6 +10,9 @@ file(REMOVE_RECURSE ${tmp})
 file(MAKE_DIRECTORY ${tmp})
 
 file(GLOB shipped ${SOURCE_DIR}/scenarios/*.json ${SOURCE_DIR}/scenarios/suites/*.json ${SOURCE_DIR}/scenarios/sweeps/*.json)
+# barn_test50 needs BARN's worlds 200-299 from a checkout of the-barn-challenge: barn_files.cmake
+# checks it with one and without.
+list(FILTER shipped EXCLUDE REGEX "/barn_test50\\.json$")
 run(0 ${CARBENCH} validate ${shipped})
 foreach(needle "league.json: ok (league of 300 cases)" "smoke.json: ok (suite of 17)" "lag_x_lookahead.json: ok (sweep of 50 cases)"
                "standard_track.json: ok (standard_track)")

@@ -349,22 +349,50 @@ TEST(SweepExpansion, AScenarioEditedAfterValidationIsCaught) {
   EXPECT_NE(loadSweep((d / "sweep.json").string()).sha256, s.sha256) << "the sweep's identity covers its scenarios";
 }
 
+// A stand-in for a the-barn-challenge checkout holding BARN's test list (worlds 0, 6, ..., 294):
+// every world is tests/data/barn_original's world 0.
+std::string fakeBarnCheckout() {
+  const fs::path barn = freshDir("barn_checkout") / "jackal_helper" / "worlds" / "BARN";
+  fs::create_directories(barn / "path_files");
+  const fs::path original = dataPath("tests/data/barn_original");
+  for (int n = 0; n < 300; n += 6) {
+    fs::create_symlink(original / "world_0.world.xz", barn / fmt::format("world_{}.world.xz", n));
+    fs::create_symlink(original / "path_files" / "path_0.npy", barn / "path_files" / fmt::format("path_{}.npy", n));
+  }
+  return barn.parent_path().parent_path().parent_path().string();
+}
+
 TEST(SweepExpansion, ShippedSweepsLoadAndAreSmall) {
+  const std::string checkout = fakeBarnCheckout();
   int n = 0;
   for (const auto& e : fs::directory_iterator(dataPath("scenarios/sweeps"))) {
     if (e.path().extension() != ".json") continue;
     SCOPED_TRACE(e.path().string());
-    const Sweep s = loadSweep(e.path().string());
+    // barn_test50 needs BARN's worlds 200-299, which are not shipped: it names a checkout.
+    const bool needs_checkout = e.path().stem() == "barn_test50";
+    const Sweep s = loadSweep(e.path().string(), needs_checkout ? std::vector<std::string>{"world.generator.barn_dir=" + checkout}
+                                                                : std::vector<std::string>{});
     EXPECT_EQ(s.name, e.path().stem().string());
     EXPECT_FALSE(s.description.empty());
     EXPECT_GE(s.cases.size(), 10u);
     // The navigation benchmarks (issue 7) are the exception: barn.json is every shipped BARN
-    // world x 3 seeds (also barn_lidar_only.json), corridors.json 100 generated corridors.
-    const bool benchmark = s.name == "barn" || s.name == "barn_lidar_only" || s.name == "corridors";
+    // world x 3 seeds (also barn_lidar_only.json), barn_test50.json BARN's 50 test worlds x 3,
+    // corridors.json 100 generated corridors.
+    const bool benchmark = s.name == "barn" || s.name == "barn_lidar_only" || s.name == "barn_test50" || s.name == "corridors";
     EXPECT_LE(s.cases.size(), benchmark ? 600u : 60u) << "keep shipped sweeps to a few minutes on 2 cores";
+    if (needs_checkout) {
+      EXPECT_EQ(s.cases.size(), 150u);
+    }
     ++n;
   }
   EXPECT_GE(n, 3);
+}
+
+TEST(SweepExpansion, BarnTestListWithoutACheckoutStopsAtLoadNamingTheFirstMissingWorld) {
+  const std::string e = errorOf(dataPath("scenarios/sweeps/barn_test50.json"));
+  EXPECT_NE(e.find("barn_test50.json: the case world.file=\"barn:204\""), std::string::npos) << e;
+  EXPECT_NE(e.find("world_204.csv does not exist"), std::string::npos) << e;
+  EXPECT_NE(e.find("set world.generator.barn_dir"), std::string::npos) << e;
 }
 
 TEST(SweepExpansion, BadSweepFilesNameTheFileAndTheKey) {
