@@ -42,7 +42,7 @@ carbench_add_test(test_sim
   SOURCES sim/test_assets.cc sim/test_motor.cc sim/test_drive.cc sim/test_lidar.cc sim/test_imu_jp61.cc
           sim/test_driver.cc sim/test_determinism.cc sim/test_bad_input.cc sim/test_encoders.cc
           sim/test_map_world.cc sim/test_urdf_import.cc
-          sim/test_world_map.cc sim/test_world_gen.cc sim/test_contact_culling.cc sim/test_ray_caster.cc
+          sim/test_world_map.cc sim/test_world_gen.cc sim/test_barn_files.cc sim/test_contact_culling.cc sim/test_ray_caster.cc
           sim/test_skid_steer.cc
   DEPS carbench::sim)
 
@@ -55,6 +55,8 @@ carbench_add_cli_test(cli_smoke app/cli_smoke.cmake)
 carbench_add_cli_test(cli_config_files app/config_files.cmake TIMEOUT 600)
 
 carbench_add_cli_test(hostile_input app/hostile_input.cmake TIMEOUT 300)
+# BARN's world and path files through barn_dir, and the barn_test50 sweep
+carbench_add_cli_test(barn_files app/barn_files.cmake TIMEOUT 300)
 
 # No function in src/ is longer than 80 lines (scripts/function-lengths.sh, Universal Ctags).
 add_test(NAME function_length COMMAND bash scripts/function-lengths.sh src 80
