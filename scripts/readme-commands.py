@@ -28,10 +28,10 @@ import time
 # The check runs in the same folder; None means nothing cheap exercises it (the reason says why).
 SLOW = [
     (r"^make (demo|test)\b", "the set-up commands: CI runs `make test` itself (.ci/run)", None),
-    (r"carbench sweep scenarios/sweeps/barn\.json -j 2", "600 runs, about 6 min",
+    (r"carbench sweep scenarios/sweeps/barn\.json -j 2", "600 runs, about 10 min",
      "build/src/app/carbench sweep scenarios/sweeps/barn.json --list"),
-    (r"carbench sweep scenarios/sweeps/barn_lidar_only\.json -j 2", "600 runs, about 9 min",
-     "build/src/app/carbench sweep scenarios/sweeps/barn_lidar_only.json --list"),
+    (r"carbench sweep scenarios/sweeps/barn_known_map\.json -j 2", "600 runs, about 8 min",
+     "build/src/app/carbench sweep scenarios/sweeps/barn_known_map.json --list"),
     (r"carbench sweep scenarios/sweeps/corridors\.json -j 2", "100 runs, about 1 min",
      "build/src/app/carbench sweep scenarios/sweeps/corridors.json --list"),
     (r"carbench sweep scenarios/suites/league\.json -j 2", "300 runs, about 3.5 min",

@@ -522,8 +522,9 @@ void addMetricTable(const RunView& v, int level, Section& s) {
   }
   s.html += fmt::format("<{0}>Metrics and criteria</{0}>\n", level == 1 ? "h2" : "h3");
   if (isNavigation(v) && v.metrics.contains("completed")) {
-    s.html += R"(<p class="note">A navigation run: the outcome is nav_success (and nav_collision, nav_timeout, nav_stuck, )"
-              R"(nav_no_path). The path tracker's <code>completed</code> is left out: no path tracker drives here.</p>)";
+    s.html += R"(<p class="note">A navigation run: the outcome is nav_success, nav_collision or nav_timeout, as BARN decides )"
+              R"(it; nav_stuck and nav_no_path say why a navigator gave up. The path tracker's <code>completed</code> is )"
+              R"(left out: no path tracker drives here.</p>)";
   }
   s.html += renderHtmlTable(table);
   s.markdown += markdownTable({"metric", "value", "unit", "criterion", "verdict"}, md_rows, {false, true, false, false, false});

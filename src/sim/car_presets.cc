@@ -22,7 +22,11 @@ core::Json carPreset(const std::string& name) {
     //    at (0.012, 0.002, 0.067) m of chassis_link and ixx 0.3136, iyy 0.3922, izz 0.4485 kg m^2
     //    (the small products of inertia are dropped). Collision footprint 0.458 x 0.416 m.
     //  jackal_control/config/control.yaml: diff_drive_controller on both wheels of a side,
-    //    wheel_separation_multiplier 1.5, max 2.0 m/s.
+    //    wheel_separation_multiplier 1.5 (the real robot), max 2.0 m/s. This model scuffs more
+    //    than the real one: its effective track is 1.76-1.96 x (README, "Skid steer and the
+    //    Jackal"), so it is told 1.9, its calibrated value, as a user calibrates their robot; with
+    //    1.5 its DWA's arcs turn tighter than the car does (BARN worlds 0-99 x 3 seeds, lidar only:
+    //    collisions 0.030 with 1.5, 0.010 with 1.9).
     //  jackal_description/urdf/accessories/hokuyo_ust10.urdf.xacro: 720 samples over +-2.35619 rad,
     //    0.1-30 m, 50 Hz, Gaussian noise stddev 0.001 m; focal point 0.0474 m above its bracket.
     //  BARN's run.py: JACKAL_LASER_MODEL=ust10 on the front mount (0.12 m ahead of the chassis
@@ -31,7 +35,7 @@ core::Json carPreset(const std::string& name) {
     //    chassis_link's origin, 0.0345 m below the axles.
     return Json::parse(R"({
       "car": {
-        "geometry": {"drive": "skid_steer", "wheel_radius_m": 0.098, "track_m": 0.37559, "track_multiplier": 1.5,
+        "geometry": {"drive": "skid_steer", "wheel_radius_m": 0.098, "track_m": 0.37559, "track_multiplier": 1.9,
                      "wheelbase_m": 0.262, "wheel_shape": "cylinder", "wheel_width_m": 0.04,
                      "chassis_length_m": 0.42, "chassis_width_m": 0.31, "chassis_height_m": 0.184,
                      "ground_clearance_m": 0.0635},

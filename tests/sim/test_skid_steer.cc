@@ -97,7 +97,8 @@ TEST_F(SkidSteerTest, ArcsSlipAsASkidSteerDoes) {
     const double effective = t.wheel_diff_mps / t.yaw_rate;
     EXPECT_GT(effective, 1.2 * 0.37559) << "omega " << omega;
     EXPECT_LT(effective, 2.4 * 0.37559) << "omega " << omega;
-    // The driver is told 1.5 x the track, so it turns at well over half the commanded rate.
+    // The driver is told 1.9 x the track (the preset), near its effective track, so it turns at
+    // about the commanded rate.
     EXPECT_GT(t.yaw_rate / omega, 0.5) << "omega " << omega;
     EXPECT_LT(t.yaw_rate / omega, 1.1) << "omega " << omega;
     expectNoDataWarnings(s);
@@ -171,7 +172,7 @@ TEST_F(SkidSteerTest, JackalPresetHasBarnsGeometryMassAndLaser) {
   EXPECT_DOUBLE_EQ(p.lidar.noise_std_m, 0.001);
   EXPECT_NEAR(p.lidar.mount.x_m, 0.055, 1e-12);
   EXPECT_NEAR(p.lidar.mount.z_m + 0.098, 0.3049, 1e-9) << "laser 0.3049 m above the floor";
-  EXPECT_DOUBLE_EQ(p.car.nominalTrack(), 0.37559 * 1.5);
+  EXPECT_DOUBLE_EQ(p.car.nominalTrack(), 0.37559 * 1.9);
 }
 
 TEST_F(SkidSteerTest, ContactsStaySane) {
