@@ -121,6 +121,17 @@ bool Navigator::footprintFree(const core::Pose2& pose) const {
          params_.footprint.safety_margin_m * 0.5;
 }
 
+double Navigator::headingErrorToPath(const core::Pose2& pose) const {
+  if (path_.points.empty()) return 0.0;  // never without a path: the navigator has given up then
+  const std::size_t la = pathIndexAhead(path_, hint_, 0.5);
+  return core::angleDiff(std::atan2(path_.points[la].y - pose.y, path_.points[la].x - pose.x), pose.yaw);
+}
+
+core::Pose2 Navigator::behind(const core::Pose2& pose) const {
+  const double back = params_.recovery.backup_distance_m;
+  return {pose.x - back * std::cos(pose.yaw), pose.y - back * std::sin(pose.yaw), pose.yaw};
+}
+
 bool Navigator::checkProgress(double t, const core::Pose2& pose, double to_goal) {
   const auto& pc = params_.progress_checker;
   if (anchor_t_ < 0 || std::hypot(pose.x - anchor_.x, pose.y - anchor_.y) >= pc.required_movement_m) {
@@ -148,9 +159,7 @@ bool Navigator::checkProgress(double t, const core::Pose2& pose, double to_goal)
   recovery_.until_t = t + rp.timeout_s;
   recovery_.spin_left = rp.spin_rad;
   recovery_.last_yaw = pose.yaw;
-  const std::size_t la = pathIndexAhead(path_, hint_, 0.5);
-  const double dir = path_.points.empty() ? pose.yaw : std::atan2(path_.points[la].y - pose.y, path_.points[la].x - pose.x);
-  recovery_.sign = core::angleDiff(dir, pose.yaw) >= 0 ? 1.0 : -1.0;
+  recovery_.sign = headingErrorToPath(pose) >= 0 ? 1.0 : -1.0;
   return true;
 }
 
@@ -174,8 +183,7 @@ bool Navigator::progressRecovery(double t, const core::Pose2& pose, core::Twist*
     r.from = pose;
   }
   if (t < r.until_t && r.backing && std::hypot(pose.x - r.from.x, pose.y - r.from.y) < rp.backup_distance_m) {
-    const double back = rp.backup_distance_m;
-    if (footprintFree({pose.x - back * std::cos(pose.yaw), pose.y - back * std::sin(pose.yaw), pose.yaw})) {
+    if (footprintFree(behind(pose))) {
       debug_.mode = "recover_backup";
       cmd->linear_x = rp.backup_v_mps;
       return true;
@@ -191,10 +199,7 @@ bool Navigator::progressRecovery(double t, const core::Pose2& pose, core::Twist*
 
 void Navigator::localRecovery(const core::Pose2& pose, core::Twist* cmd) {
   ++debug_.recoveries;
-  const std::size_t la = pathIndexAhead(path_, hint_, 0.5);
-  const double dir = path_.points.empty() ? 0.0
-                                          : std::atan2(path_.points[la].y - pose.y, path_.points[la].x - pose.x);
-  const double err = core::angleDiff(dir, pose.yaw);
+  const double err = headingErrorToPath(pose);
   const double sign = err >= 0 ? 1.0 : -1.0;
   bool can_turn = true;
   for (int k = 1; k <= 4 && can_turn; ++k) can_turn = footprintFree({pose.x, pose.y, pose.yaw + sign * 0.1 * k});
@@ -203,9 +208,7 @@ void Navigator::localRecovery(const core::Pose2& pose, core::Twist* cmd) {
     cmd->angular_z = sign * params_.recovery.rotate_omega_radps;
     return;
   }
-  const double back = params_.recovery.backup_distance_m;
-  const core::Pose2 behind{pose.x - back * std::cos(pose.yaw), pose.y - back * std::sin(pose.yaw), pose.yaw};
-  if (footprintFree(behind)) {
+  if (footprintFree(behind(pose))) {
     debug_.mode = "backup";
     cmd->linear_x = params_.recovery.backup_v_mps;
     return;

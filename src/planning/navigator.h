@@ -160,6 +160,10 @@ class Navigator {
   void localRecovery(const core::Pose2& pose, core::Twist* cmd);
   core::Pose2 poseAt(double t) const;
   bool footprintFree(const core::Pose2& pose) const;
+  // Yaw from the robot's heading to the path 0.5 m ahead (rad, positive: turn left).
+  double headingErrorToPath(const core::Pose2& pose) const;
+  // The pose backup_distance_m straight behind.
+  core::Pose2 behind(const core::Pose2& pose) const;
 
   NavigatorParams params_;
   core::Pose2 goal_, laser_mount_;
